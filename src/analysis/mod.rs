@@ -1,0 +1,4 @@
+//! Features of runs and the reproduction of the paper's tables.
+
+pub mod reproduce;
+pub mod summary;

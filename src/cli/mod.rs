@@ -1,0 +1,276 @@
+//! The command line: `run`, `reproduce`, `bench`. With no command, a headless run of the
+//! built-in default scenario (the dashboard will take that place).
+
+mod csv;
+
+use crate::analysis::reproduce::{Reproduction, paper_cycle, reproduce};
+use crate::analysis::summary::{Summary, run};
+use crate::scenario::Scenario;
+use crate::twin::Twin;
+use clap::{Parser, Subcommand};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Digital twin of an aircraft electromechanical actuator (PMSM + FOC + ballscrew friction).
+#[derive(Debug, Parser)]
+#[command(name = "ema-twin", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario headless, as fast as the machine allows, and print its summary.
+    Run {
+        /// Scenario file (TOML); the built-in default scenario if omitted.
+        scenario: Option<PathBuf>,
+        /// Write the time series to this CSV file (atomically).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// One CSV row every N control periods (overrides the scenario's output.csv_every).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        every: Option<u64>,
+        /// Print the summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run every cell of the paper's Tables 4-10 and compare with the published values.
+    Reproduce {
+        /// Print the comparison as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Time the paper's 3000 rpm, 20 s cycle on one core.
+    Bench {
+        /// Runs to time; the fastest is reported.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        repeat: u32,
+        /// Print the result as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Runs the command line; the binary's `main`.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => cmd_run(None, None, None, false),
+        Some(Command::Run {
+            scenario,
+            csv,
+            every,
+            json,
+        }) => cmd_run(scenario, csv, every, json),
+        Some(Command::Reproduce { json }) => cmd_reproduce(json),
+        Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+type CmdResult = Result<ExitCode, Box<dyn std::error::Error>>;
+
+fn cmd_run(
+    path: Option<PathBuf>,
+    csv_path: Option<PathBuf>,
+    every: Option<u64>,
+    json: bool,
+) -> CmdResult {
+    let scenario = match &path {
+        Some(p) => Scenario::load(p)?,
+        None => Scenario::builtin_default(),
+    };
+    let every = every.unwrap_or(scenario.output.csv_every);
+    let mut twin = Twin::new(scenario.config.clone());
+    let summary = match &csv_path {
+        Some(out) => {
+            let mut writer = csv::AtomicCsv::create(out)?;
+            let summary = run(&mut twin, scenario.duration_s, scenario.windows, |s| {
+                writer.row(s, every)
+            });
+            writer.commit()?;
+            summary
+        }
+        None => run(&mut twin, scenario.duration_s, scenario.windows, |_| {}),
+    };
+    let mut out = std::io::stdout().lock();
+    if json {
+        let mut v = serde_json::to_value(&summary)?;
+        v["scenario"] = serde_json::Value::String(scenario.name.clone());
+        writeln!(out, "{v}")?;
+    } else {
+        print_summary(&mut out, &scenario, &summary)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(out: &mut impl Write, sc: &Scenario, s: &Summary) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "scenario            {} ({})",
+        sc.name,
+        sc.file.display()
+    )?;
+    if !sc.description.is_empty() {
+        writeln!(out, "                    {}", sc.description)?;
+    }
+    let (a, b) = s.windows.steady_s;
+    writeln!(
+        out,
+        "peak Iq, steady     {:.3} A   ({a:.2}-{b:.2} s)",
+        s.peak_iq_steady_a
+    )?;
+    let (a, b) = s.windows.start_s;
+    writeln!(
+        out,
+        "peak Iq, start-up   {:.3} A   ({a:.2}-{b:.2} s)",
+        s.peak_iq_start_a
+    )?;
+    writeln!(out, "peak phase current  {:.3} A", s.peak_phase_current_a)?;
+    writeln!(out, "final speed         {:.1} rpm", s.final_speed_rpm)?;
+    writeln!(
+        out,
+        "max tracking error  {:.2} rpm (steady window)",
+        s.max_tracking_error_rpm
+    )?;
+    writeln!(
+        out,
+        "simulated           {:.3} s in {} control periods",
+        s.duration_s, s.steps
+    )?;
+    if s.alarms.is_empty() {
+        writeln!(out, "alarms              none")?;
+    }
+    for a in &s.alarms {
+        let name = serde_json::to_value(a.kind)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_owned))
+            .unwrap_or_default();
+        writeln!(
+            out,
+            "alarm               {name}: first at {:.4} s, {:.4} s in all",
+            a.first_s, a.duration_s
+        )?;
+    }
+    Ok(())
+}
+
+fn cmd_reproduce(json: bool) -> CmdResult {
+    let interactive = !json && std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let r = reproduce(|done, total| {
+        if interactive {
+            eprint!("\rrunning paper cases {done}/{total}");
+            if done == total {
+                eprintln!();
+            }
+        }
+    });
+    let mut out = std::io::stdout().lock();
+    if json {
+        writeln!(out, "{}", serde_json::to_string(&r)?)?;
+    } else {
+        print_reproduction(&mut out, &r)?;
+    }
+    Ok(if r.pass {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn print_reproduction(out: &mut impl Write, r: &Reproduction) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "table case   rpm  bn/bs deg  eff %  condition    paper A   twin A  error %  tol %  result"
+    )?;
+    for c in &r.cells {
+        let cond = match (&c.jam, c.load_factor != 1.0) {
+            (Some(j), _) => format!("jam {j}"),
+            (None, true) => format!("load x{}", c.load_factor),
+            (None, false) => "-".to_string(),
+        };
+        writeln!(
+            out,
+            "{:>5} {:>4} {:>5} {:>5}/{:<4} {:>5} {:<14} {:>7.2} {:>8.3} {:>+8.2} {:>6.1}  {}",
+            c.table,
+            c.case,
+            c.rpm,
+            c.bn_deg,
+            c.bs_deg,
+            c.efficiency_pct,
+            cond,
+            c.paper,
+            c.twin,
+            c.error_pct,
+            c.tolerance_pct,
+            if c.pass { "pass" } else { "FAIL" }
+        )?;
+    }
+    let worst = r
+        .cells
+        .iter()
+        .filter(|c| c.table != 9)
+        .map(|c| c.error_pct.abs())
+        .fold(0.0, f64::max);
+    let passed = r.cells.iter().filter(|c| c.pass).count();
+    writeln!(
+        out,
+        "Table 9 order both > ball-screw > ball-nut: {}",
+        if r.table9_order { "kept" } else { "BROKEN" }
+    )?;
+    writeln!(out, "largest |error| outside Table 9: {worst:.2} %")?;
+    writeln!(
+        out,
+        "{passed} of {} cells pass: {}",
+        r.cells.len(),
+        if r.pass { "PASS" } else { "FAIL" }
+    )
+}
+
+fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
+    let mut best = f64::INFINITY;
+    let mut steps = 0;
+    let mut sim_s = 0.0;
+    for _ in 0..repeat {
+        let (config, duration, windows) = paper_cycle(3000.0);
+        let mut twin = Twin::new(config);
+        let t0 = Instant::now();
+        let s = run(&mut twin, duration, windows, |_| {});
+        best = best.min(t0.elapsed().as_secs_f64());
+        steps = s.steps;
+        sim_s = s.duration_s;
+        std::hint::black_box(s);
+    }
+    let sps = steps as f64 / best;
+    let rtf = sim_s / best;
+    let mut out = std::io::stdout().lock();
+    if json {
+        let v = serde_json::json!({
+            "case": "paper cycle, 3000 rpm, 20 s, 10 kHz control",
+            "steps": steps, "wall_s": best, "steps_per_second": sps, "realtime_factor": rtf, "repeat": repeat,
+        });
+        writeln!(out, "{v}")?;
+    } else {
+        writeln!(
+            out,
+            "paper cycle 3000 rpm, {sim_s} s simulated, {steps} control periods"
+        )?;
+        writeln!(out, "fastest of {repeat}: {:.2} ms wall", best * 1e3)?;
+        writeln!(
+            out,
+            "{:.2} million control steps per second, {:.0}x real time (one core)",
+            sps / 1e6,
+            rtf
+        )?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

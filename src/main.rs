@@ -1,0 +1,3 @@
+fn main() -> std::process::ExitCode {
+    ema_twin::cli::main()
+}

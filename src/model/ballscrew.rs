@@ -1,0 +1,335 @@
+//! Ballscrew kinematics (equations 17-25) and the load torque it reflects to the motor
+//! (equation 16 with the contact friction added to the end load).
+
+use super::friction::{Stribeck, smooth_sign};
+use super::params::{BallscrewParams, ContactFriction, FrictionParams};
+use std::f64::consts::PI;
+
+/// The operating condition of the screw: everything a fault can change, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Condition {
+    /// Ball-nut contact angle, rad.
+    pub contact_angle_nut_rad: f64,
+    /// Ball-screw contact angle, rad.
+    pub contact_angle_screw_rad: f64,
+    /// Mechanical efficiency, fraction.
+    pub efficiency: f64,
+    /// Ball-nut jam severity: 0 free, 1 sliding speed driven to zero.
+    pub jam_nut: f64,
+    /// Ball-screw jam severity: 0 free, 1 sliding speed driven to zero.
+    pub jam_screw: f64,
+    /// Load factor on the whole reflected load, dimensionless.
+    pub load_factor: f64,
+    /// External axial force on the nut, N (positive opposes positive motor speed).
+    pub external_force_n: f64,
+    /// Multiplier on both contacts' Stribeck fall Fs, dimensionless.
+    pub stribeck_factor: f64,
+}
+
+impl Condition {
+    /// The condition the parameters describe, with no fault applied.
+    pub fn from_params(p: &BallscrewParams) -> Self {
+        Self {
+            contact_angle_nut_rad: p.contact_angle_nut_rad,
+            contact_angle_screw_rad: p.contact_angle_screw_rad,
+            efficiency: p.efficiency,
+            jam_nut: 0.0,
+            jam_screw: 0.0,
+            load_factor: p.load_factor,
+            external_force_n: p.external_force_n,
+            stribeck_factor: 1.0,
+        }
+    }
+
+    /// Keeps every field physical after faults were summed onto it.
+    pub fn clamped(mut self) -> Self {
+        self.efficiency = self.efficiency.clamp(0.01, 1.0);
+        self.jam_nut = self.jam_nut.clamp(0.0, 1.0);
+        self.jam_screw = self.jam_screw.clamp(0.0, 1.0);
+        self.load_factor = self.load_factor.max(0.0);
+        self.stribeck_factor = self.stribeck_factor.max(0.0);
+        let lim = 89f64.to_radians();
+        self.contact_angle_nut_rad = self.contact_angle_nut_rad.clamp(1f64.to_radians(), lim);
+        self.contact_angle_screw_rad = self.contact_angle_screw_rad.clamp(1f64.to_radians(), lim);
+        self
+    }
+}
+
+/// Ball angular velocity per unit screw speed, omega_b / omega_m (equations 21 and 23, with
+/// the ball-centre diameter d_s taken as the screw diameter D_s).
+pub fn ball_speed_ratio(p: &BallscrewParams, contact_angle_rad: f64) -> f64 {
+    let ds = p.screw_diameter_m;
+    (ds - p.ball_diameter_m * contact_angle_rad.sin()) * p.lead_angle_rad.cos() / ds
+}
+
+/// Relative angular velocities (omega_BN, omega_BS) in rad/s at screw speed `omega_m`:
+/// equation (25) with the nut angle and (24) with the screw angle.
+pub fn relative_angular_velocities(p: &BallscrewParams, c: &Condition, omega_m: f64) -> (f64, f64) {
+    let an = c.contact_angle_nut_rad;
+    let as_ = c.contact_angle_screw_rad;
+    let w_bn = -ball_speed_ratio(p, an) * omega_m * an.cos();
+    let w_bs = (omega_m - ball_speed_ratio(p, as_) * omega_m) * as_.cos();
+    (w_bn, w_bs)
+}
+
+/// Wei and Lin's ratio omega_BS / omega_BN (equation 19); documented, not used by the model.
+pub fn wei_lin_ratio(p: &BallscrewParams, c: &Condition) -> f64 {
+    let (an, as_) = (c.contact_angle_nut_rad, c.contact_angle_screw_rad);
+    let delta = p.ball_diameter_m / p.screw_diameter_m;
+    let tb = p.lead_angle_rad.tan();
+    (1.0 + delta * an.cos()) * (as_.cos() + tb * as_.sin())
+        / ((1.0 - delta * as_.cos()) * (an.cos() + tb * an.sin()))
+}
+
+/// Sliding speeds per unit motor speed (m/s per rad/s) at the nut and the screw contacts:
+/// equations (18) and (17) solved for the linear speeds, with the nut contact on the diameter
+/// d_n = D_s + D and the screw contact on D_s - D.
+pub fn sliding_speed_per_motor_speed(p: &BallscrewParams, c: &Condition) -> (f64, f64) {
+    let (w_bn, w_bs) = relative_angular_velocities(p, c, 1.0);
+    let r_nut = 0.5 * (p.screw_diameter_m + p.ball_diameter_m);
+    let r_screw = 0.5 * (p.screw_diameter_m - p.ball_diameter_m);
+    (w_bn.abs() * r_nut, w_bs.abs() * r_screw)
+}
+
+/// Friction multiplier of a contact running at `angle_rad`: 1 + kappa |alpha - alpha_design|.
+pub fn conformity_factor(f: &ContactFriction, angle_rad: f64) -> f64 {
+    1.0 + f.conformity_per_rad * (angle_rad - f.design_angle_rad).abs()
+}
+
+/// One contact, reduced to what the step loop needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ContactLoad {
+    law: Stribeck,
+    /// Sliding speed per unit motor speed after the jam, m/s per rad/s.
+    speed_per_omega: f64,
+    /// Conformity factor, dimensionless.
+    gain: f64,
+}
+
+impl ContactLoad {
+    #[inline]
+    fn force_and_slope(&self, omega_abs: f64) -> (f64, f64) {
+        let (f, s) = self.law.force_and_slope(self.speed_per_omega * omega_abs);
+        (self.gain * f, self.gain * s * self.speed_per_omega)
+    }
+}
+
+/// Torques the ballscrew loads the motor with, N m.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoadTorque {
+    /// Friction (contacts and pre-load) reflected to the motor, N m; same sign as the speed.
+    pub friction_nm: f64,
+    /// External axial force reflected to the motor, N m.
+    pub external_nm: f64,
+    /// d(friction + external)/d omega, N m s/rad (for the semi-implicit step).
+    pub slope_nm_s_per_rad: f64,
+}
+
+/// The ballscrew as the motor sees it under one operating condition; rebuilt when a fault
+/// changes the condition, so the step loop only evaluates two Stribeck laws.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ballscrew {
+    nut: ContactLoad,
+    screw: ContactLoad,
+    /// Pre-load drag mu F_pf, N.
+    preload_drag_n: f64,
+    /// Lead over 2 pi, m/rad.
+    lead_per_rad: f64,
+    efficiency: f64,
+    load_factor: f64,
+    external_force_n: f64,
+    regularisation_rad_s: f64,
+}
+
+impl Ballscrew {
+    /// The screw described by `p` and `f` in condition `c`.
+    pub fn new(p: &BallscrewParams, f: &FrictionParams, c: &Condition) -> Self {
+        let (k_nut, k_screw) = sliding_speed_per_motor_speed(p, c);
+        Self {
+            nut: ContactLoad {
+                law: Stribeck::new(&f.nut, c.stribeck_factor),
+                speed_per_omega: k_nut * (1.0 - c.jam_nut),
+                gain: conformity_factor(&f.nut, c.contact_angle_nut_rad),
+            },
+            screw: ContactLoad {
+                law: Stribeck::new(&f.screw, c.stribeck_factor),
+                speed_per_omega: k_screw * (1.0 - c.jam_screw),
+                gain: conformity_factor(&f.screw, c.contact_angle_screw_rad),
+            },
+            preload_drag_n: p.preload_friction_coefficient * p.preload_n,
+            lead_per_rad: p.lead_m / (2.0 * PI),
+            efficiency: c.efficiency,
+            load_factor: c.load_factor,
+            external_force_n: c.external_force_n,
+            regularisation_rad_s: f.regularisation_speed_rad_s,
+        }
+    }
+
+    /// Nut travel for a screw rotation of `theta_m_rad`, m.
+    pub fn position_m(&self, theta_m_rad: f64) -> f64 {
+        self.lead_per_rad * theta_m_rad
+    }
+
+    /// Friction force magnitude summed over the contacts and pre-load at motor speed
+    /// `omega_m` (rad/s), N, before the load factor and reflection.
+    pub fn end_friction_n(&self, omega_m: f64) -> f64 {
+        let w = omega_m.abs();
+        self.preload_drag_n + self.nut.force_and_slope(w).0 + self.screw.force_and_slope(w).0
+    }
+
+    /// Load torques at motor speed `omega_m`, rad/s.
+    #[inline]
+    pub fn torque(&self, omega_m: f64) -> LoadTorque {
+        let w = omega_m.abs();
+        let (f_nut, s_nut) = self.nut.force_and_slope(w);
+        let (f_screw, s_screw) = self.screw.force_and_slope(w);
+        let reflect = self.load_factor * self.lead_per_rad / self.efficiency;
+        let (dir, ddir) = smooth_sign(omega_m, self.regularisation_rad_s);
+        let magnitude = reflect * (self.preload_drag_n + f_nut + f_screw);
+        let friction_nm = dir * magnitude;
+        // d/dw (dir * m(|w|)) = ddir * m + |dir| * m'(|w|); the Stribeck fall makes m' negative.
+        let slope = ddir * magnitude + dir.abs() * reflect * (s_nut + s_screw);
+        // An external force is reflected through 1/eta when the motor drives against it and
+        // through eta when it back-drives the motor; blended smoothly through standstill.
+        let force = self.load_factor * self.external_force_n;
+        let motoring = 0.5 * (1.0 + dir * force.signum());
+        let eff = motoring / self.efficiency + (1.0 - motoring) * self.efficiency;
+        LoadTorque {
+            friction_nm,
+            external_nm: force * self.lead_per_rad * eff,
+            slope_nm_s_per_rad: slope,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::Params;
+
+    fn setup() -> (Params, Condition) {
+        let p = Params::default();
+        let c = Condition::from_params(&p.ballscrew);
+        (p, c)
+    }
+
+    #[test]
+    fn kinematics_by_hand_at_40_degrees() {
+        let (p, c) = setup();
+        // omega_b/omega_m = (16 - 3.15 sin 40) cos 7 / 16 = 0.86687
+        let r = ball_speed_ratio(&p.ballscrew, c.contact_angle_nut_rad);
+        let hand = (16.0 - 3.15 * 40f64.to_radians().sin()) * 7f64.to_radians().cos() / 16.0;
+        assert!((r - hand).abs() < 1e-12 && (r - 0.86687).abs() < 1e-4);
+        let (bn, bs) = relative_angular_velocities(&p.ballscrew, &c, 100.0);
+        assert!((bn + 100.0 * hand * 40f64.to_radians().cos()).abs() < 1e-9);
+        assert!((bs - 100.0 * (1.0 - hand) * 40f64.to_radians().cos()).abs() < 1e-9);
+        // The nut contact slides much faster than the screw contact.
+        let (kn, ks) = sliding_speed_per_motor_speed(&p.ballscrew, &c);
+        assert!(kn > 5.0 * ks && ks > 0.0);
+        // Equation 19 disagrees with (24)/(25): it is not used (docs/model.md).
+        assert!((wei_lin_ratio(&p.ballscrew, &c) - (bs / bn).abs()).abs() > 0.5);
+    }
+
+    #[test]
+    fn friction_opposes_motion_and_vanishes_at_standstill() {
+        let (p, c) = setup();
+        let b = Ballscrew::new(&p.ballscrew, &p.friction, &c);
+        let zero = b.torque(0.0);
+        assert_eq!(zero.friction_nm, 0.0);
+        assert!(zero.slope_nm_s_per_rad.is_finite() && zero.slope_nm_s_per_rad > 0.0);
+        for k in 1..2000 {
+            let w = f64::from(k) * 0.2;
+            let pos = b.torque(w).friction_nm;
+            let neg = b.torque(-w).friction_nm;
+            assert!(pos > 0.0 && pos.is_finite(), "w={w}");
+            assert!((pos + neg).abs() < 1e-9 * pos, "odd in speed at w={w}");
+        }
+    }
+
+    #[test]
+    fn breakaway_spike_then_viscous_rise() {
+        let (p, c) = setup();
+        let b = Ballscrew::new(&p.ballscrew, &p.friction, &c);
+        // Just above the regularisation band friction is near breakaway, far above the level at
+        // 30 rad/s where the Stribeck fall is complete, and it then rises with speed.
+        let low = b.torque(0.5).friction_nm;
+        let mid = b.torque(30.0).friction_nm;
+        let high = b.torque(300.0).friction_nm;
+        assert!(low > 3.0 * mid, "{low} {mid}");
+        assert!(high > 5.0 * mid);
+        let raised = Ballscrew::new(
+            &p.ballscrew,
+            &p.friction,
+            &Condition {
+                stribeck_factor: 2.0,
+                ..c
+            },
+        );
+        assert!(raised.torque(0.5).friction_nm > 1.5 * low);
+        assert!((raised.torque(300.0).friction_nm - high).abs() < 1e-6 * high);
+    }
+
+    #[test]
+    fn efficiency_and_load_factor_scale_the_reflected_torque() {
+        let (p, c) = setup();
+        let t80 = Ballscrew::new(&p.ballscrew, &p.friction, &c)
+            .torque(100.0)
+            .friction_nm;
+        let t40 = Ballscrew::new(
+            &p.ballscrew,
+            &p.friction,
+            &Condition {
+                efficiency: 0.4,
+                ..c
+            },
+        );
+        assert!((t40.torque(100.0).friction_nm / t80 - 2.0).abs() < 1e-12);
+        let g = Ballscrew::new(
+            &p.ballscrew,
+            &p.friction,
+            &Condition {
+                load_factor: 1.2,
+                ..c
+            },
+        );
+        assert!((g.torque(100.0).friction_nm / t80 - 1.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn external_force_through_efficiency_both_ways() {
+        let (p, c) = setup();
+        let b = Ballscrew::new(
+            &p.ballscrew,
+            &p.friction,
+            &Condition {
+                external_force_n: 1000.0,
+                ..c
+            },
+        );
+        let lead = 5e-3 / (2.0 * PI);
+        assert!((b.torque(50.0).external_nm - 1000.0 * lead / 0.8).abs() < 1e-5);
+        assert!((b.torque(-50.0).external_nm - 1000.0 * lead * 0.8).abs() < 1e-5);
+    }
+
+    #[test]
+    fn full_jam_holds_the_contact_at_breakaway() {
+        let (p, c) = setup();
+        let j = Ballscrew::new(
+            &p.ballscrew,
+            &p.friction,
+            &Condition {
+                jam_screw: 1.0,
+                ..c
+            },
+        );
+        let g = conformity_factor(&p.friction.screw, c.contact_angle_screw_rad);
+        let free = Ballscrew::new(&p.ballscrew, &p.friction, &c);
+        // At 300 rad/s the jammed screw contact contributes its breakaway force times g.
+        let (_, ks) = sliding_speed_per_motor_speed(&p.ballscrew, &c);
+        let screw_free = g * Stribeck::new(&p.friction.screw, 1.0)
+            .force_and_slope(ks * 300.0)
+            .0;
+        let diff = j.end_friction_n(300.0) - free.end_friction_n(300.0);
+        assert!((diff - (g * p.friction.screw.breakaway_n - screw_free)).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,173 @@
+//! Field-oriented control: a speed PI feeding a q-current reference, dq current PIs with
+//! decoupling feed-forward, current and voltage limits, anti-windup by conditional integration.
+
+use super::params::DriveParams;
+use super::pmsm::Pmsm;
+use nalgebra::Vector2;
+
+/// A discrete PI controller (forward-Euler integral).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pi {
+    /// Proportional gain.
+    pub kp: f64,
+    /// Integral gain, per second.
+    pub ki: f64,
+    /// Integrator state, in the output's unit.
+    pub integral: f64,
+}
+
+impl Pi {
+    /// A PI with gains `kp`, `ki` and an empty integrator.
+    pub fn new(kp: f64, ki: f64) -> Self {
+        Self {
+            kp,
+            ki,
+            integral: 0.0,
+        }
+    }
+
+    /// The output for error `e` if the integrator advanced by one period `ts`, and that new
+    /// integrator value; the caller commits it only when the output is not limited.
+    #[inline]
+    fn propose(&self, e: f64, ts: f64) -> (f64, f64) {
+        let integral = self.integral + self.ki * ts * e;
+        (self.kp * e + integral, integral)
+    }
+}
+
+/// What the controller commands for one period.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Command {
+    /// dq voltage applied over the period, V.
+    pub v_dq: Vector2<f64>,
+    /// q-current reference, A.
+    pub iq_ref_a: f64,
+    /// The speed loop asked for more than the current limit.
+    pub current_limited: bool,
+    /// The current loops asked for more than the inverter's voltage.
+    pub voltage_saturated: bool,
+}
+
+/// The cascaded speed and current controller of Figure 5.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Foc {
+    /// Speed loop: rad/s error -> A.
+    pub speed: Pi,
+    /// d-current loop: A error -> V.
+    pub d: Pi,
+    /// q-current loop: A error -> V.
+    pub q: Pi,
+    motor: Pmsm,
+    ts: f64,
+    current_limit_a: f64,
+    voltage_limit_v: f64,
+}
+
+impl Foc {
+    /// Tuning rule: current PIs cancel the winding pole (Kp = L wc, Ki = R wc) for a first-order
+    /// current loop of bandwidth wc; the speed PI has Kp = J ws / Kt and its zero at
+    /// `speed_pi_zero_ratio` x ws, for a speed loop of bandwidth about ws.
+    pub fn new(drive: &DriveParams, motor: Pmsm, inertia_kg_m2: f64) -> Self {
+        let wc = drive.current_bandwidth_rad_s;
+        let ws = drive.speed_bandwidth_rad_s;
+        let kt = 1.5 * motor.pole_pairs * motor.flux_wb;
+        let kp_w = inertia_kg_m2 * ws / kt;
+        Self {
+            speed: Pi::new(kp_w, kp_w * ws * drive.speed_pi_zero_ratio),
+            d: Pi::new(motor.ld_h * wc, motor.rs_ohm * wc),
+            q: Pi::new(motor.lq_h * wc, motor.rs_ohm * wc),
+            motor,
+            ts: drive.sample_time_s(),
+            current_limit_a: drive.effective_current_limit_a(),
+            voltage_limit_v: drive.voltage_limit_v(),
+        }
+    }
+
+    /// One control period: speed reference and measured speed (mechanical, rad/s), measured dq
+    /// currents (A) and electrical speed (rad/s) in, the voltage to apply out. id* = 0.
+    #[inline]
+    pub fn step(
+        &mut self,
+        speed_ref: f64,
+        speed: f64,
+        i_dq: &Vector2<f64>,
+        omega_e: f64,
+    ) -> Command {
+        let lim = self.current_limit_a;
+        let (iq_raw, speed_int) = self.speed.propose(speed_ref - speed, self.ts);
+        let current_limited = iq_raw.abs() > lim;
+        let iq_ref = iq_raw.clamp(-lim, lim);
+        // Conditional integration: hold the integrator while the limit is pushing against it.
+        if !current_limited || (iq_raw - iq_ref) * (speed_ref - speed) < 0.0 {
+            self.speed.integral = speed_int;
+        }
+
+        let m = &self.motor;
+        let (ed, eq) = (-i_dq.x, iq_ref - i_dq.y);
+        let (ud, d_int) = self.d.propose(ed, self.ts);
+        let (uq, q_int) = self.q.propose(eq, self.ts);
+        // Decoupling feed-forward of the rotational EMF terms of equations (4)-(5).
+        let v = Vector2::new(
+            ud - omega_e * m.lq_h * i_dq.y,
+            uq + omega_e * (m.ld_h * i_dq.x + m.flux_wb),
+        );
+        let norm = v.norm();
+        let voltage_saturated = norm > self.voltage_limit_v;
+        let v_dq = if voltage_saturated {
+            v * (self.voltage_limit_v / norm)
+        } else {
+            self.d.integral = d_int;
+            self.q.integral = q_int;
+            v
+        };
+        Command {
+            v_dq,
+            iq_ref_a: iq_ref,
+            current_limited,
+            voltage_saturated,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::Params;
+
+    fn foc() -> Foc {
+        let p = Params::default();
+        Foc::new(&p.drive, Pmsm::new(&p.motor), 0.0138)
+    }
+
+    #[test]
+    fn gains_follow_the_tuning_rule() {
+        let f = foc();
+        assert!((f.q.kp - 7.4e-3 * 2000.0).abs() < 1e-12);
+        assert!((f.q.ki - 1.1 * 2000.0).abs() < 1e-9);
+        assert!((f.speed.kp - 0.0138 * 100.0 / 1.6).abs() < 1e-5);
+        assert!((f.speed.ki - f.speed.kp * 25.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn current_limit_clamps_and_holds_the_integrator() {
+        let mut f = foc();
+        let mut last = 0.0;
+        for _ in 0..1000 {
+            let c = f.step(1000.0, 0.0, &Vector2::zeros(), 0.0);
+            assert!(c.current_limited && (c.iq_ref_a - 28.7).abs() < 1e-12);
+            last = f.speed.integral;
+        }
+        // Without anti-windup the integral would be ki x 0.1 s x 1000 rad/s = 2156 A.
+        assert!(last < 30.0, "integrator wound up to {last}");
+    }
+
+    #[test]
+    fn voltage_limit_scales_to_the_circle() {
+        let mut f = foc();
+        let we = 2000.0;
+        let c = f.step(400.0, 0.0, &Vector2::new(0.0, 50.0), we);
+        assert!(c.voltage_saturated);
+        assert!((c.v_dq.norm() - 1100.0 / 3f64.sqrt()).abs() < 1e-9);
+        assert_eq!(f.q.integral, 0.0);
+    }
+}

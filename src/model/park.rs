@@ -1,0 +1,64 @@
+//! Park transform (equation 3) and its inverse (equation 12), amplitude-invariant.
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+use std::f64::consts::FRAC_PI_3;
+
+const TWO_THIRDS_PI: f64 = 2.0 * FRAC_PI_3;
+
+/// abc -> dq0 at electrical angle `theta_e_rad` (equation 3, with its 2/3 factor).
+pub fn park(abc: &Vector3<f64>, theta_e_rad: f64) -> Vector3<f64> {
+    let (sa, ca) = theta_e_rad.sin_cos();
+    let (sb, cb) = (theta_e_rad - TWO_THIRDS_PI).sin_cos();
+    let (sc, cc) = (theta_e_rad + TWO_THIRDS_PI).sin_cos();
+    let m = Matrix3::new(ca, cb, cc, -sa, -sb, -sc, 0.5, 0.5, 0.5);
+    m * abc * (2.0 / 3.0)
+}
+
+/// dq0 -> abc at electrical angle `theta_e_rad` (equation 12).
+pub fn inverse_park(dq0: &Vector3<f64>, theta_e_rad: f64) -> Vector3<f64> {
+    let (sa, ca) = theta_e_rad.sin_cos();
+    let (sb, cb) = (theta_e_rad - TWO_THIRDS_PI).sin_cos();
+    let (sc, cc) = (theta_e_rad + TWO_THIRDS_PI).sin_cos();
+    let m = Matrix3::new(ca, -sa, 1.0, cb, -sb, 1.0, cc, -sc, 1.0);
+    m * dq0
+}
+
+/// Phase currents of a balanced machine (zero-sequence 0) from its dq currents, A.
+pub fn phase_currents(i_dq: &Vector2<f64>, theta_e_rad: f64) -> Vector3<f64> {
+    inverse_park(&Vector3::new(i_dq.x, i_dq.y, 0.0), theta_e_rad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_is_identity() {
+        for k in 0..100 {
+            let theta = -7.0 + 0.37 * f64::from(k);
+            let dq0 = Vector3::new(1.5 - 0.1 * f64::from(k), 3.0, 0.25);
+            let back = park(&inverse_park(&dq0, theta), theta);
+            assert!(
+                (back - dq0).norm() < 1e-12,
+                "theta {theta}: {back:?} vs {dq0:?}"
+            );
+            let abc = Vector3::new(2.0, -0.5, 0.7 + 0.01 * f64::from(k));
+            assert!((inverse_park(&park(&abc, theta), theta) - abc).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn amplitude_invariant() {
+        // A pure q current of 10 A makes phase currents of 10 A peak, phase a lagging -sin.
+        let i = Vector2::new(0.0, 10.0);
+        let mut peak: f64 = 0.0;
+        for k in 0..3600 {
+            let theta = f64::from(k).to_radians() / 10.0;
+            let abc = phase_currents(&i, theta);
+            assert!((abc.x - (-10.0 * theta.sin())).abs() < 1e-12);
+            assert!(abc.sum().abs() < 1e-12);
+            peak = peak.max(abc.x.abs());
+        }
+        assert!((peak - 10.0).abs() < 1e-3);
+    }
+}

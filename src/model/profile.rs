@@ -1,0 +1,147 @@
+//! Speed demand: a piecewise-linear profile in time, with the paper's trapezoid as a builder.
+
+/// The paper's cycle: the motor starts at 1 s; this project's ramp rate and the start of the
+/// ramp down (the paper gives neither) keep the steady window 2-19 s clear of both ramps.
+pub mod paper_cycle {
+    /// Motor starts turning, s.
+    pub const START_S: f64 = 1.0;
+    /// Ramp rate, rpm/s (3000 rpm in 0.5 s).
+    pub const ACCEL_RPM_PER_S: f64 = 6000.0;
+    /// Ramp down starts, s.
+    pub const DECEL_START_S: f64 = 19.0;
+    /// Cycle length, s (a landing-gear extension).
+    pub const DURATION_S: f64 = 20.0;
+    /// The steady-state window starts this long after the motor starts, s (the paper: 2 s).
+    pub const SETTLE_S: f64 = 1.0;
+}
+
+/// Piecewise-linear speed demand; holds the first value before its first point and the last
+/// value after its last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedProfile {
+    /// (time s, mechanical speed rad/s), strictly increasing in time.
+    points: Vec<(f64, f64)>,
+    /// Segment the last look-up fell in: runs advance monotonically, so look-ups are O(1).
+    cursor: usize,
+}
+
+/// Why a list of points is not a profile.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProfileError {
+    /// Fewer than two points.
+    #[error("a profile needs at least two points")]
+    TooFewPoints,
+    /// Times not strictly increasing.
+    #[error("point {index}: time {time_s} s is not after the previous point's")]
+    NotIncreasing {
+        /// Index of the offending point.
+        index: usize,
+        /// Its time, s.
+        time_s: f64,
+    },
+}
+
+impl SpeedProfile {
+    /// A profile through `points` (time s, speed rad/s).
+    pub fn new(points: Vec<(f64, f64)>) -> Result<Self, ProfileError> {
+        if points.len() < 2 {
+            return Err(ProfileError::TooFewPoints);
+        }
+        for (index, w) in points.windows(2).enumerate() {
+            if !(w[1].0 > w[0].0) {
+                return Err(ProfileError::NotIncreasing {
+                    index: index + 1,
+                    time_s: w[1].0,
+                });
+            }
+        }
+        Ok(Self { points, cursor: 0 })
+    }
+
+    /// The paper's cycle: standstill until `start_s`, ramp at `accel_rad_s2` to `speed_rad_s`,
+    /// hold, ramp down from `decel_start_s`, standstill to `duration_s`.
+    pub fn trapezoid(
+        speed_rad_s: f64,
+        start_s: f64,
+        accel_rad_s2: f64,
+        decel_start_s: f64,
+        duration_s: f64,
+    ) -> Result<Self, ProfileError> {
+        let ramp = speed_rad_s.abs() / accel_rad_s2;
+        let mut pts = vec![
+            (0.0, 0.0),
+            (start_s, 0.0),
+            (start_s + ramp, speed_rad_s),
+            (decel_start_s, speed_rad_s),
+        ];
+        pts.push((decel_start_s + ramp, 0.0));
+        if duration_s > decel_start_s + ramp {
+            pts.push((duration_s, 0.0));
+        }
+        pts.dedup_by(|b, a| a.0 == b.0 && a.1 == b.1);
+        Self::new(pts)
+    }
+
+    /// The points, (time s, speed rad/s).
+    pub fn points(&self) -> &[(f64, f64)] {
+        &self.points
+    }
+
+    /// Time of the last point, s.
+    pub fn end_s(&self) -> f64 {
+        self.points[self.points.len() - 1].0
+    }
+
+    /// Demand at time `t_s`, rad/s.
+    #[inline]
+    pub fn at(&mut self, t_s: f64) -> f64 {
+        let p = &self.points;
+        if t_s < p[self.cursor].0 {
+            self.cursor = 0;
+        }
+        while self.cursor + 1 < p.len() && t_s >= p[self.cursor + 1].0 {
+            self.cursor += 1;
+        }
+        let (t0, w0) = p[self.cursor];
+        if self.cursor + 1 == p.len() || t_s <= t0 {
+            return w0;
+        }
+        let (t1, w1) = p[self.cursor + 1];
+        w0 + (w1 - w0) * (t_s - t0) / (t1 - t0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trapezoid_shape() {
+        let w = 314.159;
+        let mut p = SpeedProfile::trapezoid(w, 1.0, 628.318, 19.0, 20.0).unwrap();
+        assert_eq!(p.at(0.5), 0.0);
+        assert!((p.at(1.25) - w / 2.0).abs() < 1e-3);
+        assert_eq!(p.at(10.0), w);
+        assert!((p.at(19.25) - w / 2.0).abs() < 1e-3);
+        assert_eq!(p.at(19.9), 0.0);
+        assert_eq!(p.at(25.0), 0.0);
+        // Going back in time works too (cursor reset).
+        assert!((p.at(1.25) - w / 2.0).abs() < 1e-3);
+        assert_eq!(p.end_s(), 20.0);
+    }
+
+    #[test]
+    fn reversal_and_errors() {
+        let mut p = SpeedProfile::new(vec![(0.0, 0.0), (1.0, 100.0), (2.0, -100.0)]).unwrap();
+        assert!((p.at(1.5)).abs() < 1e-12);
+        assert_eq!(p.at(2.0), -100.0);
+        assert_eq!(
+            SpeedProfile::new(vec![(0.0, 1.0)]),
+            Err(ProfileError::TooFewPoints)
+        );
+        assert!(matches!(
+            SpeedProfile::new(vec![(0.0, 1.0), (0.0, 2.0)]),
+            Err(ProfileError::NotIncreasing { index: 1, .. })
+        ));
+    }
+}

@@ -1,0 +1,446 @@
+//! Scenario files (`scenarios/*.toml`): model parameters, speed profile, fault schedule and
+//! output options, read with serde and validated against physical ranges. Files use rpm,
+//! degrees and percent; everything past this module is SI.
+
+pub mod error;
+mod validate;
+
+pub use error::ScenarioError;
+
+use crate::analysis::summary::Windows;
+use crate::model::params::Params;
+use crate::model::profile::{SpeedProfile, paper_cycle};
+use crate::twin::TwinConfig;
+use crate::twin::faults::{Contact, Fault, FaultKind};
+use crate::twin::sensors::NoiseConfig;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+const RPM: f64 = std::f64::consts::PI / 30.0;
+
+/// The built-in default scenario: the paper's 3000 rpm cycle on a healthy actuator.
+pub const DEFAULT_SCENARIO_TOML: &str = include_str!("../../scenarios/paper_3000rpm.toml");
+
+/// A scenario file as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    description: Option<String>,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default)]
+    params: toml::Table,
+    profile: ProfileFile,
+    #[serde(default)]
+    windows: Option<WindowsFile>,
+    #[serde(default)]
+    noise: NoiseFile,
+    #[serde(default)]
+    faults: Vec<FaultFile>,
+    #[serde(default)]
+    output: OutputOptions,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+enum ProfileFile {
+    Trapezoid {
+        speed_rpm: f64,
+        #[serde(default = "d_start")]
+        start_s: f64,
+        #[serde(default = "d_accel")]
+        accel_rpm_per_s: f64,
+        #[serde(default = "d_decel")]
+        decel_start_s: f64,
+        #[serde(default = "d_duration")]
+        duration_s: f64,
+    },
+    Points {
+        /// [time s, speed rpm] pairs.
+        points: Vec<[f64; 2]>,
+    },
+}
+
+fn d_start() -> f64 {
+    paper_cycle::START_S
+}
+fn d_accel() -> f64 {
+    paper_cycle::ACCEL_RPM_PER_S
+}
+fn d_decel() -> f64 {
+    paper_cycle::DECEL_START_S
+}
+fn d_duration() -> f64 {
+    paper_cycle::DURATION_S
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WindowsFile {
+    start_s: [f64; 2],
+    steady_s: [f64; 2],
+}
+
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NoiseFile {
+    #[serde(default)]
+    current_a: f64,
+    #[serde(default)]
+    speed_rpm: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum FaultName {
+    ContactAngle,
+    EfficiencyDrop,
+    Jam,
+    Gust,
+    AxialForce,
+    Stribeck,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ContactName {
+    Nut,
+    Screw,
+    Both,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FaultFile {
+    kind: FaultName,
+    at_s: f64,
+    #[serde(default)]
+    ramp_s: f64,
+    #[serde(default)]
+    until_s: Option<f64>,
+    #[serde(default)]
+    contact: Option<ContactName>,
+    #[serde(default)]
+    shift_deg: Option<f64>,
+    #[serde(default)]
+    drop_pct: Option<f64>,
+    #[serde(default)]
+    severity: Option<f64>,
+    #[serde(default)]
+    factor: Option<f64>,
+    #[serde(default)]
+    force_n: Option<f64>,
+}
+
+/// Output options of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputOptions {
+    /// CSV decimation: one row every this many control periods.
+    #[serde(default = "d_every")]
+    pub csv_every: u64,
+}
+
+fn d_every() -> u64 {
+    10
+}
+
+impl Default for OutputOptions {
+    fn default() -> Self {
+        Self {
+            csv_every: d_every(),
+        }
+    }
+}
+
+/// A validated scenario, ready to run.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Where it came from.
+    pub file: PathBuf,
+    /// Name (the file stem unless given).
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The twin's configuration.
+    pub config: TwinConfig,
+    /// How long to run, s.
+    pub duration_s: f64,
+    /// Feature windows.
+    pub windows: Windows,
+    /// Output options.
+    pub output: OutputOptions,
+}
+
+impl Scenario {
+    /// Reads and validates the scenario at `path`.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let src = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: path.to_path_buf(),
+            field: None,
+            line: None,
+            message: format!("cannot read the file: {e}"),
+        })?;
+        Self::parse(&src, path)
+    }
+
+    /// The built-in default scenario.
+    pub fn builtin_default() -> Self {
+        Self::parse(
+            DEFAULT_SCENARIO_TOML,
+            Path::new("<built-in>/paper_3000rpm.toml"),
+        )
+        .expect("the built-in scenario is valid")
+    }
+
+    /// Parses and validates scenario text `src`; `file` names it in errors.
+    pub fn parse(src: &str, file: &Path) -> Result<Self, ScenarioError> {
+        let err = |field: Option<String>, message: String| {
+            let line = field.as_deref().and_then(|f| error::line_of(src, f));
+            ScenarioError {
+                file: file.to_path_buf(),
+                field,
+                line,
+                message,
+            }
+        };
+        let raw: File = toml::from_str(src).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| src[..s.start.min(src.len())].matches('\n').count() + 1);
+            ScenarioError {
+                file: file.to_path_buf(),
+                field: None,
+                line,
+                message: one_line(e.message()),
+            }
+        })?;
+        let params = Params::with_overrides(&raw.params).map_err(|e| {
+            let msg = e.message();
+            // The toml crate ends value errors with "in `a.b`"; lift that into the field.
+            let (text, path) = match msg.rsplit_once("\nin `") {
+                Some((t, p)) => (
+                    t.to_string(),
+                    Some(format!("params.{}", p.trim_end().trim_end_matches('`'))),
+                ),
+                None => (msg.to_string(), Some("params".to_string())),
+            };
+            err(path, one_line(&text))
+        })?;
+        validate::params(&params).map_err(|(f, m)| err(Some(f), m))?;
+
+        let (profile, duration_s, default_windows) =
+            build_profile(&raw.profile).map_err(|(f, m)| err(Some(f), m))?;
+        let windows = match raw.windows {
+            Some(w) => Windows {
+                start_s: (w.start_s[0], w.start_s[1]),
+                steady_s: (w.steady_s[0], w.steady_s[1]),
+            },
+            None => default_windows,
+        };
+        validate::windows(&windows, duration_s).map_err(|(f, m)| err(Some(f), m))?;
+        let noise = NoiseConfig {
+            current_a: raw.noise.current_a,
+            speed_rad_s: raw.noise.speed_rpm * RPM,
+        };
+        validate::noise(&raw.noise.current_a, &raw.noise.speed_rpm)
+            .map_err(|(f, m)| err(Some(f), m))?;
+        let faults = raw
+            .faults
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                build_fault(f, duration_s)
+                    .map_err(|(field, m)| err(Some(format!("faults[{i}].{field}")), m))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        if raw.output.csv_every == 0 {
+            return Err(err(
+                Some("output.csv_every".into()),
+                "0 is outside 1 to 2^64-1 control periods".into(),
+            ));
+        }
+        let name = raw.name.unwrap_or_else(|| {
+            file.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        });
+        Ok(Self {
+            file: file.to_path_buf(),
+            name,
+            description: raw.description.unwrap_or_default(),
+            config: TwinConfig {
+                params,
+                profile,
+                faults,
+                noise,
+                seed: raw.seed,
+            },
+            duration_s,
+            windows,
+            output: raw.output,
+        })
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.trim().replace('\n', "; ")
+}
+
+type FieldError = (String, String);
+
+fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldError> {
+    use validate::range;
+    match *p {
+        ProfileFile::Trapezoid {
+            speed_rpm,
+            start_s,
+            accel_rpm_per_s,
+            decel_start_s,
+            duration_s,
+        } => {
+            range("profile.duration_s", duration_s, 0.001, 86_400.0, "s")?;
+            range("profile.speed_rpm", speed_rpm, -10_000.0, 10_000.0, "rpm")?;
+            range(
+                "profile.start_s",
+                start_s,
+                0.0,
+                duration_s,
+                "s (0 to the duration)",
+            )?;
+            range(
+                "profile.accel_rpm_per_s",
+                accel_rpm_per_s,
+                1.0,
+                1e6,
+                "rpm/s",
+            )?;
+            let ramp = speed_rpm.abs() / accel_rpm_per_s;
+            range(
+                "profile.decel_start_s",
+                decel_start_s,
+                start_s + ramp,
+                duration_s,
+                "s (end of the ramp up to the duration)",
+            )?;
+            let prof = SpeedProfile::trapezoid(
+                speed_rpm * RPM,
+                start_s,
+                accel_rpm_per_s * RPM,
+                decel_start_s,
+                duration_s,
+            )
+            .map_err(|e| ("profile".to_string(), e.to_string()))?;
+            let w = Windows::for_trapezoid(start_s, ramp, decel_start_s);
+            Ok((prof, duration_s, w))
+        }
+        ProfileFile::Points { ref points } => {
+            for (i, pt) in points.iter().enumerate() {
+                range(
+                    &format!("profile.points[{i}]"),
+                    pt[0],
+                    0.0,
+                    86_400.0,
+                    "s (time)",
+                )?;
+                range(
+                    &format!("profile.points[{i}]"),
+                    pt[1],
+                    -10_000.0,
+                    10_000.0,
+                    "rpm (speed)",
+                )?;
+            }
+            let prof = SpeedProfile::new(points.iter().map(|p| (p[0], p[1] * RPM)).collect())
+                .map_err(|e| ("profile.points".to_string(), e.to_string()))?;
+            let end = prof.end_s();
+            let start = points.iter().find(|p| p[1] != 0.0).map_or(0.0, |p| p[0]);
+            let settle = (start + paper_cycle::SETTLE_S).min(end);
+            let w = Windows {
+                start_s: (0.0, settle),
+                steady_s: (settle, end),
+            };
+            Ok((prof, end, w))
+        }
+    }
+}
+
+fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {
+    use validate::range;
+    range("at_s", f.at_s, 0.0, duration_s, "s (within the run)")?;
+    range("ramp_s", f.ramp_s, 0.0, duration_s, "s")?;
+    if let Some(u) = f.until_s {
+        range(
+            "until_s",
+            u,
+            f.at_s,
+            duration_s,
+            "s (after at_s, within the run)",
+        )?;
+    }
+    let need = |name: &str, v: Option<f64>| {
+        v.ok_or_else(|| {
+            (
+                name.to_string(),
+                format!("missing; a {:?} fault needs it", f.kind),
+            )
+        })
+    };
+    let contact = |default: Option<Contact>| match (f.contact, default) {
+        (Some(ContactName::Nut), _) => Ok(Contact::Nut),
+        (Some(ContactName::Screw), _) => Ok(Contact::Screw),
+        (Some(ContactName::Both), _) => Ok(Contact::Both),
+        (None, Some(c)) => Ok(c),
+        (None, None) => Err((
+            "contact".to_string(),
+            "missing; one of \"nut\", \"screw\", \"both\"".to_string(),
+        )),
+    };
+    let kind = match f.kind {
+        FaultName::ContactAngle => {
+            let shift = need("shift_deg", f.shift_deg)?;
+            range("shift_deg", shift, -20.0, 20.0, "deg")?;
+            FaultKind::ContactAngle {
+                contact: contact(None)?,
+                shift_rad: shift.to_radians(),
+            }
+        }
+        FaultName::EfficiencyDrop => {
+            let d = need("drop_pct", f.drop_pct)?;
+            range("drop_pct", d, 0.0, 99.0, "percentage points")?;
+            FaultKind::EfficiencyDrop { drop: d / 100.0 }
+        }
+        FaultName::Jam => {
+            let s = need("severity", f.severity)?;
+            range("severity", s, 0.0, 1.0, "(0 onset, 1 full jam)")?;
+            FaultKind::Jam {
+                contact: contact(Some(Contact::Both))?,
+                severity: s,
+            }
+        }
+        FaultName::Gust => {
+            let k = f.factor.unwrap_or(1.2);
+            range("factor", k, 0.0, 10.0, "(load factor)")?;
+            FaultKind::LoadFactor { factor: k }
+        }
+        FaultName::AxialForce => {
+            let n = need("force_n", f.force_n)?;
+            range("force_n", n, -1e6, 1e6, "N")?;
+            FaultKind::AxialForce { force_n: n }
+        }
+        FaultName::Stribeck => {
+            let k = need("factor", f.factor)?;
+            range("factor", k, 0.0, 100.0, "(multiplier on Fs)")?;
+            FaultKind::Stribeck { factor: k }
+        }
+    };
+    Ok(Fault {
+        kind,
+        at_s: f.at_s,
+        ramp_s: f.ramp_s,
+        until_s: f.until_s,
+    })
+}

@@ -1,0 +1,238 @@
+//! The twin: motor, drive, ballscrew and sensors composed and stepped in fixed time steps,
+//! with faults applied to the screw's condition as the run goes.
+
+pub mod faults;
+pub mod sensors;
+
+use crate::model::ballscrew::{Ballscrew, Condition};
+use crate::model::controller::Foc;
+use crate::model::mechanics::total_inertia_kg_m2;
+use crate::model::params::Params;
+use crate::model::park::phase_currents;
+use crate::model::pmsm::Pmsm;
+use crate::model::profile::SpeedProfile;
+use faults::{Fault, FaultSchedule};
+use nalgebra::{Vector2, Vector3};
+use sensors::{NoiseConfig, Sensors};
+
+/// Everything a run needs, in SI units.
+#[derive(Debug, Clone)]
+pub struct TwinConfig {
+    /// Model parameters.
+    pub params: Params,
+    /// Speed demand.
+    pub profile: SpeedProfile,
+    /// Scheduled faults.
+    pub faults: Vec<Fault>,
+    /// Sensor noise.
+    pub noise: NoiseConfig,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+}
+
+/// One control period's worth of signals, taken at its start.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    /// Simulated time, s.
+    pub t_s: f64,
+    /// Speed demand, rad/s (mechanical).
+    pub speed_ref_rad_s: f64,
+    /// Actual speed, rad/s (mechanical).
+    pub speed_rad_s: f64,
+    /// True dq currents, A.
+    pub i_dq: Vector2<f64>,
+    /// Measured dq currents, A.
+    pub i_dq_meas: Vector2<f64>,
+    /// Electrical angle, rad.
+    pub theta_e_rad: f64,
+    /// Applied dq voltage, V.
+    pub v_dq: Vector2<f64>,
+    /// q-current reference, A.
+    pub iq_ref_a: f64,
+    /// Electromagnetic torque, N m.
+    pub torque_nm: f64,
+    /// Friction torque at the motor, N m.
+    pub friction_torque_nm: f64,
+    /// External-load torque at the motor, N m.
+    pub load_torque_nm: f64,
+    /// Nut position, m.
+    pub position_m: f64,
+    /// Speed loop held at the current limit this period.
+    pub current_limited: bool,
+    /// Inverter voltage limit reached this period.
+    pub voltage_saturated: bool,
+}
+
+impl Sample {
+    /// Measured phase currents (ia, ib, ic), A.
+    pub fn phase_currents(&self) -> Vector3<f64> {
+        phase_currents(&self.i_dq_meas, self.theta_e_rad)
+    }
+}
+
+/// The running twin.
+#[derive(Debug, Clone)]
+pub struct Twin {
+    params: Params,
+    motor: Pmsm,
+    foc: Foc,
+    screw: Ballscrew,
+    base: Condition,
+    condition: Condition,
+    profile: SpeedProfile,
+    faults: FaultSchedule,
+    sensors: Sensors,
+    inertia_kg_m2: f64,
+    viscous_nm_s_per_rad: f64,
+    ts: f64,
+    substeps: u32,
+    /// Control periods done.
+    k: u64,
+    /// (id A, iq A).
+    i: Vector2<f64>,
+    /// Mechanical speed, rad/s.
+    omega: f64,
+    /// Mechanical angle, rad.
+    theta: f64,
+}
+
+impl Twin {
+    /// A twin at standstill at t = 0.
+    pub fn new(cfg: TwinConfig) -> Self {
+        let p = cfg.params;
+        let motor = Pmsm::new(&p.motor);
+        let inertia = total_inertia_kg_m2(&p.motor, &p.ballscrew);
+        let base = Condition::from_params(&p.ballscrew);
+        let mut faults = FaultSchedule::new(cfg.faults);
+        let condition = faults.condition_at(0.0, &base);
+        Self {
+            foc: Foc::new(&p.drive, motor, inertia),
+            screw: Ballscrew::new(&p.ballscrew, &p.friction, &condition),
+            base,
+            condition,
+            profile: cfg.profile,
+            faults,
+            sensors: Sensors::new(cfg.noise, cfg.seed),
+            inertia_kg_m2: inertia,
+            viscous_nm_s_per_rad: p.motor.viscous_nm_s_per_rad,
+            ts: p.drive.sample_time_s(),
+            substeps: p.drive.substeps.max(1),
+            motor,
+            params: p,
+            k: 0,
+            i: Vector2::zeros(),
+            omega: 0.0,
+            theta: 0.0,
+        }
+    }
+
+    /// The parameters the twin was built with.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The screw's condition now, faults included.
+    pub fn condition(&self) -> &Condition {
+        &self.condition
+    }
+
+    /// The speed profile.
+    pub fn profile(&self) -> &SpeedProfile {
+        &self.profile
+    }
+
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.k as f64 * self.ts
+    }
+
+    /// Control period, s.
+    pub fn sample_time_s(&self) -> f64 {
+        self.ts
+    }
+
+    /// Adds a fault now or later (the dashboard's injections).
+    pub fn inject(&mut self, fault: Fault) {
+        let now = self.time_s();
+        self.faults.push(fault, now);
+    }
+
+    /// Advances one control period and returns the signals at its start.
+    #[inline]
+    pub fn step(&mut self) -> Sample {
+        // Time from the step count, so that long runs do not accumulate rounding.
+        let t = self.k as f64 * self.ts;
+        if let Some(c) = self.faults.update(t, &self.base) {
+            if c != self.condition {
+                self.condition = c;
+                self.screw = Ballscrew::new(&self.params.ballscrew, &self.params.friction, &c);
+            }
+        }
+        let pp = self.motor.pole_pairs;
+        let speed_ref = self.profile.at(t);
+        let theta_e = pp * self.theta;
+        let meas = self.sensors.measure(&self.i, theta_e, self.omega);
+        let cmd = self.foc.step(
+            speed_ref,
+            meas.speed_rad_s,
+            &meas.i_dq,
+            pp * meas.speed_rad_s,
+        );
+
+        let load0 = self.screw.torque(self.omega);
+        let sample = Sample {
+            t_s: t,
+            speed_ref_rad_s: speed_ref,
+            speed_rad_s: self.omega,
+            i_dq: self.i,
+            i_dq_meas: meas.i_dq,
+            theta_e_rad: theta_e,
+            v_dq: cmd.v_dq,
+            iq_ref_a: cmd.iq_ref_a,
+            torque_nm: self.motor.torque_nm(&self.i),
+            friction_torque_nm: load0.friction_nm,
+            load_torque_nm: load0.external_nm,
+            position_m: self.screw.position_m(self.theta),
+            current_limited: cmd.current_limited,
+            voltage_saturated: cmd.voltage_saturated,
+        };
+
+        let h = self.ts / f64::from(self.substeps);
+        let mut load = load0;
+        for n in 0..self.substeps {
+            if n > 0 {
+                load = self.screw.torque(self.omega);
+            }
+            self.advance(&cmd.v_dq, &load, h);
+        }
+        self.k += 1;
+        sample
+    }
+
+    /// One integration step of length `h` (s) with the voltage held (zero-order hold):
+    /// classical RK4 for the currents at frozen speed, then a linearly implicit Euler step for
+    /// the speed, which stays stable however steep friction is around standstill.
+    #[inline]
+    fn advance(&mut self, v: &Vector2<f64>, load: &crate::model::ballscrew::LoadTorque, h: f64) {
+        let m = &self.motor;
+        let we = m.pole_pairs * self.omega;
+        let i0 = self.i;
+        let k1 = m.current_derivative(&i0, v, we);
+        let k2 = m.current_derivative(&(i0 + k1 * (0.5 * h)), v, we);
+        let k3 = m.current_derivative(&(i0 + k2 * (0.5 * h)), v, we);
+        let k4 = m.current_derivative(&(i0 + k3 * h), v, we);
+        let i1 = i0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+
+        let te = m.torque_nm(&((i0 + i1) * 0.5));
+        let b = self.viscous_nm_s_per_rad;
+        let accel =
+            (te - load.friction_nm - load.external_nm - b * self.omega) / self.inertia_kg_m2;
+        // Only the stabilising (positive) part of the slope is taken implicitly; the Stribeck
+        // fall's negative slope stays explicit so the denominator never drops below 1.
+        let stiff = (load.slope_nm_s_per_rad + b).max(0.0) / self.inertia_kg_m2;
+        let omega1 = self.omega + h * accel / (1.0 + h * stiff);
+        self.theta += 0.5 * h * (self.omega + omega1);
+        self.omega = omega1;
+        self.i = i1;
+    }
+}
