@@ -40,7 +40,7 @@ impl AtomicCsv {
     /// Writes `s` if it is the first of its group of `every` samples; the first error is kept
     /// and reported by [`commit`](Self::commit).
     pub fn row(&mut self, s: &Sample, every: u64) {
-        let keep = self.count % every == 0;
+        let keep = self.count.is_multiple_of(every);
         self.count += 1;
         if !keep || self.error.is_some() {
             return;

@@ -83,7 +83,7 @@ mod tests {
         let v = m.steady_voltage(&i, we);
         assert!(m.current_derivative(&i, &v, we).norm() < 1e-9);
         // Hand check: back-EMF at 3000 rpm is 942.5 rad/s x 0.3556 Wb = 335.1 V.
-        assert!((v.y - (1.1 * 9.6 + we * (7.4e-3 * -1.0 + 0.355556))).abs() < 1e-9);
+        assert!((v.y - (1.1 * 9.6 + we * (-7.4e-3 + 0.355556))).abs() < 1e-9);
         assert!((we * 0.355556 - 335.1).abs() < 0.1);
     }
 }

@@ -48,7 +48,8 @@ impl SpeedProfile {
             return Err(ProfileError::TooFewPoints);
         }
         for (index, w) in points.windows(2).enumerate() {
-            if !(w[1].0 > w[0].0) {
+            // NaN times fail too.
+            if w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater) {
                 return Err(ProfileError::NotIncreasing {
                     index: index + 1,
                     time_s: w[1].0,

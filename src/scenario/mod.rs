@@ -219,7 +219,7 @@ impl Scenario {
             }
         })?;
         let params = Params::with_overrides(&raw.params).map_err(|e| {
-            let msg = e.message();
+            let msg = e.to_string();
             // The toml crate ends value errors with "in `a.b`"; lift that into the field.
             let (text, path) = match msg.rsplit_once("\nin `") {
                 Some((t, p)) => (
@@ -227,6 +227,14 @@ impl Scenario {
                     Some(format!("params.{}", p.trim_end().trim_end_matches('`'))),
                 ),
                 None => (msg.to_string(), Some("params".to_string())),
+            };
+            // An unknown key is the offending field itself, one level below the table.
+            let unknown = text
+                .strip_prefix("unknown field `")
+                .and_then(|r| r.split('`').next());
+            let path = match (path, unknown) {
+                (Some(p), Some(k)) => Some(format!("{p}.{k}")),
+                (p, _) => p,
             };
             err(path, one_line(&text))
         })?;

@@ -162,11 +162,11 @@ impl Twin {
     pub fn step(&mut self) -> Sample {
         // Time from the step count, so that long runs do not accumulate rounding.
         let t = self.k as f64 * self.ts;
-        if let Some(c) = self.faults.update(t, &self.base) {
-            if c != self.condition {
-                self.condition = c;
-                self.screw = Ballscrew::new(&self.params.ballscrew, &self.params.friction, &c);
-            }
+        if let Some(c) = self.faults.update(t, &self.base)
+            && c != self.condition
+        {
+            self.condition = c;
+            self.screw = Ballscrew::new(&self.params.ballscrew, &self.params.friction, &c);
         }
         let pp = self.motor.pole_pairs;
         let speed_ref = self.profile.at(t);

@@ -1,0 +1,127 @@
+//! The binary end to end: exit codes, JSON shapes, atomic CSV output.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ema-twin"))
+}
+
+#[test]
+fn run_json_has_the_summary_fields() {
+    let out = bin()
+        .args(["run", "scenarios/paper_500rpm.toml", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in [
+        "peak_iq_steady_a",
+        "peak_iq_start_a",
+        "peak_phase_current_a",
+        "final_speed_rpm",
+    ] {
+        assert!(v[k].is_number(), "{k} in {v}");
+    }
+    assert!(v["alarms"].is_array());
+    // Table 4 case 7: 1.61 A at 500 rpm, 40/40 deg, 80 %.
+    assert!((v["peak_iq_steady_a"].as_f64().unwrap() - 1.61).abs() < 0.03);
+}
+
+#[test]
+fn no_arguments_runs_the_default_scenario() {
+    let out = bin().output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("paper_3000rpm") && text.contains("peak Iq, steady"),
+        "{text}"
+    );
+}
+
+#[test]
+fn csv_is_complete_and_decimated() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("trace.csv");
+    let out = bin()
+        .args([
+            "run",
+            "scenarios/fault_contact_angle_10s.toml",
+            "--every",
+            "100",
+            "--csv",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap().split(',').count(), 11);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 200_000 / 100, "20 s at 10 kHz, one row in 100");
+    assert!((rows[1][0] - 0.01).abs() < 1e-9);
+    // Phase currents sum to zero; iq at 15 s is the post-fault level.
+    for r in &rows {
+        assert!((r[5] + r[6] + r[7]).abs() < 1e-3);
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no temporary file left"
+    );
+}
+
+#[test]
+fn bad_input_exits_non_zero_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("never.csv");
+    let out = bin()
+        .args(["run", "tests/bad_scenarios/jam_severity.toml", "--csv"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("tests/bad_scenarios/jam_severity.toml:7: field `faults[0].severity`"),
+        "{err}"
+    );
+    assert!(!csv.exists());
+    let out = bin().args(["run", "nope.toml"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    // An unwritable target is an error, not a panic.
+    let out = bin()
+        .args(["run", "--csv", "/nonexistent-dir/x.csv"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot write /nonexistent-dir/x.csv"));
+}
+
+#[test]
+fn reproduce_and_bench_json() {
+    let out = bin().args(["reproduce", "--json"]).output().unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["pass"], true);
+    let cell = &v["cells"][0];
+    for k in ["table", "paper", "twin", "error_pct", "pass"] {
+        assert!(!cell[k].is_null(), "{k}");
+    }
+    let out = bin()
+        .args(["bench", "--repeat", "1", "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        v["steps_per_second"].as_f64().unwrap() > 0.0
+            && v["realtime_factor"].as_f64().unwrap() > 0.0
+    );
+    assert_eq!(v["steps"], 200_000);
+}

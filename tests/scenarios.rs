@@ -1,0 +1,109 @@
+//! Scenario files: every shipped one is valid; each malformed one gives its clear error.
+
+use ema_twin::analysis::reproduce::paper_cycle;
+use ema_twin::scenario::Scenario;
+use std::path::Path;
+
+#[test]
+fn shipped_scenarios_are_valid_and_the_default_is_the_paper_cycle() {
+    let mut n = 0;
+    for e in std::fs::read_dir("scenarios").unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            Scenario::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 10, "paper cases and one scenario per fault type: {n}");
+    let d = Scenario::builtin_default();
+    let (cfg, duration, windows) = paper_cycle(3000.0);
+    assert_eq!(d.config.params, cfg.params);
+    assert_eq!(d.config.profile, cfg.profile);
+    assert_eq!((d.duration_s, d.windows), (duration, windows));
+}
+
+/// (file, expected line, text the message must contain)
+const CATALOGUE: &[(&str, Option<usize>, &[&str])] = &[
+    ("unknown_field.toml", Some(1), &["unknown field `speeed`"]),
+    (
+        "efficiency_out_of_range.toml",
+        Some(2),
+        &[
+            "params.ballscrew.efficiency_pct",
+            "150 is outside the allowed range 1 to 100 %",
+        ],
+    ),
+    (
+        "wrong_type.toml",
+        Some(2),
+        &[
+            "params.motor.resistance_ohm",
+            "invalid type: string \"one\", expected f64",
+        ],
+    ),
+    (
+        "fault_outside_run.toml",
+        Some(8),
+        &[
+            "faults[0].at_s",
+            "25 is outside the allowed range 0 to 20 s (within the run)",
+        ],
+    ),
+    (
+        "jam_severity.toml",
+        Some(7),
+        &[
+            "faults[0].severity",
+            "1.5 is outside the allowed range 0 to 1",
+        ],
+    ),
+    (
+        "unknown_param.toml",
+        Some(2),
+        &["params.motor.winding", "unknown field `winding`"],
+    ),
+    (
+        "missing_contact.toml",
+        None,
+        &[
+            "faults[0].contact",
+            "missing; one of \"nut\", \"screw\", \"both\"",
+        ],
+    ),
+    ("syntax.toml", Some(1), &["unclosed table"]),
+    (
+        "points_not_increasing.toml",
+        Some(3),
+        &[
+            "profile.points",
+            "point 2: time 1 s is not after the previous point's",
+        ],
+    ),
+];
+
+#[test]
+fn malformed_scenarios_give_their_errors() {
+    for (file, line, needles) in CATALOGUE {
+        let path = Path::new("tests/bad_scenarios").join(file);
+        let e = Scenario::load(&path).expect_err(file);
+        let text = e.to_string();
+        assert!(
+            text.starts_with(&path.display().to_string()),
+            "{file}: {text}"
+        );
+        assert_eq!(e.line, *line, "{file}: {text}");
+        for n in *needles {
+            assert!(text.contains(n), "{file}: `{text}` lacks `{n}`");
+        }
+    }
+}
+
+#[test]
+fn missing_file_is_named() {
+    let e = Scenario::load(Path::new("scenarios/nope.toml")).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("scenarios/nope.toml: cannot read the file"),
+        "{e}"
+    );
+}
