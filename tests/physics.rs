@@ -336,3 +336,48 @@ fn voltage_saturation_is_reported_on_a_small_dc_link() {
     let (sum, _) = run_cycle(3000.0, vec![], |_| {});
     assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
 }
+
+#[test]
+fn injecting_mid_run_equals_scheduling() {
+    use ema_twin::analysis::reproduce::paper_cycle;
+    use ema_twin::twin::Twin;
+    let f = Fault {
+        kind: FaultKind::Jam {
+            contact: Contact::Nut,
+            severity: 0.7,
+        },
+        at_s: 10.0,
+        ramp_s: 0.5,
+        until_s: Some(14.0),
+    };
+    let (_, scheduled) = run_cycle(1500.0, vec![f], |_| {});
+    let (cfg, _, _) = paper_cycle(1500.0);
+    let mut twin = Twin::new(cfg);
+    let mut injected = Vec::new();
+    for k in 0..200_000 {
+        if k == 90_000 {
+            twin.inject(f);
+        }
+        injected.push(twin.step());
+    }
+    assert!(
+        injected == scheduled,
+        "an injection at 9 s of a fault starting at 10 s changes nothing else"
+    );
+    let (cfg, _, _) = paper_cycle(1500.0);
+    let mut twin = Twin::new(cfg);
+    let mut late = Vec::new();
+    for k in 0..200_000 {
+        if k == 100_000 {
+            twin.inject(Fault {
+                at_s: twin.time_s(),
+                ..f
+            });
+        }
+        late.push(twin.step());
+    }
+    assert!(
+        late == scheduled,
+        "an injection at the current time acts at once"
+    );
+}

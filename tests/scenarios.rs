@@ -107,3 +107,50 @@ fn missing_file_is_named() {
         "{e}"
     );
 }
+
+/// Shipped scenarios of the paper's cases: (file, table, case).
+const PAPER_SCENARIOS: &[(&str, u32, usize)] = &[
+    ("paper_3000rpm.toml", 4, 1),
+    ("paper_1500rpm.toml", 4, 4),
+    ("paper_500rpm.toml", 4, 7),
+    ("table5_70pct_3000rpm.toml", 5, 1),
+    ("table6_degrading_35_43.toml", 6, 1),
+    ("table7_degrading_35pct.toml", 7, 1),
+    ("table8_faulty_25pct.toml", 8, 3),
+    ("table9_jam_both.toml", 9, 1),
+    ("table9_jam_screw.toml", 9, 2),
+    ("table9_jam_nut.toml", 9, 3),
+    ("table10_gust_masks_degradation.toml", 10, 1),
+    ("table10_degrading_65pct.toml", 10, 2),
+];
+
+#[test]
+fn paper_scenarios_give_the_paper_values() {
+    use ema_twin::analysis::reproduce::{JAM_TOLERANCE_PCT, TOLERANCE_PCT, cases};
+    use ema_twin::analysis::summary::run;
+    let all = cases();
+    for &(file, table, case) in PAPER_SCENARIOS {
+        let sc = Scenario::load(&Path::new("scenarios").join(file)).unwrap();
+        let paper = all.iter().find(|c| c.0 == table && c.1 == case).unwrap().3;
+        let mut twin = ema_twin::twin::Twin::new(sc.config.clone());
+        let got = run(&mut twin, sc.duration_s, sc.windows, |_| {}).peak_iq_steady_a;
+        let tol = if table == 9 {
+            JAM_TOLERANCE_PCT
+        } else {
+            TOLERANCE_PCT
+        };
+        let err = (got - paper) / paper * 100.0;
+        assert!(
+            err.abs() <= tol,
+            "{file}: paper {paper} A (table {table} case {case}), twin {got:.3} A ({err:+.2} %)"
+        );
+    }
+}
+
+#[test]
+fn ramp_down_defaults_to_one_second_before_the_end() {
+    let src = "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 600\nduration_s = 8.0\n";
+    let s = Scenario::parse(src, Path::new("short.toml")).unwrap();
+    assert_eq!(s.duration_s, 8.0);
+    assert_eq!(s.windows.steady_s, (2.0, 7.0));
+}

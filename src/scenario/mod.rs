@@ -53,8 +53,9 @@ enum ProfileFile {
         start_s: f64,
         #[serde(default = "d_accel")]
         accel_rpm_per_s: f64,
-        #[serde(default = "d_decel")]
-        decel_start_s: f64,
+        /// Default: one second before the end, as in the paper's cycle (19 s of 20 s).
+        #[serde(default)]
+        decel_start_s: Option<f64>,
         #[serde(default = "d_duration")]
         duration_s: f64,
     },
@@ -69,9 +70,6 @@ fn d_start() -> f64 {
 }
 fn d_accel() -> f64 {
     paper_cycle::ACCEL_RPM_PER_S
-}
-fn d_decel() -> f64 {
-    paper_cycle::DECEL_START_S
 }
 fn d_duration() -> f64 {
     paper_cycle::DURATION_S
@@ -327,6 +325,8 @@ fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldE
                 "rpm/s",
             )?;
             let ramp = speed_rpm.abs() / accel_rpm_per_s;
+            let decel_start_s = decel_start_s
+                .unwrap_or(duration_s - (paper_cycle::DURATION_S - paper_cycle::DECEL_START_S));
             range(
                 "profile.decel_start_s",
                 decel_start_s,

@@ -1,0 +1,62 @@
+//! The step loop allocates nothing, with faults ramping and sensor noise on.
+
+use ema_twin::analysis::reproduce::paper_cycle;
+use ema_twin::twin::Twin;
+use ema_twin::twin::faults::{Contact, Fault, FaultKind};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn stepping_allocates_nothing() {
+    let (mut cfg, _, _) = paper_cycle(1500.0);
+    cfg.noise.current_a = 0.05;
+    cfg.noise.speed_rad_s = 0.1;
+    cfg.faults = vec![
+        Fault {
+            kind: FaultKind::Jam {
+                contact: Contact::Screw,
+                severity: 0.5,
+            },
+            at_s: 3.0,
+            ramp_s: 2.0,
+            until_s: Some(6.0),
+        },
+        Fault {
+            kind: FaultKind::ContactAngle {
+                contact: Contact::Nut,
+                shift_rad: 0.05,
+            },
+            at_s: 4.0,
+            ramp_s: 0.0,
+            until_s: None,
+        },
+    ];
+    let mut twin = Twin::new(cfg);
+    let before = ALLOCATIONS.with(Cell::get);
+    let mut iq = 0.0;
+    for _ in 0..80_000 {
+        iq += twin.step().i_dq.y;
+    }
+    let after = ALLOCATIONS.with(Cell::get);
+    assert!(iq.is_finite());
+    assert_eq!(after - before, 0, "allocations during 8 s of stepping");
+}
