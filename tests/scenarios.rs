@@ -24,7 +24,7 @@ fn shipped_scenarios_are_valid_and_the_default_is_the_paper_cycle() {
 
 /// (file, expected line, text the message must contain)
 const CATALOGUE: &[(&str, Option<usize>, &[&str])] = &[
-    ("unknown_field.toml", Some(1), &["unknown field `speeed`"]),
+    ("unknown_field.toml", Some(4), &["unknown field `speeed`"]),
     (
         "efficiency_out_of_range.toml",
         Some(2),

@@ -206,9 +206,25 @@ impl Scenario {
             }
         };
         let raw: File = toml::from_str(src).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| src[..s.start.min(src.len())].matches('\n').count() + 1);
+            let mut at = e.span().map(|s| s.start.min(src.len()));
+            // Inside a tagged table the parser points at the table; find the unknown key in it.
+            let unknown = e
+                .message()
+                .strip_prefix("unknown field `")
+                .and_then(|r| r.split('`').next());
+            if let (Some(span), Some(key)) = (e.span(), unknown) {
+                let from = span.start.min(src.len());
+                let key_line = src[from..]
+                    .match_indices(&format!("\n{key}"))
+                    .map(|(i, _)| from + i + 1)
+                    .find(|&i| {
+                        src[i + key.len()..]
+                            .trim_start_matches([' ', '\t'])
+                            .starts_with('=')
+                    });
+                at = key_line.or(at);
+            }
+            let line = at.map(|a| src[..a].matches('\n').count() + 1);
             ScenarioError {
                 file: file.to_path_buf(),
                 field: None,
