@@ -1,4 +1,11 @@
 //! Features of runs and the reproduction of the paper's tables.
 
+pub mod crossval;
+pub mod dataset;
+pub mod health;
+pub mod identify;
+pub mod knn;
+pub mod protocol;
+pub mod queries;
 pub mod reproduce;
 pub mod summary;

@@ -1,7 +1,10 @@
-//! The command line: `run`, `reproduce`, `bench`. With no command, a headless run of the
+//! The command line: `run`, `reproduce`, `bench`, `dataset`, `classify`. With no command, a headless run of the
 //! built-in default scenario (the dashboard will take that place).
 
-mod csv;
+mod atomic;
+mod classify;
+mod plots;
+mod trace;
 
 use crate::analysis::reproduce::{Reproduction, paper_cycle, reproduce};
 use crate::analysis::summary::{Summary, run};
@@ -43,6 +46,51 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Generate the health-state dataset of the paper's Table 3 (parallel, deterministic).
+    Dataset {
+        /// Output CSV (written atomically).
+        #[arg(long, default_value = "dataset.csv")]
+        out: PathBuf,
+        /// Number of runs.
+        #[arg(long, default_value_t = crate::analysis::dataset::DEFAULT_RUNS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_000_000))]
+        runs: usize,
+        /// Seed of the condition draws.
+        #[arg(long, default_value_t = crate::analysis::dataset::DEFAULT_SEED)]
+        seed: u64,
+        /// Worker threads (0 = one per core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+    },
+    /// Cross-validate k-NN on a dataset (paper protocol and improved), or classify the paper's queries.
+    Classify {
+        /// Dataset CSV (default: the shipped assets/dataset.csv).
+        #[arg(long)]
+        data: Option<PathBuf>,
+        /// Neighbourhood size.
+        #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+        k: usize,
+        /// Neighbourhood size of the improved protocol.
+        #[arg(long, default_value_t = 3, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+        k_improved: usize,
+        /// Cross-validation folds.
+        #[arg(long, default_value_t = 10)]
+        folds: usize,
+        /// Seed of the fold shuffle.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// How a tied vote is broken.
+        #[arg(long, value_enum, default_value_t = crate::analysis::knn::TieRule::Smallest)]
+        tie: crate::analysis::knn::TieRule,
+        /// Classify the paper's Table 11 queries for k = 1, 2, 3, 5, 10 instead.
+        #[arg(long)]
+        queries: bool,
+        /// Write the confusion matrix and the Figure 21 scatter as SVG into this folder.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Time the paper's 3000 rpm, 20 s cycle on one core.
     Bench {
         /// Runs to time; the fastest is reported.
@@ -67,6 +115,33 @@ pub fn main() -> ExitCode {
         }) => cmd_run(scenario, csv, every, json),
         Some(Command::Reproduce { json }) => cmd_reproduce(json),
         Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
+        Some(Command::Dataset {
+            out,
+            runs,
+            seed,
+            jobs,
+        }) => classify::cmd_dataset(&out, runs, seed, jobs),
+        Some(Command::Classify {
+            data,
+            k,
+            k_improved,
+            folds,
+            seed,
+            tie,
+            queries,
+            plots,
+            json,
+        }) => classify::cmd_classify(&classify::ClassifyArgs {
+            data,
+            k,
+            k_improved,
+            folds,
+            seed,
+            tie,
+            queries,
+            plots,
+            json,
+        }),
     };
     match result {
         Ok(code) => code,
@@ -93,7 +168,7 @@ fn cmd_run(
     let mut twin = Twin::new(scenario.config.clone());
     let summary = match &csv_path {
         Some(out) => {
-            let mut writer = csv::AtomicCsv::create(out)?;
+            let mut writer = trace::TraceCsv::create(out)?;
             let summary = run(&mut twin, scenario.duration_s, scenario.windows, |s| {
                 writer.row(s, every)
             });

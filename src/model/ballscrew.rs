@@ -14,9 +14,9 @@ pub struct Condition {
     pub contact_angle_screw_rad: f64,
     /// Mechanical efficiency, fraction.
     pub efficiency: f64,
-    /// Ball-nut jam severity: 0 free, 1 sliding speed driven to zero.
+    /// Ball-nut jam severity: 0 free, 1 stuck (friction at its breakaway value).
     pub jam_nut: f64,
-    /// Ball-screw jam severity: 0 free, 1 sliding speed driven to zero.
+    /// Ball-screw jam severity: 0 free, 1 stuck (friction at its breakaway value).
     pub jam_screw: f64,
     /// Load factor on the whole reflected load, dimensionless.
     pub load_factor: f64,
@@ -100,18 +100,42 @@ pub fn conformity_factor(f: &ContactFriction, angle_rad: f64) -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ContactLoad {
     law: Stribeck,
-    /// Sliding speed per unit motor speed after the jam, m/s per rad/s.
+    /// Sliding speed per unit motor speed, m/s per rad/s.
     speed_per_omega: f64,
     /// Conformity factor, dimensionless.
     gain: f64,
+    /// Jam severity, 0-1.
+    jam: f64,
 }
 
 impl ContactLoad {
+    /// Force magnitude (N) and its slope in motor speed (N s/rad). A jam drives the contact's
+    /// relative velocity towards zero, where the Stribeck law gives its breakaway value: the
+    /// force moves from its sliding value F towards Fc, F + s (Fc - F), and never below F.
     #[inline]
     fn force_and_slope(&self, omega_abs: f64) -> (f64, f64) {
         let (f, s) = self.law.force_and_slope(self.speed_per_omega * omega_abs);
+        let lift = self.law.breakaway_n - f;
+        let (f, s) = if lift > 0.0 {
+            (f + self.jam * lift, (1.0 - self.jam) * s)
+        } else {
+            (f, s)
+        };
         (self.gain * f, self.gain * s * self.speed_per_omega)
     }
+}
+
+/// Friction at the motor shaft as a function of motor speed (see [`Ballscrew::motor_friction_law`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotorFrictionLaw {
+    /// Coulomb level, N m.
+    pub coulomb_nm: f64,
+    /// Viscous coefficient, N m s/rad.
+    pub viscous_nm_s_per_rad: f64,
+    /// Stribeck excess at standstill, N m.
+    pub stribeck_nm: f64,
+    /// Stribeck speed, rad/s.
+    pub stribeck_speed_rad_s: f64,
 }
 
 /// Torques the ballscrew loads the motor with, N m.
@@ -148,13 +172,15 @@ impl Ballscrew {
         Self {
             nut: ContactLoad {
                 law: Stribeck::new(&f.nut, c.stribeck_factor),
-                speed_per_omega: k_nut * (1.0 - c.jam_nut),
+                speed_per_omega: k_nut,
                 gain: conformity_factor(&f.nut, c.contact_angle_nut_rad),
+                jam: c.jam_nut,
             },
             screw: ContactLoad {
                 law: Stribeck::new(&f.screw, c.stribeck_factor),
-                speed_per_omega: k_screw * (1.0 - c.jam_screw),
+                speed_per_omega: k_screw,
                 gain: conformity_factor(&f.screw, c.contact_angle_screw_rad),
+                jam: c.jam_screw,
             },
             preload_drag_n: p.preload_friction_coefficient * p.preload_n,
             lead_per_rad: p.lead_m / (2.0 * PI),
@@ -175,6 +201,24 @@ impl Ballscrew {
     pub fn end_friction_n(&self, omega_m: f64) -> f64 {
         let w = omega_m.abs();
         self.preload_drag_n + self.nut.force_and_slope(w).0 + self.screw.force_and_slope(w).0
+    }
+
+    /// The friction this screw puts on the motor shaft written as one law in motor speed,
+    /// T(w) = coulomb + viscous w + stribeck exp(-w / w_s) (N m, N m s/rad, N m, rad/s), for
+    /// free contacts; w_s is the contacts' mean Stribeck speed (the calibrated ones are equal).
+    /// This is what friction identification from motor current estimates.
+    pub fn motor_friction_law(&self) -> MotorFrictionLaw {
+        let reflect = self.load_factor * self.lead_per_rad / self.efficiency;
+        let c = |x: &ContactLoad| x.gain * (x.law.breakaway_n - x.law.stribeck_n);
+        let v = |x: &ContactLoad| x.gain * x.law.viscous_n_s_per_m * x.speed_per_omega;
+        let s = |x: &ContactLoad| x.gain * x.law.stribeck_n;
+        let ws = |x: &ContactLoad| x.law.stribeck_velocity_m_s / x.speed_per_omega;
+        MotorFrictionLaw {
+            coulomb_nm: reflect * (self.preload_drag_n + c(&self.nut) + c(&self.screw)),
+            viscous_nm_s_per_rad: reflect * (v(&self.nut) + v(&self.screw)),
+            stribeck_nm: reflect * (s(&self.nut) + s(&self.screw)),
+            stribeck_speed_rad_s: 0.5 * (ws(&self.nut) + ws(&self.screw)),
+        }
     }
 
     /// Load torques at motor speed `omega_m`, rad/s.
@@ -312,6 +356,29 @@ mod tests {
     }
 
     #[test]
+    fn jam_raises_friction_monotonically_with_severity() {
+        let (p, c) = setup();
+        for w in [5.0, 50.0, 314.0] {
+            let mut last = 0.0;
+            for k in 0..=10 {
+                let s = f64::from(k) / 10.0;
+                let b = Ballscrew::new(
+                    &p.ballscrew,
+                    &p.friction,
+                    &Condition {
+                        jam_nut: s,
+                        jam_screw: s,
+                        ..c
+                    },
+                );
+                let t = b.torque(w).friction_nm;
+                assert!(t >= last, "severity {s} at {w} rad/s: {t} < {last}");
+                last = t;
+            }
+        }
+    }
+
+    #[test]
     fn full_jam_holds_the_contact_at_breakaway() {
         let (p, c) = setup();
         let j = Ballscrew::new(
@@ -331,5 +398,20 @@ mod tests {
             .0;
         let diff = j.end_friction_n(300.0) - free.end_friction_n(300.0);
         assert!((diff - (g * p.friction.screw.breakaway_n - screw_free)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn motor_friction_law_matches_the_torque_away_from_standstill() {
+        let (p, c) = setup();
+        let b = Ballscrew::new(&p.ballscrew, &p.friction, &c);
+        let law = b.motor_friction_law();
+        for w in [2.0, 10.0, 100.0, 300.0] {
+            let t = law.coulomb_nm
+                + law.viscous_nm_s_per_rad * w
+                + law.stribeck_nm * (-w / law.stribeck_speed_rad_s).exp();
+            let exact = b.torque(w).friction_nm;
+            // The two contacts' Stribeck speeds differ by under 2 %, so the single-exponential law is close.
+            assert!((t - exact).abs() < 0.01 * exact, "w={w}: {t} vs {exact}");
+        }
     }
 }

@@ -29,7 +29,8 @@ pub enum FaultKind {
         /// Drop, fraction.
         drop: f64,
     },
-    /// Sliding speed at the contact(s) driven towards zero: `severity` 0 (onset) to 1 (full jam).
+    /// Relative velocity at the contact(s) driven towards zero, so friction rises towards its
+    /// breakaway value: `severity` 0 (onset) to 1 (full jam).
     Jam {
         /// Contact(s) affected.
         contact: Contact,

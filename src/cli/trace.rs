@@ -1,37 +1,29 @@
-//! Time-series CSV written to a temporary file beside the target and renamed into place on
-//! success, so an interrupted or failed run never leaves a half-written file.
+//! The time-series CSV of `run --csv`.
 
+use super::atomic::{AtomicFile, with_path};
 use crate::twin::Sample;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
-use tempfile::NamedTempFile;
+use std::io::Write;
+use std::path::Path;
 
 const RAD_S_TO_RPM: f64 = 30.0 / std::f64::consts::PI;
 
 /// Columns, with units.
 pub const HEADER: &str = "time_s,speed_demand_rpm,speed_rpm,id_a,iq_a,ia_a,ib_a,ic_a,friction_torque_nm,load_torque_nm,position_m";
 
-/// A CSV being written.
-pub struct AtomicCsv {
-    target: PathBuf,
-    out: BufWriter<NamedTempFile>,
+/// A trace CSV being written.
+pub struct TraceCsv {
+    file: AtomicFile,
     count: u64,
     error: Option<std::io::Error>,
 }
 
-impl AtomicCsv {
+impl TraceCsv {
     /// Starts a CSV that will become `target`.
     pub fn create(target: &Path) -> Result<Self, std::io::Error> {
-        let dir = match target.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        let tmp = NamedTempFile::new_in(dir).map_err(|e| with_path(e, target))?;
-        let mut out = BufWriter::new(tmp);
-        writeln!(out, "{HEADER}").map_err(|e| with_path(e, target))?;
+        let mut file = AtomicFile::create(target)?;
+        writeln!(file, "{HEADER}").map_err(|e| with_path(e, target))?;
         Ok(Self {
-            target: target.to_path_buf(),
-            out,
+            file,
             count: 0,
             error: None,
         })
@@ -47,7 +39,7 @@ impl AtomicCsv {
         }
         let abc = s.phase_currents();
         let r = writeln!(
-            self.out,
+            self.file,
             "{:.6},{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.7}",
             s.t_s,
             s.speed_ref_rad_s * RAD_S_TO_RPM,
@@ -66,25 +58,11 @@ impl AtomicCsv {
         }
     }
 
-    /// Flushes and renames the file into place; on error the temporary file is removed.
+    /// Renames the file into place, or reports the first write error (and leaves nothing).
     pub fn commit(self) -> Result<(), std::io::Error> {
-        let target = self.target;
         if let Some(e) = self.error {
-            return Err(with_path(e, &target));
+            return Err(with_path(e, self.file.target()));
         }
-        let tmp = self
-            .out
-            .into_inner()
-            .map_err(|e| with_path(e.into_error(), &target))?;
-        tmp.as_file()
-            .sync_all()
-            .map_err(|e| with_path(e, &target))?;
-        tmp.persist(&target)
-            .map_err(|e| with_path(e.error, &target))?;
-        Ok(())
+        self.file.commit()
     }
-}
-
-fn with_path(e: std::io::Error, p: &Path) -> std::io::Error {
-    std::io::Error::new(e.kind(), format!("cannot write {}: {e}", p.display()))
 }

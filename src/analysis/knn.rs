@@ -1,0 +1,222 @@
+//! k-nearest-neighbour classification as in the paper (equation 2: Euclidean distance on the
+//! raw features), with optional standardisation for the improved feature set.
+
+use super::health::HealthClass;
+use serde::{Deserialize, Serialize};
+
+/// How a tie in the vote is broken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum TieRule {
+    /// MATLAB's default ('smallest'): the tied class whose name sorts first
+    /// (Degrading < Faulty < Healthy), which is what the paper's Table 13 shows for even k.
+    #[default]
+    Smallest,
+    /// The tied class holding the nearest of the tied neighbours.
+    Nearest,
+}
+
+/// Class order of the `Smallest` rule: alphabetical, as MATLAB sorts class names.
+fn alphabetical_rank(c: HealthClass) -> usize {
+    match c {
+        HealthClass::Degrading => 0,
+        HealthClass::Faulty => 1,
+        HealthClass::Healthy => 2,
+    }
+}
+
+/// A prediction with its evidence.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Prediction {
+    /// Predicted class.
+    pub class: HealthClass,
+    /// Votes per class, in [`HealthClass::ALL`] order.
+    pub votes: [usize; 3],
+    /// Distance to the nearest training point, in feature units (standardised if the model is).
+    pub nearest_distance: f64,
+}
+
+impl Prediction {
+    /// Vote shares per class, 0-1.
+    pub fn shares(&self) -> [f64; 3] {
+        let n: usize = self.votes.iter().sum();
+        self.votes.map(|v| v as f64 / n.max(1) as f64)
+    }
+}
+
+/// A trained k-NN model.
+#[derive(Debug, Clone)]
+pub struct Knn {
+    dim: usize,
+    /// Training features, row-major, already scaled.
+    x: Vec<f64>,
+    y: Vec<HealthClass>,
+    /// Per-feature (mean, scale); identity for the raw paper protocol.
+    scale: Vec<(f64, f64)>,
+    k: usize,
+    tie: TieRule,
+}
+
+impl Knn {
+    /// Trains on `rows` (each of length `dim`) and labels; `standardise` scales every feature
+    /// to zero mean and unit standard deviation over the training set.
+    pub fn fit(
+        rows: &[Vec<f64>],
+        labels: &[HealthClass],
+        k: usize,
+        tie: TieRule,
+        standardise: bool,
+    ) -> Self {
+        assert!(!rows.is_empty() && rows.len() == labels.len() && k >= 1);
+        let dim = rows[0].len();
+        let n = rows.len() as f64;
+        let scale = (0..dim)
+            .map(|j| {
+                if !standardise {
+                    return (0.0, 1.0);
+                }
+                let mean = rows.iter().map(|r| r[j]).sum::<f64>() / n;
+                let var = rows.iter().map(|r| (r[j] - mean).powi(2)).sum::<f64>() / n;
+                (mean, if var > 0.0 { var.sqrt() } else { 1.0 })
+            })
+            .collect::<Vec<_>>();
+        let x = rows
+            .iter()
+            .flat_map(|r| r.iter().zip(&scale).map(|(v, (m, s))| (v - m) / s))
+            .collect();
+        Self {
+            dim,
+            x,
+            y: labels.to_vec(),
+            scale,
+            k,
+            tie,
+        }
+    }
+
+    /// Neighbourhood size.
+    pub fn k(&self) -> usize {
+        self.k
+    }
+
+    /// Classifies `q` (same features, unscaled).
+    pub fn predict(&self, q: &[f64]) -> Prediction {
+        assert_eq!(q.len(), self.dim);
+        let qs: Vec<f64> = q
+            .iter()
+            .zip(&self.scale)
+            .map(|(v, (m, s))| (v - m) / s)
+            .collect();
+        let mut d: Vec<(f64, usize)> = self
+            .x
+            .chunks_exact(self.dim)
+            .enumerate()
+            .map(|(i, p)| {
+                (
+                    p.iter()
+                        .zip(&qs)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>(),
+                    i,
+                )
+            })
+            .collect();
+        // Equal distances keep training order, so results never depend on the sort.
+        let k = self.k.min(d.len());
+        d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut votes = [0usize; 3];
+        for &(_, i) in &d[..k] {
+            votes[self.y[i].index()] += 1;
+        }
+        let top = *votes.iter().max().expect("three classes");
+        let tied: Vec<HealthClass> = HealthClass::ALL
+            .into_iter()
+            .filter(|c| votes[c.index()] == top)
+            .collect();
+        let class = if tied.len() == 1 {
+            tied[0]
+        } else {
+            match self.tie {
+                TieRule::Smallest => *tied
+                    .iter()
+                    .min_by_key(|c| alphabetical_rank(**c))
+                    .expect("a tie has classes"),
+                TieRule::Nearest => d[..k]
+                    .iter()
+                    .map(|&(_, i)| self.y[i])
+                    .find(|c| tied.contains(c))
+                    .expect("tied class among neighbours"),
+            }
+        };
+        Prediction {
+            class,
+            votes,
+            nearest_distance: d[0].0.sqrt(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use HealthClass::*;
+
+    fn model(k: usize, tie: TieRule) -> Knn {
+        // Hand-made: three Healthy near (0,0), two Degrading near (10,0), one Faulty at (4,0).
+        let rows = vec![
+            vec![0.0, 0.0],
+            vec![0.0, 1.0],
+            vec![1.0, 0.0],
+            vec![10.0, 0.0],
+            vec![10.0, 1.0],
+            vec![4.0, 0.0],
+        ];
+        Knn::fit(
+            &rows,
+            &[Healthy, Healthy, Healthy, Degrading, Degrading, Faulty],
+            k,
+            tie,
+            false,
+        )
+    }
+
+    #[test]
+    fn one_nn_by_hand() {
+        let m = model(1, TieRule::Smallest);
+        let p = m.predict(&[3.6, 0.0]);
+        assert_eq!(p.class, Faulty);
+        assert!((p.nearest_distance - 0.4).abs() < 1e-12);
+        assert_eq!(m.predict(&[9.0, 0.5]).class, Degrading);
+    }
+
+    #[test]
+    fn even_k_ties_follow_the_rule() {
+        // Query at (6, 0): nearest Faulty (2), then Degrading (4) -> 1:1 tie at k = 2.
+        let q = [6.0, 0.0];
+        let smallest = model(2, TieRule::Smallest).predict(&q);
+        assert_eq!(smallest.votes, [0, 1, 1]);
+        assert_eq!(
+            smallest.class, Degrading,
+            "MATLAB order: Degrading before Faulty"
+        );
+        assert_eq!(model(2, TieRule::Nearest).predict(&q).class, Faulty);
+    }
+
+    #[test]
+    fn majority_and_standardisation() {
+        // k = 3 at (2, 0): neighbours (1,0) H, (0,0) H, (4,0) F ... H wins 2:1.
+        let p = model(3, TieRule::Smallest).predict(&[2.0, 0.0]);
+        assert_eq!((p.class, p.votes), (Healthy, [2, 0, 1]));
+        assert_eq!(p.shares(), [2.0 / 3.0, 0.0, 1.0 / 3.0]);
+        // Standardising makes a feature in large units stop dominating.
+        let rows = vec![vec![0.0, 1000.0], vec![1.0, 0.0]];
+        let raw = Knn::fit(&rows, &[Healthy, Faulty], 1, TieRule::Smallest, false);
+        let std = Knn::fit(&rows, &[Healthy, Faulty], 1, TieRule::Smallest, true);
+        let q = [0.1, 600.0];
+        assert_eq!(raw.predict(&q).class, Healthy);
+        assert_eq!(std.predict(&q).class, Healthy);
+        let q = [0.9, 400.0];
+        assert_eq!(raw.predict(&q).class, Faulty);
+        assert_eq!(std.predict(&q).class, Faulty);
+    }
+}

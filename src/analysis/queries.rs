@@ -1,0 +1,114 @@
+//! The paper's Table 11 queries classified for k = 1, 2, 3, 5, 10 beside its Tables 12-13.
+
+use super::dataset::Row;
+use super::health::HealthClass;
+use super::knn::TieRule;
+use super::protocol::Protocol;
+use serde::{Deserialize, Serialize};
+
+/// The paper's queries and predictions, compiled in.
+pub const PAPER_QUERIES_TOML: &str = include_str!("../../assets/paper_queries.toml");
+
+#[derive(Debug, Deserialize)]
+struct File {
+    queries: QueryTable,
+}
+
+#[derive(Debug, Deserialize)]
+struct QueryTable {
+    k: Vec<usize>,
+    rows: Vec<QueryRow>,
+}
+
+#[derive(Debug, Deserialize)]
+struct QueryRow {
+    rpm: f64,
+    iq: f64,
+    predicted: Vec<String>,
+}
+
+/// One query's predictions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct QueryResult {
+    /// Query number (Table 11).
+    pub query: usize,
+    /// Demand speed, rpm.
+    pub rpm: f64,
+    /// Peak Iq, A.
+    pub iq: f64,
+    /// The paper's predictions, one per k.
+    pub paper: Vec<HealthClass>,
+    /// The twin-trained model's predictions, one per k.
+    pub twin: Vec<HealthClass>,
+}
+
+/// The whole comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct QueryComparison {
+    /// Neighbourhood sizes.
+    pub k: Vec<usize>,
+    /// Per query.
+    pub rows: Vec<QueryResult>,
+    /// Predictions equal to the paper's, out of `total`.
+    pub agree: usize,
+    /// Predictions compared.
+    pub total: usize,
+}
+
+/// Classifies the paper's queries with models trained on `rows` (paper protocol).
+pub fn compare(rows: &[Row], tie: TieRule) -> QueryComparison {
+    let f: File = toml::from_str(PAPER_QUERIES_TOML).expect("assets/paper_queries.toml is valid");
+    let models: Vec<_> = f
+        .queries
+        .k
+        .iter()
+        .map(|&k| Protocol::Paper.fit(rows, k, tie))
+        .collect();
+    let mut agree = 0;
+    let mut total = 0;
+    let results = f
+        .queries
+        .rows
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let paper: Vec<HealthClass> = q
+                .predicted
+                .iter()
+                .map(|s| {
+                    s.chars()
+                        .next()
+                        .and_then(HealthClass::from_letter)
+                        .expect("H, D or F")
+                })
+                .collect();
+            let twin: Vec<HealthClass> = models
+                .iter()
+                .map(|m| m.predict(&[q.rpm, q.iq]).class)
+                .collect();
+            agree += paper.iter().zip(&twin).filter(|(a, b)| a == b).count();
+            total += paper.len();
+            QueryResult {
+                query: i + 1,
+                rpm: q.rpm,
+                iq: q.iq,
+                paper,
+                twin,
+            }
+        })
+        .collect();
+    QueryComparison {
+        k: f.queries.k,
+        rows: results,
+        agree,
+        total,
+    }
+}
+
+/// The paper's published accuracy (section 3.2; validation not stated), 0-1.
+pub fn paper_accuracy() -> f64 {
+    let v: toml::Table = toml::from_str(PAPER_QUERIES_TOML).expect("valid");
+    v["classification"]["accuracy"]
+        .as_float()
+        .expect("accuracy is a number")
+}
