@@ -125,3 +125,64 @@ fn reproduce_and_bench_json() {
     );
     assert_eq!(v["steps"], 200_000);
 }
+
+#[test]
+fn dataset_and_classify_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("d.csv");
+    let out = bin()
+        .args(["dataset", "--runs", "36", "--jobs", "2", "--out"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 37, "header + 36 rows");
+    let out = bin()
+        .args(["classify", "--folds", "3", "--json", "--data"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let acc = v["accuracy"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&acc));
+    let confusion: Vec<Vec<u64>> = serde_json::from_value(v["confusion"].clone()).unwrap();
+    assert_eq!(confusion.iter().flatten().sum::<u64>(), 36);
+    assert_eq!(v["k"], 1);
+    assert!(v["improved"]["accuracy"].is_number());
+    // Plots are written on request.
+    let plots = dir.path().join("plots");
+    let out = bin()
+        .args(["classify", "--plots"])
+        .arg(&plots)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    for f in ["confusion.svg", "scatter.svg", "scatter.csv"] {
+        assert!(
+            std::fs::read_to_string(plots.join(f)).unwrap().len() > 100,
+            "{f}"
+        );
+    }
+    let out = bin()
+        .args(["classify", "--queries", "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["total"], 55);
+    let out = bin()
+        .args(["classify", "--data", "missing.csv"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read missing.csv"));
+}

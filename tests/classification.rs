@@ -1,0 +1,160 @@
+//! The health-state dataset, k-NN classification and friction identification (issue: Table 3,
+//! Tables 11-13, the paper's ~74 %).
+
+use ema_twin::analysis::dataset::{
+    self, DEFAULT_SEED, Subtype, condition, default_dataset, simulate,
+};
+use ema_twin::analysis::health::HealthClass;
+use ema_twin::analysis::knn::TieRule;
+use ema_twin::analysis::protocol::Protocol;
+use ema_twin::analysis::queries;
+use ema_twin::model::ballscrew::{Ballscrew, Condition};
+use ema_twin::model::params::Params;
+
+#[test]
+fn shipped_dataset_is_regenerated_exactly() {
+    let shipped = default_dataset();
+    assert_eq!(shipped.len(), dataset::DEFAULT_RUNS);
+    for i in [0, 7, 19, 50, 333, 500, 666] {
+        let again = simulate(&condition(i, DEFAULT_SEED));
+        assert_eq!(again, shipped[i], "row {i}");
+    }
+}
+
+#[test]
+fn generation_does_not_depend_on_the_thread_count() {
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| dataset::generate(30, 99, || {}))
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    // And through CSV: the text round-trips every float exactly.
+    let mut buf = Vec::new();
+    dataset::write_csv(&one, &mut buf).unwrap();
+    assert_eq!(dataset::read_csv(buf.as_slice()).unwrap(), one);
+}
+
+#[test]
+fn composition_follows_table_3() {
+    let rows = default_dataset();
+    let n = |c| rows.iter().filter(|r| r.class == c).count();
+    assert_eq!(
+        (
+            n(HealthClass::Healthy),
+            n(HealthClass::Degrading),
+            n(HealthClass::Faulty)
+        ),
+        (223, 222, 222)
+    );
+    for r in &rows {
+        let (lo, hi) = match r.subtype {
+            Subtype::Healthy => (70.0, 80.0),
+            Subtype::AngleOffset => (70.0, 80.0),
+            Subtype::LowEfficiency => (35.0, 65.0),
+            Subtype::JamOnset => (15.0, 35.0),
+        };
+        assert!(
+            r.efficiency_pct >= lo && r.efficiency_pct <= hi,
+            "run {}",
+            r.run
+        );
+        let band = if r.subtype == Subtype::Healthy {
+            38.0..=40.0
+        } else {
+            35.0..=43.0
+        };
+        assert!(
+            band.contains(&r.bn_deg) && band.contains(&r.bs_deg),
+            "run {}",
+            r.run
+        );
+        if r.subtype == Subtype::AngleOffset {
+            assert!(!(38.0..=40.0).contains(&r.bn_deg) || !(38.0..=40.0).contains(&r.bs_deg));
+        }
+        assert_eq!(r.subtype == Subtype::JamOnset, r.jam_severity >= 0.8);
+        assert!([500.0, 1500.0, 3000.0].contains(&r.rpm) && [1.0, 1.2].contains(&r.load_factor));
+    }
+}
+
+#[test]
+fn paper_protocol_lands_in_the_papers_band_without_healthy_faulty_confusion() {
+    let rows = default_dataset();
+    let e = Protocol::Paper.evaluate(&rows, 1, TieRule::Smallest, 10, 1);
+    assert!(
+        (0.66..=0.82).contains(&e.accuracy),
+        "accuracy {}",
+        e.accuracy
+    );
+    assert_eq!(e.healthy_faulty_confusions(), 0);
+    assert_eq!(e.confusion.iter().flatten().sum::<usize>(), rows.len());
+    // Same seed, same folds, same answer; the cross-validation is deterministic.
+    assert_eq!(
+        e,
+        Protocol::Paper.evaluate(&rows, 1, TieRule::Smallest, 10, 1)
+    );
+}
+
+#[test]
+fn improved_protocol_beats_the_paper_on_the_same_folds() {
+    let rows = default_dataset();
+    let paper = Protocol::Paper.evaluate(&rows, 3, TieRule::Smallest, 10, 1);
+    let improved = Protocol::Improved.evaluate(&rows, 3, TieRule::Smallest, 10, 1);
+    assert!(improved.accuracy >= 0.90, "improved {}", improved.accuracy);
+    assert!(improved.accuracy > paper.accuracy + 0.1);
+    assert_eq!(improved.healthy_faulty_confusions(), 0);
+}
+
+#[test]
+fn paper_queries_are_classified_like_the_paper_where_it_is_unambiguous() {
+    let q = queries::compare(&default_dataset(), TieRule::Smallest);
+    assert_eq!((q.total, q.rows.len(), q.k), (55, 11, vec![1, 2, 3, 5, 10]));
+    // Query 10 (1850 rpm, 21 A) is Faulty and query 6 (1500 rpm, 12.7 A) Degrading for every k,
+    // as in the paper's Table 13.
+    assert!(q.rows[9].twin.iter().all(|&c| c == HealthClass::Faulty));
+    assert!(q.rows[5].twin.iter().all(|&c| c == HealthClass::Degrading));
+    assert!(q.agree * 10 >= q.total * 7, "{} of {}", q.agree, q.total);
+}
+
+#[test]
+fn friction_identification_recovers_the_true_law() {
+    let p = Params::default();
+    for i in [1, 2, 19, 20, 38, 41] {
+        let c = condition(i, DEFAULT_SEED);
+        assert_eq!(c.class, HealthClass::Healthy);
+        let r = simulate(&c);
+        let truth = Ballscrew::new(
+            &p.ballscrew,
+            &p.friction,
+            &Condition {
+                contact_angle_nut_rad: c.bn_deg.to_radians(),
+                contact_angle_screw_rad: c.bs_deg.to_radians(),
+                efficiency: c.efficiency_pct / 100.0,
+                load_factor: c.load_factor,
+                ..Condition::from_params(&p.ballscrew)
+            },
+        )
+        .motor_friction_law();
+        let rel = |a: f64, b: f64| (a - b).abs() / b;
+        assert!(
+            rel(r.viscous_nm_s_per_rad, truth.viscous_nm_s_per_rad) < 0.01,
+            "run {i} viscous"
+        );
+        assert!(
+            rel(r.stribeck_nm, truth.stribeck_nm) < 0.10,
+            "run {i} Stribeck"
+        );
+        assert!(
+            (r.coulomb_nm - truth.coulomb_nm).abs() < 0.05,
+            "run {i} Coulomb"
+        );
+        // eta / load factor within 1.5 points.
+        assert!(
+            (r.efficiency_est_pct - c.efficiency_pct / c.load_factor).abs() < 1.5,
+            "run {i} efficiency"
+        );
+    }
+}
