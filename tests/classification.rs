@@ -28,7 +28,7 @@ fn generation_does_not_depend_on_the_thread_count() {
             .num_threads(threads)
             .build()
             .unwrap();
-        pool.install(|| dataset::generate(30, 99, || {}))
+        pool.install(|| dataset::generate(30, 99, dataset::Speeds::Paper, || {}))
     };
     let one = run(1);
     assert_eq!(one, run(2));
@@ -157,4 +157,106 @@ fn friction_identification_recovers_the_true_law() {
             "run {i} efficiency"
         );
     }
+}
+
+#[test]
+fn envelope_set_covers_the_operating_range() {
+    let rows = dataset::envelope_dataset();
+    assert_eq!(rows.len(), dataset::ENVELOPE_RUNS);
+    let (lo, hi) = dataset::ENVELOPE_RPM;
+    assert!(rows.iter().all(|r| r.rpm >= lo && r.rpm <= hi));
+    // Every 250 rpm band holds training points of all three classes.
+    for band in 0..11 {
+        let (a, b) = (lo + 250.0 * band as f64, lo + 250.0 * (band + 1) as f64);
+        for c in HealthClass::ALL {
+            assert!(
+                rows.iter().any(|r| r.class == c && r.rpm >= a && r.rpm < b),
+                "{c} in {a}-{b} rpm"
+            );
+        }
+    }
+    assert_eq!(
+        simulate(&dataset::condition_in(
+            17,
+            DEFAULT_SEED,
+            dataset::Speeds::Envelope
+        )),
+        rows[17]
+    );
+}
+
+#[test]
+fn live_classifier_turns_faulty_when_jam_onset_is_injected() {
+    use ema_twin::analysis::reproduce::paper_cycle;
+    use ema_twin::analysis::stream::LiveClassifier;
+    use ema_twin::twin::Twin;
+    use ema_twin::twin::faults::{Contact, Fault, FaultKind};
+    let (cfg, _, _) = paper_cycle(1500.0);
+    let mut twin = Twin::new(cfg);
+    let mut live = LiveClassifier::new(
+        &dataset::envelope_dataset(),
+        5,
+        TieRule::Smallest,
+        twin.sample_time_s(),
+    );
+    let mut before = None;
+    for k in 0..180_000u32 {
+        if k == 80_000 {
+            before = live.state().class();
+            assert!(
+                live.state().steady && !live.state().outside_training,
+                "{:?}",
+                live.state()
+            );
+            // Table 3's Faulty state: efficiency down to 30 % and the contacts near seizure.
+            let now = twin.time_s();
+            twin.inject(Fault {
+                kind: FaultKind::EfficiencyDrop { drop: 0.5 },
+                at_s: now,
+                ramp_s: 0.0,
+                until_s: None,
+            });
+            twin.inject(Fault {
+                kind: FaultKind::Jam {
+                    contact: Contact::Both,
+                    severity: 0.9,
+                },
+                at_s: now,
+                ramp_s: 0.0,
+                until_s: None,
+            });
+        }
+        let s = twin.step();
+        live.push(s.speed_ref_rad_s, s.i_dq_meas.y);
+    }
+    assert!(
+        matches!(before, Some(HealthClass::Healthy | HealthClass::Degrading)),
+        "{before:?}"
+    );
+    let now = live.state();
+    assert_eq!(now.class(), Some(HealthClass::Faulty), "{now:?}");
+    assert!((now.rpm - 1500.0).abs() < 1e-6);
+    let shares = now.prediction.unwrap().shares();
+    assert!((shares.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn live_classifier_flags_points_outside_the_training_data_and_ramps() {
+    use ema_twin::analysis::stream::LiveClassifier;
+    let ts = 1e-4;
+    let mut live = LiveClassifier::new(&dataset::envelope_dataset(), 3, TieRule::Smallest, ts);
+    let feed = |live: &mut LiveClassifier, rpm: f64, iq: f64, secs: f64| {
+        for _ in 0..(secs / ts) as usize {
+            live.push(rpm * std::f64::consts::PI / 30.0, iq);
+        }
+    };
+    feed(&mut live, 1500.0, 4.8, 0.5);
+    assert!(
+        !live.state().steady && live.state().class().is_none(),
+        "not settled yet"
+    );
+    feed(&mut live, 1500.0, 4.8, 1.5);
+    assert!(live.state().steady && !live.state().outside_training);
+    feed(&mut live, 6000.0, 5.0, 2.0);
+    assert!(live.state().outside_training, "{:?}", live.state());
 }

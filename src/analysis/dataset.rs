@@ -141,11 +141,32 @@ fn r2(x: f64) -> f64 {
     (x * 100.0).round() / 100.0
 }
 
-/// The condition of run `i` of a dataset seeded with `seed`.
+/// Which demand speeds a dataset covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Speeds {
+    /// The paper's 500, 1500 and 3000 rpm, in turn.
+    Paper,
+    /// Drawn uniformly over the operating envelope, 250-3000 rpm (the live classifier's
+    /// training set).
+    Envelope,
+}
+
+/// Lowest and highest demand speed of the envelope set, rpm.
+pub const ENVELOPE_RPM: (f64, f64) = (250.0, 3000.0);
+
+/// The condition of run `i` of the paper's dataset seeded with `seed`.
 pub fn condition(i: usize, seed: u64) -> Condition {
+    condition_in(i, seed, Speeds::Paper)
+}
+
+/// The condition of run `i` of a dataset over `speeds` seeded with `seed`.
+pub fn condition_in(i: usize, seed: u64, speeds: Speeds) -> Condition {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(i as u64);
-    let rpm = PAPER_SPEEDS_RPM[i % 3];
+    let rpm = match speeds {
+        Speeds::Paper => PAPER_SPEEDS_RPM[i % 3],
+        Speeds::Envelope => uniform(&mut rng, ENVELOPE_RPM.0, ENVELOPE_RPM.1).round(),
+    };
     let load_factor = if (i / 3) % 2 == 1 { 1.2 } else { 1.0 };
     let class = HealthClass::ALL[(i / 6) % 3];
     let subtype = match class {
@@ -303,13 +324,13 @@ impl Row {
     }
 }
 
-/// Generates `runs` rows seeded with `seed` in parallel on the current rayon pool; `progress`
-/// is called once per finished run (from any thread). Row order is run order.
-pub fn generate(runs: usize, seed: u64, progress: impl Fn() + Sync) -> Vec<Row> {
+/// Generates `runs` rows over `speeds` seeded with `seed` in parallel on the current rayon
+/// pool; `progress` is called once per finished run (from any thread). Row order is run order.
+pub fn generate(runs: usize, seed: u64, speeds: Speeds, progress: impl Fn() + Sync) -> Vec<Row> {
     (0..runs)
         .into_par_iter()
         .map(|i| {
-            let row = simulate(&condition(i, seed));
+            let row = simulate(&condition_in(i, seed, speeds));
             progress();
             row
         })
@@ -337,4 +358,15 @@ pub const DEFAULT_DATASET_CSV: &str = include_str!("../../assets/dataset.csv");
 /// The shipped default dataset.
 pub fn default_dataset() -> Vec<Row> {
     read_csv(DEFAULT_DATASET_CSV.as_bytes()).expect("assets/dataset.csv is valid")
+}
+
+/// Runs in the shipped envelope set.
+pub const ENVELOPE_RUNS: usize = 1200;
+
+/// The shipped envelope training set (1200 runs over 250-3000 rpm, seed 2018), compiled in.
+pub const ENVELOPE_DATASET_CSV: &str = include_str!("../../assets/envelope.csv");
+
+/// The shipped envelope training set of the live classifier.
+pub fn envelope_dataset() -> Vec<Row> {
+    read_csv(ENVELOPE_DATASET_CSV.as_bytes()).expect("assets/envelope.csv is valid")
 }

@@ -8,4 +8,5 @@ pub mod knn;
 pub mod protocol;
 pub mod queries;
 pub mod reproduce;
+pub mod stream;
 pub mod summary;

@@ -18,7 +18,11 @@ impl AtomicFile {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
-        let tmp = NamedTempFile::new_in(dir).map_err(|e| with_path(e, target))?;
+        let mut builder = tempfile::Builder::new();
+        // Temporary files are private (0600) by default; outputs are ordinary files.
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+        let tmp = builder.tempfile_in(dir).map_err(|e| with_path(e, target))?;
         Ok(Self {
             target: target.to_path_buf(),
             out: BufWriter::new(tmp),

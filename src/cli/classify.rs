@@ -2,7 +2,7 @@
 
 use super::atomic::write_atomically;
 use crate::analysis::crossval::Evaluation;
-use crate::analysis::dataset::{self, Row};
+use crate::analysis::dataset::{self, Row, Speeds};
 use crate::analysis::health::HealthClass;
 use crate::analysis::knn::TieRule;
 use crate::analysis::protocol::Protocol;
@@ -35,19 +35,20 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
 pub fn generate(
     runs: usize,
     seed: u64,
+    speeds: Speeds,
     jobs: usize,
 ) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let bar = progress_bar(runs as u64, "simulating");
-    let rows = pool.install(|| dataset::generate(runs, seed, || bar.inc(1)));
+    let rows = pool.install(|| dataset::generate(runs, seed, speeds, || bar.inc(1)));
     bar.finish_and_clear();
     Ok(rows)
 }
 
 /// `ema-twin dataset`.
-pub fn cmd_dataset(out: &Path, runs: usize, seed: u64, jobs: usize) -> CmdResult {
+pub fn cmd_dataset(out: &Path, runs: usize, seed: u64, speeds: Speeds, jobs: usize) -> CmdResult {
     let t0 = Instant::now();
-    let rows = generate(runs, seed, jobs)?;
+    let rows = generate(runs, seed, speeds, jobs)?;
     let secs = t0.elapsed().as_secs_f64();
     write_atomically(out, |f| {
         dataset::write_csv(&rows, f).map_err(std::io::Error::other)

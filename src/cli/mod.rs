@@ -60,6 +60,9 @@ enum Command {
         /// Worker threads (0 = one per core).
         #[arg(long, default_value_t = 0)]
         jobs: usize,
+        /// Demand speeds: the paper's three, or drawn over the 250-3000 rpm envelope.
+        #[arg(long, value_enum, default_value_t = crate::analysis::dataset::Speeds::Paper)]
+        speeds: crate::analysis::dataset::Speeds,
     },
     /// Cross-validate k-NN on a dataset (paper protocol and improved), or classify the paper's queries.
     Classify {
@@ -120,7 +123,8 @@ pub fn main() -> ExitCode {
             runs,
             seed,
             jobs,
-        }) => classify::cmd_dataset(&out, runs, seed, jobs),
+            speeds,
+        }) => classify::cmd_dataset(&out, runs, seed, speeds, jobs),
         Some(Command::Classify {
             data,
             k,
