@@ -1,9 +1,7 @@
 //! The health-state dataset, k-NN classification and friction identification (issue: Table 3,
 //! Tables 11-13, the paper's ~74 %).
 
-use ema_twin::analysis::dataset::{
-    self, DEFAULT_SEED, Subtype, condition, default_dataset, simulate,
-};
+use ema_twin::analysis::dataset::{self, DEFAULT_SEED, Subtype, condition, default_dataset, simulate};
 use ema_twin::analysis::health::HealthClass;
 use ema_twin::analysis::knn::TieRule;
 use ema_twin::analysis::protocol::Protocol;
@@ -24,10 +22,7 @@ fn shipped_dataset_is_regenerated_exactly() {
 #[test]
 fn generation_does_not_depend_on_the_thread_count() {
     let run = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| dataset::generate(30, 99, dataset::Speeds::Paper, || {}))
     };
     let one = run(1);
@@ -42,14 +37,7 @@ fn generation_does_not_depend_on_the_thread_count() {
 fn composition_follows_table_3() {
     let rows = default_dataset();
     let n = |c| rows.iter().filter(|r| r.class == c).count();
-    assert_eq!(
-        (
-            n(HealthClass::Healthy),
-            n(HealthClass::Degrading),
-            n(HealthClass::Faulty)
-        ),
-        (223, 222, 222)
-    );
+    assert_eq!((n(HealthClass::Healthy), n(HealthClass::Degrading), n(HealthClass::Faulty)), (223, 222, 222));
     for r in &rows {
         let (lo, hi) = match r.subtype {
             Subtype::Healthy => (70.0, 80.0),
@@ -57,21 +45,9 @@ fn composition_follows_table_3() {
             Subtype::LowEfficiency => (35.0, 65.0),
             Subtype::JamOnset => (15.0, 35.0),
         };
-        assert!(
-            r.efficiency_pct >= lo && r.efficiency_pct <= hi,
-            "run {}",
-            r.run
-        );
-        let band = if r.subtype == Subtype::Healthy {
-            38.0..=40.0
-        } else {
-            35.0..=43.0
-        };
-        assert!(
-            band.contains(&r.bn_deg) && band.contains(&r.bs_deg),
-            "run {}",
-            r.run
-        );
+        assert!(r.efficiency_pct >= lo && r.efficiency_pct <= hi, "run {}", r.run);
+        let band = if r.subtype == Subtype::Healthy { 38.0..=40.0 } else { 35.0..=43.0 };
+        assert!(band.contains(&r.bn_deg) && band.contains(&r.bs_deg), "run {}", r.run);
         if r.subtype == Subtype::AngleOffset {
             assert!(!(38.0..=40.0).contains(&r.bn_deg) || !(38.0..=40.0).contains(&r.bs_deg));
         }
@@ -84,18 +60,11 @@ fn composition_follows_table_3() {
 fn paper_protocol_lands_in_the_papers_band_without_healthy_faulty_confusion() {
     let rows = default_dataset();
     let e = Protocol::Paper.evaluate(&rows, 1, TieRule::Smallest, 10, 1);
-    assert!(
-        (0.66..=0.82).contains(&e.accuracy),
-        "accuracy {}",
-        e.accuracy
-    );
+    assert!((0.66..=0.82).contains(&e.accuracy), "accuracy {}", e.accuracy);
     assert_eq!(e.healthy_faulty_confusions(), 0);
     assert_eq!(e.confusion.iter().flatten().sum::<usize>(), rows.len());
     // Same seed, same folds, same answer; the cross-validation is deterministic.
-    assert_eq!(
-        e,
-        Protocol::Paper.evaluate(&rows, 1, TieRule::Smallest, 10, 1)
-    );
+    assert_eq!(e, Protocol::Paper.evaluate(&rows, 1, TieRule::Smallest, 10, 1));
 }
 
 #[test]
@@ -139,23 +108,11 @@ fn friction_identification_recovers_the_true_law() {
         )
         .motor_friction_law();
         let rel = |a: f64, b: f64| (a - b).abs() / b;
-        assert!(
-            rel(r.viscous_nm_s_per_rad, truth.viscous_nm_s_per_rad) < 0.01,
-            "run {i} viscous"
-        );
-        assert!(
-            rel(r.stribeck_nm, truth.stribeck_nm) < 0.10,
-            "run {i} Stribeck"
-        );
-        assert!(
-            (r.coulomb_nm - truth.coulomb_nm).abs() < 0.05,
-            "run {i} Coulomb"
-        );
+        assert!(rel(r.viscous_nm_s_per_rad, truth.viscous_nm_s_per_rad) < 0.01, "run {i} viscous");
+        assert!(rel(r.stribeck_nm, truth.stribeck_nm) < 0.10, "run {i} Stribeck");
+        assert!((r.coulomb_nm - truth.coulomb_nm).abs() < 0.05, "run {i} Coulomb");
         // eta / load factor within 1.5 points.
-        assert!(
-            (r.efficiency_est_pct - c.efficiency_pct / c.load_factor).abs() < 1.5,
-            "run {i} efficiency"
-        );
+        assert!((r.efficiency_est_pct - c.efficiency_pct / c.load_factor).abs() < 1.5, "run {i} efficiency");
     }
 }
 
@@ -169,20 +126,10 @@ fn envelope_set_covers_the_operating_range() {
     for band in 0..11 {
         let (a, b) = (lo + 250.0 * band as f64, lo + 250.0 * (band + 1) as f64);
         for c in HealthClass::ALL {
-            assert!(
-                rows.iter().any(|r| r.class == c && r.rpm >= a && r.rpm < b),
-                "{c} in {a}-{b} rpm"
-            );
+            assert!(rows.iter().any(|r| r.class == c && r.rpm >= a && r.rpm < b), "{c} in {a}-{b} rpm");
         }
     }
-    assert_eq!(
-        simulate(&dataset::condition_in(
-            17,
-            DEFAULT_SEED,
-            dataset::Speeds::Envelope
-        )),
-        rows[17]
-    );
+    assert_eq!(simulate(&dataset::condition_in(17, DEFAULT_SEED, dataset::Speeds::Envelope)), rows[17]);
 }
 
 #[test]
@@ -193,21 +140,25 @@ fn live_classifier_turns_faulty_when_jam_onset_is_injected() {
     use ema_twin::twin::faults::{Contact, Fault, FaultKind};
     let (cfg, _, _) = paper_cycle(1500.0);
     let mut twin = Twin::new(cfg);
+    let p = twin.params().clone();
+    let inertia = ema_twin::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew);
+    let kt = p.motor.torque_constant_nm_per_a();
     let mut live = LiveClassifier::new(
         &dataset::envelope_dataset(),
         5,
         TieRule::Smallest,
         twin.sample_time_s(),
+        kt,
+        inertia,
     );
     let mut before = None;
     for k in 0..180_000u32 {
         if k == 80_000 {
             before = live.state().class();
-            assert!(
-                live.state().steady && !live.state().outside_training,
-                "{:?}",
-                live.state()
-            );
+            // The healthy 80 % actuator's efficiency is identified within 2 points.
+            let eta = live.state().efficiency_est_pct.unwrap();
+            assert!((eta - 80.0).abs() < 2.0, "{eta}");
+            assert!(live.state().steady && !live.state().outside_training, "{:?}", live.state());
             // Table 3's Faulty state: efficiency down to 30 % and the contacts near seizure.
             let now = twin.time_s();
             twin.inject(Fault {
@@ -217,22 +168,16 @@ fn live_classifier_turns_faulty_when_jam_onset_is_injected() {
                 until_s: None,
             });
             twin.inject(Fault {
-                kind: FaultKind::Jam {
-                    contact: Contact::Both,
-                    severity: 0.9,
-                },
+                kind: FaultKind::Jam { contact: Contact::Both, severity: 0.9 },
                 at_s: now,
                 ramp_s: 0.0,
                 until_s: None,
             });
         }
         let s = twin.step();
-        live.push(s.speed_ref_rad_s, s.i_dq_meas.y);
+        live.push(s.speed_ref_rad_s, s.speed_rad_s, s.i_dq_meas.y);
     }
-    assert!(
-        matches!(before, Some(HealthClass::Healthy | HealthClass::Degrading)),
-        "{before:?}"
-    );
+    assert!(matches!(before, Some(HealthClass::Healthy | HealthClass::Degrading)), "{before:?}");
     let now = live.state();
     assert_eq!(now.class(), Some(HealthClass::Faulty), "{now:?}");
     assert!((now.rpm - 1500.0).abs() < 1e-6);
@@ -244,17 +189,15 @@ fn live_classifier_turns_faulty_when_jam_onset_is_injected() {
 fn live_classifier_flags_points_outside_the_training_data_and_ramps() {
     use ema_twin::analysis::stream::LiveClassifier;
     let ts = 1e-4;
-    let mut live = LiveClassifier::new(&dataset::envelope_dataset(), 3, TieRule::Smallest, ts);
+    let mut live = LiveClassifier::new(&dataset::envelope_dataset(), 3, TieRule::Smallest, ts, 1.6, 0.0138);
     let feed = |live: &mut LiveClassifier, rpm: f64, iq: f64, secs: f64| {
+        let w = rpm * std::f64::consts::PI / 30.0;
         for _ in 0..(secs / ts) as usize {
-            live.push(rpm * std::f64::consts::PI / 30.0, iq);
+            live.push(w, w, iq);
         }
     };
     feed(&mut live, 1500.0, 4.8, 0.5);
-    assert!(
-        !live.state().steady && live.state().class().is_none(),
-        "not settled yet"
-    );
+    assert!(!live.state().steady && live.state().class().is_none(), "not settled yet");
     feed(&mut live, 1500.0, 4.8, 1.5);
     assert!(live.state().steady && !live.state().outside_training);
     feed(&mut live, 6000.0, 5.0, 2.0);

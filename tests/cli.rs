@@ -8,18 +8,10 @@ fn bin() -> Command {
 
 #[test]
 fn run_json_has_the_summary_fields() {
-    let out = bin()
-        .args(["run", "scenarios/paper_500rpm.toml", "--json"])
-        .output()
-        .unwrap();
+    let out = bin().args(["run", "scenarios/paper_500rpm.toml", "--json"]).output().unwrap();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for k in [
-        "peak_iq_steady_a",
-        "peak_iq_start_a",
-        "peak_phase_current_a",
-        "final_speed_rpm",
-    ] {
+    for k in ["peak_iq_steady_a", "peak_iq_start_a", "peak_phase_current_a", "final_speed_rpm"] {
         assert!(v[k].is_number(), "{k} in {v}");
     }
     assert!(v["alarms"].is_array());
@@ -32,10 +24,7 @@ fn no_arguments_runs_the_default_scenario() {
     let out = bin().output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(
-        text.contains("paper_3000rpm") && text.contains("peak Iq, steady"),
-        "{text}"
-    );
+    assert!(text.contains("paper_3000rpm") && text.contains("peak Iq, steady"), "{text}");
 }
 
 #[test]
@@ -43,63 +32,38 @@ fn csv_is_complete_and_decimated() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("trace.csv");
     let out = bin()
-        .args([
-            "run",
-            "scenarios/fault_contact_angle_10s.toml",
-            "--every",
-            "100",
-            "--csv",
-        ])
+        .args(["run", "scenarios/fault_contact_angle_10s.toml", "--every", "100", "--csv"])
         .arg(&csv)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap().split(',').count(), 11);
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 200_000 / 100, "20 s at 10 kHz, one row in 100");
     assert!((rows[1][0] - 0.01).abs() < 1e-9);
     // Phase currents sum to zero; iq at 15 s is the post-fault level.
     for r in &rows {
         assert!((r[5] + r[6] + r[7]).abs() < 1e-3);
     }
-    assert_eq!(
-        std::fs::read_dir(dir.path()).unwrap().count(),
-        1,
-        "no temporary file left"
-    );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
 }
 
 #[test]
 fn bad_input_exits_non_zero_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("never.csv");
-    let out = bin()
-        .args(["run", "tests/bad_scenarios/jam_severity.toml", "--csv"])
-        .arg(&csv)
-        .output()
-        .unwrap();
+    let out =
+        bin().args(["run", "tests/bad_scenarios/jam_severity.toml", "--csv"]).arg(&csv).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(
-        err.contains("tests/bad_scenarios/jam_severity.toml:7: field `faults[0].severity`"),
-        "{err}"
-    );
+    assert!(err.contains("tests/bad_scenarios/jam_severity.toml:7: field `faults[0].severity`"), "{err}");
     assert!(!csv.exists());
     let out = bin().args(["run", "nope.toml"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     // An unwritable target is an error, not a panic.
-    let out = bin()
-        .args(["run", "--csv", "/nonexistent-dir/x.csv"])
-        .output()
-        .unwrap();
+    let out = bin().args(["run", "--csv", "/nonexistent-dir/x.csv"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot write /nonexistent-dir/x.csv"));
 }
@@ -114,15 +78,9 @@ fn reproduce_and_bench_json() {
     for k in ["table", "paper", "twin", "error_pct", "pass"] {
         assert!(!cell[k].is_null(), "{k}");
     }
-    let out = bin()
-        .args(["bench", "--repeat", "1", "--json"])
-        .output()
-        .unwrap();
+    let out = bin().args(["bench", "--repeat", "1", "--json"]).output().unwrap();
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(
-        v["steps_per_second"].as_f64().unwrap() > 0.0
-            && v["realtime_factor"].as_f64().unwrap() > 0.0
-    );
+    assert!(v["steps_per_second"].as_f64().unwrap() > 0.0 && v["realtime_factor"].as_f64().unwrap() > 0.0);
     assert_eq!(v["steps"], 200_000);
 }
 
@@ -130,28 +88,12 @@ fn reproduce_and_bench_json() {
 fn dataset_and_classify_end_to_end() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("d.csv");
-    let out = bin()
-        .args(["dataset", "--runs", "36", "--jobs", "2", "--out"])
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = bin().args(["dataset", "--runs", "36", "--jobs", "2", "--out"]).arg(&csv).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().count(), 37, "header + 36 rows");
-    let out = bin()
-        .args(["classify", "--folds", "3", "--json", "--data"])
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = bin().args(["classify", "--folds", "3", "--json", "--data"]).arg(&csv).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let acc = v["accuracy"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&acc));
@@ -161,28 +103,50 @@ fn dataset_and_classify_end_to_end() {
     assert!(v["improved"]["accuracy"].is_number());
     // Plots are written on request.
     let plots = dir.path().join("plots");
-    let out = bin()
-        .args(["classify", "--plots"])
-        .arg(&plots)
-        .output()
-        .unwrap();
+    let out = bin().args(["classify", "--plots"]).arg(&plots).output().unwrap();
     assert!(out.status.success());
     for f in ["confusion.svg", "scatter.svg", "scatter.csv"] {
-        assert!(
-            std::fs::read_to_string(plots.join(f)).unwrap().len() > 100,
-            "{f}"
-        );
+        assert!(std::fs::read_to_string(plots.join(f)).unwrap().len() > 100, "{f}");
     }
-    let out = bin()
-        .args(["classify", "--queries", "--json"])
-        .output()
-        .unwrap();
+    let out = bin().args(["classify", "--queries", "--json"]).output().unwrap();
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["total"], 55);
-    let out = bin()
-        .args(["classify", "--data", "missing.csv"])
-        .output()
-        .unwrap();
+    let out = bin().args(["classify", "--data", "missing.csv"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read missing.csv"));
+}
+
+#[test]
+fn figures_are_written_with_their_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin().arg("figures").arg(dir.path()).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in [
+        "fig12_iq_three_speeds",
+        "fig14_stribeck_spike",
+        "fig15_speed_sweep",
+        "fig19_viscous_friction",
+        "fig20_contact_angle_fault",
+        "fig21_scatter",
+        "fig22_confusion",
+    ] {
+        let svg = std::fs::read_to_string(dir.path().join(format!("{f}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("</svg>"), "{f}");
+        let csv = std::fs::read_to_string(dir.path().join(format!("{f}.csv"))).unwrap();
+        assert!(csv.lines().count() > 3, "{f}");
+    }
+    // Figure 19's data: peak Iq rises with viscous friction at every speed, by about the factor.
+    let csv = std::fs::read_to_string(dir.path().join("fig19_viscous_friction.csv")).unwrap();
+    let at = |series: &str, rpm: &str| -> f64 {
+        csv.lines()
+            .find(|l| l.starts_with(&format!("{series},{rpm},")))
+            .unwrap()
+            .rsplit(',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let ratio = at("viscous x3", "3000") / at("viscous x1", "3000");
+    assert!(ratio > 2.9 && ratio < 3.0, "{ratio}");
 }

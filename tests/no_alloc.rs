@@ -1,6 +1,9 @@
-//! The step loop allocates nothing, with faults ramping and sensor noise on.
+//! The step loop allocates nothing, with faults ramping, sensor noise on and the live
+//! classifier fed every sample.
 
+use ema_twin::analysis::knn::TieRule;
 use ema_twin::analysis::reproduce::paper_cycle;
+use ema_twin::analysis::stream::LiveClassifier;
 use ema_twin::twin::Twin;
 use ema_twin::twin::faults::{Contact, Fault, FaultKind};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -32,30 +35,29 @@ fn stepping_allocates_nothing() {
     cfg.noise.speed_rad_s = 0.1;
     cfg.faults = vec![
         Fault {
-            kind: FaultKind::Jam {
-                contact: Contact::Screw,
-                severity: 0.5,
-            },
+            kind: FaultKind::Jam { contact: Contact::Screw, severity: 0.5 },
             at_s: 3.0,
             ramp_s: 2.0,
             until_s: Some(6.0),
         },
         Fault {
-            kind: FaultKind::ContactAngle {
-                contact: Contact::Nut,
-                shift_rad: 0.05,
-            },
+            kind: FaultKind::ContactAngle { contact: Contact::Nut, shift_rad: 0.05 },
             at_s: 4.0,
             ramp_s: 0.0,
             until_s: None,
         },
     ];
     let mut twin = Twin::new(cfg);
+    let rows = ema_twin::analysis::dataset::envelope_dataset();
+    let mut live = LiveClassifier::new(&rows, 5, TieRule::Smallest, twin.sample_time_s(), 1.6, 0.0138);
     let before = ALLOCATIONS.with(Cell::get);
     let mut iq = 0.0;
     for _ in 0..80_000 {
-        iq += twin.step().i_dq.y;
+        let s = twin.step();
+        live.push(s.speed_ref_rad_s, s.speed_rad_s, s.i_dq_meas.y);
+        iq += s.i_dq.y;
     }
+    assert!(live.state().class().is_some(), "the classifier ran during the count");
     let after = ALLOCATIONS.with(Cell::get);
     assert!(iq.is_finite());
     assert_eq!(after - before, 0, "allocations during 8 s of stepping");

@@ -8,12 +8,7 @@ use ema_twin::model::profile::SpeedProfile;
 use ema_twin::twin::faults::{Contact, Fault, FaultKind};
 
 fn fault(kind: FaultKind, at_s: f64) -> Fault {
-    Fault {
-        kind,
-        at_s,
-        ramp_s: 0.0,
-        until_s: None,
-    }
+    Fault { kind, at_s, ramp_s: 0.0, until_s: None }
 }
 
 #[test]
@@ -24,11 +19,7 @@ fn steady_state_torque_balance() {
         let kt = 1.5 * 3.0 * 0.355556;
         let load = x.friction_torque_nm + x.load_torque_nm;
         let err = (kt * x.i_dq.y - load).abs() / load;
-        assert!(
-            err < 0.005,
-            "{rpm} rpm: Kt Iq = {} N m, load {load} N m",
-            kt * x.i_dq.y
-        );
+        assert!(err < 0.005, "{rpm} rpm: Kt Iq = {} N m, load {load} N m", kt * x.i_dq.y);
         assert!((x.speed_rad_s - rpm * RPM).abs() < 1e-3 * rpm * RPM);
         assert!(x.i_dq.x.abs() < 1e-3, "id* = 0 is held: id = {}", x.i_dq.x);
     }
@@ -45,41 +36,29 @@ fn halving_the_step_moves_peak_iq_by_less_than_a_tenth_of_a_percent() {
         .peak_iq_steady_a
     };
     let base = peak(1, 10_000.0);
-    for (name, other) in [
-        ("integration step", peak(2, 10_000.0)),
-        ("control and integration step", peak(1, 20_000.0)),
-    ] {
+    for (name, other) in
+        [("integration step", peak(2, 10_000.0)), ("control and integration step", peak(1, 20_000.0))]
+    {
         let rel = (other - base).abs() / base;
-        assert!(
-            rel < 1e-3,
-            "halving the {name}: {base} -> {other} A ({:.4} %)",
-            rel * 100.0
-        );
+        assert!(rel < 1e-3, "halving the {name}: {base} -> {other} A ({:.4} %)", rel * 100.0);
     }
 }
 
 #[test]
 fn same_input_same_output() {
     let noisy = |seed| {
-        run_cycle(
-            1500.0,
-            vec![fault(FaultKind::EfficiencyDrop { drop: 0.2 }, 5.0)],
-            |c| {
-                c.noise.current_a = 0.1;
-                c.noise.speed_rad_s = 0.2;
-                c.seed = seed;
-            },
-        )
+        run_cycle(1500.0, vec![fault(FaultKind::EfficiencyDrop { drop: 0.2 }, 5.0)], |c| {
+            c.noise.current_a = 0.1;
+            c.noise.speed_rad_s = 0.2;
+            c.seed = seed;
+        })
     };
     let (a, sa) = noisy(3);
     let (b, sb) = noisy(3);
     assert_eq!(a, b);
     assert!(sa == sb, "sample streams differ");
     let (c, _) = noisy(4);
-    assert_ne!(
-        a.peak_iq_steady_a, c.peak_iq_steady_a,
-        "a different seed gives different noise"
-    );
+    assert_ne!(a.peak_iq_steady_a, c.peak_iq_steady_a, "a different seed gives different noise");
 }
 
 #[test]
@@ -94,30 +73,16 @@ fn friction_at_standstill_and_reversal_is_finite_and_opposes_motion() {
         (6.5, 0.0),
         (8.0, 0.0),
     ];
-    let (_, s) = run_cycle(1000.0, vec![], |c| {
-        c.profile = SpeedProfile::new(pts).unwrap()
-    });
+    let (_, s) = run_cycle(1000.0, vec![], |c| c.profile = SpeedProfile::new(pts).unwrap());
     let s: Vec<_> = s.into_iter().filter(|x| x.t_s < 8.0).collect();
     for x in &s {
-        assert!(
-            x.i_dq.norm().is_finite()
-                && x.friction_torque_nm.is_finite()
-                && x.speed_rad_s.is_finite()
-        );
+        assert!(x.i_dq.norm().is_finite() && x.friction_torque_nm.is_finite() && x.speed_rad_s.is_finite());
         if x.speed_rad_s.abs() > 1.0 {
-            assert!(
-                x.friction_torque_nm * x.speed_rad_s > 0.0,
-                "friction must oppose motion at t={}",
-                x.t_s
-            );
+            assert!(x.friction_torque_nm * x.speed_rad_s > 0.0, "friction must oppose motion at t={}", x.t_s);
         }
     }
     // At standstill before the start friction is zero, not chattering.
-    assert!(
-        s.iter()
-            .filter(|x| x.t_s < 0.5)
-            .all(|x| x.friction_torque_nm.abs() < 1e-9)
-    );
+    assert!(s.iter().filter(|x| x.t_s < 0.5).all(|x| x.friction_torque_nm.abs() < 1e-9));
     // It reverses: retract speed reached, Iq negative while retracting.
     assert!(mean(&s, 4.5, 5.5, |x| x.speed_rad_s) < -0.99 * 1000.0 * RPM);
     assert!(mean(&s, 4.5, 5.5, |x| x.i_dq.y) < -0.5);
@@ -128,11 +93,7 @@ fn friction_at_standstill_and_reversal_is_finite_and_opposes_motion() {
 #[test]
 fn stribeck_spike_at_start_grows_with_the_stribeck_coefficient() {
     let spike = |factor: f64| {
-        let (sum, _) = run_cycle(
-            500.0,
-            vec![fault(FaultKind::Stribeck { factor }, 0.0)],
-            |_| {},
-        );
+        let (sum, _) = run_cycle(500.0, vec![fault(FaultKind::Stribeck { factor }, 0.0)], |_| {});
         sum
     };
     let (base, raised) = (spike(1.0), spike(1.5));
@@ -146,20 +107,8 @@ fn stribeck_spike_at_start_grows_with_the_stribeck_coefficient() {
 #[test]
 fn contact_angle_shift_at_ten_seconds_gives_a_transient_and_a_new_level() {
     let faults = vec![
-        fault(
-            FaultKind::ContactAngle {
-                contact: Contact::Nut,
-                shift_rad: -5f64.to_radians(),
-            },
-            10.0,
-        ),
-        fault(
-            FaultKind::ContactAngle {
-                contact: Contact::Screw,
-                shift_rad: 3f64.to_radians(),
-            },
-            10.0,
-        ),
+        fault(FaultKind::ContactAngle { contact: Contact::Nut, shift_rad: -5f64.to_radians() }, 10.0),
+        fault(FaultKind::ContactAngle { contact: Contact::Screw, shift_rad: 3f64.to_radians() }, 10.0),
     ];
     let (_, s) = run_cycle(500.0, faults, |_| {});
     let before = mean(&s, 8.0, 10.0, |x| x.i_dq.y);
@@ -168,10 +117,7 @@ fn contact_angle_shift_at_ten_seconds_gives_a_transient_and_a_new_level() {
     assert!(after > before * 1.02, "{before} -> {after}");
     // The step in friction dips the speed; the speed loop answers with an Iq overshoot above
     // the new level before it settles (the transient of Figure 20).
-    assert!(
-        peak > after + 0.05 * (after - before),
-        "transient {peak} over new level {after}"
-    );
+    assert!(peak > after + 0.05 * (after - before), "transient {peak} over new level {after}");
     assert!(
         mean(&s, 10.02, 10.05, |x| x.i_dq.y) > before + 0.8 * (after - before),
         "Iq answers within 20 ms"
@@ -185,83 +131,28 @@ fn each_fault_moves_iq_the_expected_way() {
     let b = level(&base);
     let cases: Vec<(&str, FaultKind, f64, f64)> = vec![
         // (name, fault, expected ratio low, high): efficiency 80 -> 60 % is x 4/3.
-        (
-            "efficiency drop",
-            FaultKind::EfficiencyDrop { drop: 0.2 },
-            1.32,
-            1.35,
-        ),
-        (
-            "gust x1.2",
-            FaultKind::LoadFactor { factor: 1.2 },
-            1.19,
-            1.21,
-        ),
-        (
-            "jam, nut",
-            FaultKind::Jam {
-                contact: Contact::Nut,
-                severity: 1.0,
-            },
-            1.05,
-            3.0,
-        ),
-        (
-            "jam, screw",
-            FaultKind::Jam {
-                contact: Contact::Screw,
-                severity: 1.0,
-            },
-            1.05,
-            3.0,
-        ),
-        (
-            "axial force 2 kN",
-            FaultKind::AxialForce { force_n: 2000.0 },
-            1.2,
-            1.3,
-        ),
-        (
-            "raised Stribeck, steady",
-            FaultKind::Stribeck { factor: 2.0 },
-            0.99,
-            1.01,
-        ),
+        ("efficiency drop", FaultKind::EfficiencyDrop { drop: 0.2 }, 1.32, 1.35),
+        ("gust x1.2", FaultKind::LoadFactor { factor: 1.2 }, 1.19, 1.21),
+        ("jam, nut", FaultKind::Jam { contact: Contact::Nut, severity: 1.0 }, 1.05, 3.0),
+        ("jam, screw", FaultKind::Jam { contact: Contact::Screw, severity: 1.0 }, 1.05, 3.0),
+        ("axial force 2 kN", FaultKind::AxialForce { force_n: 2000.0 }, 1.2, 1.3),
+        ("raised Stribeck, steady", FaultKind::Stribeck { factor: 2.0 }, 0.99, 1.01),
     ];
     for (name, kind, lo, hi) in cases {
         let (_, s) = run_cycle(1500.0, vec![fault(kind, 10.0)], |_| {});
         let before = mean(&s, 8.0, 10.0, |x| x.i_dq.y);
-        assert!(
-            (before - b).abs() < 1e-9,
-            "{name}: nothing changes before the fault"
-        );
+        assert!((before - b).abs() < 1e-9, "{name}: nothing changes before the fault");
         let r = level(&s) / b;
         assert!(r > lo && r < hi, "{name}: Iq x{r:.3}, expected {lo}..{hi}");
     }
     // 2 kN opposing extension at 80 %: 2000 x 0.005 / (2 pi 0.8) / 1.6 = 1.24 A more.
-    let (_, s) = run_cycle(
-        1500.0,
-        vec![fault(FaultKind::AxialForce { force_n: 2000.0 }, 10.0)],
-        |_| {},
-    );
-    assert!(
-        (level(&s) - b - 2000.0 * 0.005 / (2.0 * std::f64::consts::PI * 0.8) / 1.6).abs() < 0.01
-    );
+    let (_, s) = run_cycle(1500.0, vec![fault(FaultKind::AxialForce { force_n: 2000.0 }, 10.0)], |_| {});
+    assert!((level(&s) - b - 2000.0 * 0.005 / (2.0 * std::f64::consts::PI * 0.8) / 1.6).abs() < 0.01);
     // Both jams together draw more than either.
     let jam = |c| {
-        run_cycle(
-            3000.0,
-            vec![fault(
-                FaultKind::Jam {
-                    contact: c,
-                    severity: 1.0,
-                },
-                10.0,
-            )],
-            |_| {},
-        )
-        .0
-        .peak_iq_steady_a
+        run_cycle(3000.0, vec![fault(FaultKind::Jam { contact: c, severity: 1.0 }, 10.0)], |_| {})
+            .0
+            .peak_iq_steady_a
     };
     let (n, sc, both) = (jam(Contact::Nut), jam(Contact::Screw), jam(Contact::Both));
     assert!(both > sc && sc > n, "{both} {sc} {n}");
@@ -269,20 +160,13 @@ fn each_fault_moves_iq_the_expected_way() {
 
 #[test]
 fn removed_fault_returns_to_the_healthy_level() {
-    let f = Fault {
-        kind: FaultKind::EfficiencyDrop { drop: 0.3 },
-        at_s: 6.0,
-        ramp_s: 1.0,
-        until_s: Some(10.0),
-    };
+    let f =
+        Fault { kind: FaultKind::EfficiencyDrop { drop: 0.3 }, at_s: 6.0, ramp_s: 1.0, until_s: Some(10.0) };
     let (_, s) = run_cycle(1500.0, vec![f], |_| {});
     let before = mean(&s, 4.0, 6.0, |x| x.i_dq.y);
     let during = mean(&s, 8.0, 10.0, |x| x.i_dq.y);
     let after = mean(&s, 14.0, 18.0, |x| x.i_dq.y);
-    assert!(
-        (during / before - 0.8 / 0.5).abs() < 0.01,
-        "{before} {during}"
-    );
+    assert!((during / before - 0.8 / 0.5).abs() < 0.01, "{before} {during}");
     assert!((after - before).abs() < 1e-3 * before);
 }
 
@@ -292,47 +176,26 @@ fn jam_with_current_limit_collapses_speed_and_raises_alarms() {
     let faults = vec![
         fault(FaultKind::LoadFactor { factor: 1.2 }, 2.0),
         Fault {
-            kind: FaultKind::Jam {
-                contact: Contact::Both,
-                severity: 1.0,
-            },
+            kind: FaultKind::Jam { contact: Contact::Both, severity: 1.0 },
             at_s: 6.0,
             ramp_s: 4.0,
             until_s: None,
         },
     ];
     let (sum, s) = run_cycle(3000.0, faults, |c| c.params.ballscrew.efficiency = 0.45);
-    assert!(
-        max(&s, 0.0, 20.0, |x| x.i_dq.norm()) <= 28.7 * 1.02,
-        "the limit holds"
-    );
-    assert!(
-        mean(&s, 15.0, 18.0, |x| x.speed_rad_s) < 0.1 * 3000.0 * RPM,
-        "speed collapses"
-    );
+    assert!(max(&s, 0.0, 20.0, |x| x.i_dq.norm()) <= 28.7 * 1.02, "the limit holds");
+    assert!(mean(&s, 15.0, 18.0, |x| x.speed_rad_s) < 0.1 * 3000.0 * RPM, "speed collapses");
     let kinds: Vec<_> = sum.alarms.iter().map(|a| a.kind).collect();
     assert!(kinds.contains(&AlarmKind::CurrentLimit) && kinds.contains(&AlarmKind::SpeedTracking));
-    let track = sum
-        .alarms
-        .iter()
-        .find(|a| a.kind == AlarmKind::SpeedTracking)
-        .unwrap();
-    assert!(
-        track.first_s > 6.0,
-        "tracking is lost after the jam starts, at {}",
-        track.first_s
-    );
+    let track = sum.alarms.iter().find(|a| a.kind == AlarmKind::SpeedTracking).unwrap();
+    assert!(track.first_s > 6.0, "tracking is lost after the jam starts, at {}", track.first_s);
 }
 
 #[test]
 fn voltage_saturation_is_reported_on_a_small_dc_link() {
     use ema_twin::analysis::summary::AlarmKind;
     let (sum, _) = run_cycle(3000.0, vec![], |c| c.params.drive.dc_link_v = 540.0);
-    assert!(
-        sum.alarms
-            .iter()
-            .any(|a| a.kind == AlarmKind::VoltageSaturation)
-    );
+    assert!(sum.alarms.iter().any(|a| a.kind == AlarmKind::VoltageSaturation));
     let (sum, _) = run_cycle(3000.0, vec![], |_| {});
     assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
 }
@@ -342,10 +205,7 @@ fn injecting_mid_run_equals_scheduling() {
     use ema_twin::analysis::reproduce::paper_cycle;
     use ema_twin::twin::Twin;
     let f = Fault {
-        kind: FaultKind::Jam {
-            contact: Contact::Nut,
-            severity: 0.7,
-        },
+        kind: FaultKind::Jam { contact: Contact::Nut, severity: 0.7 },
         at_s: 10.0,
         ramp_s: 0.5,
         until_s: Some(14.0),
@@ -360,24 +220,15 @@ fn injecting_mid_run_equals_scheduling() {
         }
         injected.push(twin.step());
     }
-    assert!(
-        injected == scheduled,
-        "an injection at 9 s of a fault starting at 10 s changes nothing else"
-    );
+    assert!(injected == scheduled, "an injection at 9 s of a fault starting at 10 s changes nothing else");
     let (cfg, _, _) = paper_cycle(1500.0);
     let mut twin = Twin::new(cfg);
     let mut late = Vec::new();
     for k in 0..200_000 {
         if k == 100_000 {
-            twin.inject(Fault {
-                at_s: twin.time_s(),
-                ..f
-            });
+            twin.inject(Fault { at_s: twin.time_s(), ..f });
         }
         late.push(twin.step());
     }
-    assert!(
-        late == scheduled,
-        "an injection at the current time acts at once"
-    );
+    assert!(late == scheduled, "an injection at the current time acts at once");
 }

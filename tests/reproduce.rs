@@ -7,11 +7,7 @@ fn every_published_cell_is_reproduced() {
     let r = reproduce(|_, _| {});
     assert_eq!(r.cells.len(), 47, "Tables 4-10 hold 47 cells");
     for c in &r.cells {
-        let tol = if c.table == 9 {
-            JAM_TOLERANCE_PCT
-        } else {
-            TOLERANCE_PCT
-        };
+        let tol = if c.table == 9 { JAM_TOLERANCE_PCT } else { TOLERANCE_PCT };
         assert!(
             c.error_pct.abs() <= tol,
             "table {} case {}: paper {} twin {:.3} ({:+.2} %)",

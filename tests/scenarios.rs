@@ -28,56 +28,26 @@ const CATALOGUE: &[(&str, Option<usize>, &[&str])] = &[
     (
         "efficiency_out_of_range.toml",
         Some(2),
-        &[
-            "params.ballscrew.efficiency_pct",
-            "150 is outside the allowed range 1 to 100 %",
-        ],
+        &["params.ballscrew.efficiency_pct", "150 is outside the allowed range 1 to 100 %"],
     ),
     (
         "wrong_type.toml",
         Some(2),
-        &[
-            "params.motor.resistance_ohm",
-            "invalid type: string \"one\", expected f64",
-        ],
+        &["params.motor.resistance_ohm", "invalid type: string \"one\", expected f64"],
     ),
     (
         "fault_outside_run.toml",
         Some(8),
-        &[
-            "faults[0].at_s",
-            "25 is outside the allowed range 0 to 20 s (within the run)",
-        ],
+        &["faults[0].at_s", "25 is outside the allowed range 0 to 20 s (within the run)"],
     ),
-    (
-        "jam_severity.toml",
-        Some(7),
-        &[
-            "faults[0].severity",
-            "1.5 is outside the allowed range 0 to 1",
-        ],
-    ),
-    (
-        "unknown_param.toml",
-        Some(2),
-        &["params.motor.winding", "unknown field `winding`"],
-    ),
-    (
-        "missing_contact.toml",
-        None,
-        &[
-            "faults[0].contact",
-            "missing; one of \"nut\", \"screw\", \"both\"",
-        ],
-    ),
+    ("jam_severity.toml", Some(7), &["faults[0].severity", "1.5 is outside the allowed range 0 to 1"]),
+    ("unknown_param.toml", Some(2), &["params.motor.winding", "unknown field `winding`"]),
+    ("missing_contact.toml", None, &["faults[0].contact", "missing; one of \"nut\", \"screw\", \"both\""]),
     ("syntax.toml", Some(1), &["unclosed table"]),
     (
         "points_not_increasing.toml",
         Some(3),
-        &[
-            "profile.points",
-            "point 2: time 1 s is not after the previous point's",
-        ],
+        &["profile.points", "point 2: time 1 s is not after the previous point's"],
     ),
 ];
 
@@ -87,10 +57,7 @@ fn malformed_scenarios_give_their_errors() {
         let path = Path::new("tests/bad_scenarios").join(file);
         let e = Scenario::load(&path).expect_err(file);
         let text = e.to_string();
-        assert!(
-            text.starts_with(&path.display().to_string()),
-            "{file}: {text}"
-        );
+        assert!(text.starts_with(&path.display().to_string()), "{file}: {text}");
         assert_eq!(e.line, *line, "{file}: {text}");
         for n in *needles {
             assert!(text.contains(n), "{file}: `{text}` lacks `{n}`");
@@ -101,11 +68,7 @@ fn malformed_scenarios_give_their_errors() {
 #[test]
 fn missing_file_is_named() {
     let e = Scenario::load(Path::new("scenarios/nope.toml")).unwrap_err();
-    assert!(
-        e.to_string()
-            .starts_with("scenarios/nope.toml: cannot read the file"),
-        "{e}"
-    );
+    assert!(e.to_string().starts_with("scenarios/nope.toml: cannot read the file"), "{e}");
 }
 
 /// Shipped scenarios of the paper's cases: (file, table, case).
@@ -134,11 +97,7 @@ fn paper_scenarios_give_the_paper_values() {
         let paper = all.iter().find(|c| c.0 == table && c.1 == case).unwrap().3;
         let mut twin = ema_twin::twin::Twin::new(sc.config.clone());
         let got = run(&mut twin, sc.duration_s, sc.windows, |_| {}).peak_iq_steady_a;
-        let tol = if table == 9 {
-            JAM_TOLERANCE_PCT
-        } else {
-            TOLERANCE_PCT
-        };
+        let tol = if table == 9 { JAM_TOLERANCE_PCT } else { TOLERANCE_PCT };
         let err = (got - paper) / paper * 100.0;
         assert!(
             err.abs() <= tol,

@@ -74,10 +74,8 @@ pub fn cross_validate(
     let fold = stratified_folds(y, folds, seed);
     let mut confusion = [[0usize; 3]; 3];
     for f in 0..folds {
-        let (train_x, train_y): (Vec<Vec<f64>>, Vec<HealthClass>) = (0..x.len())
-            .filter(|&i| fold[i] != f)
-            .map(|i| (x[i].clone(), y[i]))
-            .unzip();
+        let (train_x, train_y): (Vec<Vec<f64>>, Vec<HealthClass>) =
+            (0..x.len()).filter(|&i| fold[i] != f).map(|i| (x[i].clone(), y[i])).unzip();
         if train_x.is_empty() {
             continue;
         }
@@ -122,17 +120,13 @@ mod tests {
 
     #[test]
     fn separable_classes_score_perfectly_and_metrics_add_up() {
-        let x: Vec<Vec<f64>> = (0..60)
-            .map(|i| vec![(i % 3) as f64 * 10.0 + (i as f64) * 0.01])
-            .collect();
+        let x: Vec<Vec<f64>> = (0..60).map(|i| vec![(i % 3) as f64 * 10.0 + (i as f64) * 0.01]).collect();
         let y: Vec<HealthClass> = (0..60).map(|i| HealthClass::ALL[i % 3]).collect();
         let e = cross_validate(&x, &y, 1, TieRule::Smallest, false, 5, 1);
         assert_eq!(e.accuracy, 1.0);
         assert_eq!(e.confusion, [[20, 0, 0], [0, 20, 0], [0, 0, 20]]);
         // Identical features in two classes: 1-NN cannot do better than chance between them.
-        let x2: Vec<Vec<f64>> = (0..60)
-            .map(|i| vec![if i % 3 == 2 { 10.0 } else { 0.0 }])
-            .collect();
+        let x2: Vec<Vec<f64>> = (0..60).map(|i| vec![if i % 3 == 2 { 10.0 } else { 0.0 }]).collect();
         let e2 = cross_validate(&x2, &y, 1, TieRule::Smallest, false, 5, 1);
         assert_eq!(e2.confusion[2], [0, 0, 20]);
         assert_eq!(e2.confusion[0][0] + e2.confusion[0][1], 20);

@@ -176,26 +176,18 @@ pub fn condition_in(i: usize, seed: u64, speeds: Speeds) -> Condition {
         HealthClass::Faulty => Subtype::JamOnset,
     };
     let (mut bn, mut bs, eff) = match subtype {
-        Subtype::Healthy => (
-            uniform(&mut rng, 38.0, 40.0),
-            uniform(&mut rng, 38.0, 40.0),
-            uniform(&mut rng, 70.0, 80.0),
-        ),
-        Subtype::AngleOffset => (
-            uniform(&mut rng, 35.0, 43.0),
-            uniform(&mut rng, 35.0, 43.0),
-            uniform(&mut rng, 70.0, 80.0),
-        ),
-        Subtype::LowEfficiency => (
-            uniform(&mut rng, 35.0, 43.0),
-            uniform(&mut rng, 35.0, 43.0),
-            uniform(&mut rng, 35.0, 65.0),
-        ),
-        Subtype::JamOnset => (
-            uniform(&mut rng, 35.0, 43.0),
-            uniform(&mut rng, 35.0, 43.0),
-            uniform(&mut rng, 15.0, 35.0),
-        ),
+        Subtype::Healthy => {
+            (uniform(&mut rng, 38.0, 40.0), uniform(&mut rng, 38.0, 40.0), uniform(&mut rng, 70.0, 80.0))
+        }
+        Subtype::AngleOffset => {
+            (uniform(&mut rng, 35.0, 43.0), uniform(&mut rng, 35.0, 43.0), uniform(&mut rng, 70.0, 80.0))
+        }
+        Subtype::LowEfficiency => {
+            (uniform(&mut rng, 35.0, 43.0), uniform(&mut rng, 35.0, 43.0), uniform(&mut rng, 35.0, 65.0))
+        }
+        Subtype::JamOnset => {
+            (uniform(&mut rng, 35.0, 43.0), uniform(&mut rng, 35.0, 43.0), uniform(&mut rng, 15.0, 35.0))
+        }
     };
     // An angle-offset actuator has at least one angle outside the healthy band.
     let healthy_band = |a: f64| (38.0..=40.0).contains(&a);
@@ -204,8 +196,8 @@ pub fn condition_in(i: usize, seed: u64, speeds: Speeds) -> Condition {
         bs = uniform(&mut rng, 35.0, 43.0);
     }
     let (jam, jam_severity) = if subtype == Subtype::JamOnset {
-        let site = [JamSite::Nut, JamSite::Screw, JamSite::Both]
-            [(uniform(&mut rng, 0.0, 3.0) as usize).min(2)];
+        let site =
+            [JamSite::Nut, JamSite::Screw, JamSite::Both][(uniform(&mut rng, 0.0, 3.0) as usize).min(2)];
         (site, r2(uniform(&mut rng, 0.8, 1.0)))
     } else {
         (JamSite::None, 0.0)
@@ -242,10 +234,7 @@ pub fn simulate(c: &Condition) -> Row {
     };
     if let Some(contact) = contact {
         cfg.faults.push(Fault {
-            kind: FaultKind::Jam {
-                contact,
-                severity: c.jam_severity,
-            },
+            kind: FaultKind::Jam { contact, severity: c.jam_severity },
             at_s: 0.0,
             ramp_s: 0.0,
             until_s: None,

@@ -16,11 +16,7 @@ pub enum HealthClass {
 
 impl HealthClass {
     /// All classes, in the order of confusion-matrix rows.
-    pub const ALL: [HealthClass; 3] = [
-        HealthClass::Healthy,
-        HealthClass::Degrading,
-        HealthClass::Faulty,
-    ];
+    pub const ALL: [HealthClass; 3] = [HealthClass::Healthy, HealthClass::Degrading, HealthClass::Faulty];
 
     /// Row index in [`ALL`](Self::ALL).
     pub fn index(self) -> usize {

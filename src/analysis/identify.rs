@@ -60,9 +60,7 @@ pub fn reference_viscous_nm_s_per_rad() -> f64 {
         load_factor: 1.0,
         ..Condition::from_params(&p.ballscrew)
     };
-    Ballscrew::new(&p.ballscrew, &p.friction, &c)
-        .motor_friction_law()
-        .viscous_nm_s_per_rad
+    Ballscrew::new(&p.ballscrew, &p.friction, &c).motor_friction_law().viscous_nm_s_per_rad
 }
 
 impl FrictionEstimate {
@@ -71,10 +69,7 @@ impl FrictionEstimate {
     /// efficiency loss here: this estimates eta / load factor.
     pub fn efficiency(&self, reference_viscous: f64) -> (f64, f64) {
         let eta = reference_viscous / self.viscous_nm_s_per_rad;
-        (
-            eta,
-            eta * self.viscous_se_nm_s_per_rad / self.viscous_nm_s_per_rad.abs(),
-        )
+        (eta, eta * self.viscous_se_nm_s_per_rad / self.viscous_nm_s_per_rad.abs())
     }
 
     /// Stribeck excess over viscous coefficient, rad/s: a friction signature that efficiency
@@ -159,8 +154,7 @@ impl FrictionIdentifier {
                 continue;
             };
             let beta = inv * self.xty[k];
-            let rss = (self.yty - 2.0 * beta.dot(&self.xty[k])
-                + (beta.transpose() * self.xtx[k] * beta)[0])
+            let rss = (self.yty - 2.0 * beta.dot(&self.xty[k]) + (beta.transpose() * self.xtx[k] * beta)[0])
                 .max(0.0);
             let dof = (self.n as f64 - 3.0).max(1.0);
             let sigma2 = rss / dof;
@@ -176,9 +170,7 @@ impl FrictionIdentifier {
                 residual_rms_nm: (rss / self.n as f64).sqrt(),
                 samples: self.n,
             };
-            if e.residual_rms_nm.is_finite()
-                && best.is_none_or(|b| e.residual_rms_nm < b.residual_rms_nm)
-            {
+            if e.residual_rms_nm.is_finite() && best.is_none_or(|b| e.residual_rms_nm < b.residual_rms_nm) {
                 best = Some(e);
             }
         }

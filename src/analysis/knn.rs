@@ -60,13 +60,7 @@ pub struct Knn {
 impl Knn {
     /// Trains on `rows` (each of length `dim`) and labels; `standardise` scales every feature
     /// to zero mean and unit standard deviation over the training set.
-    pub fn fit(
-        rows: &[Vec<f64>],
-        labels: &[HealthClass],
-        k: usize,
-        tie: TieRule,
-        standardise: bool,
-    ) -> Self {
+    pub fn fit(rows: &[Vec<f64>], labels: &[HealthClass], k: usize, tie: TieRule, standardise: bool) -> Self {
         assert!(!rows.is_empty() && rows.len() == labels.len() && k >= 1);
         let dim = rows[0].len();
         let n = rows.len() as f64;
@@ -80,18 +74,8 @@ impl Knn {
                 (mean, if var > 0.0 { var.sqrt() } else { 1.0 })
             })
             .collect::<Vec<_>>();
-        let x = rows
-            .iter()
-            .flat_map(|r| r.iter().zip(&scale).map(|(v, (m, s))| (v - m) / s))
-            .collect();
-        Self {
-            dim,
-            x,
-            y: labels.to_vec(),
-            scale,
-            k,
-            tie,
-        }
+        let x = rows.iter().flat_map(|r| r.iter().zip(&scale).map(|(v, (m, s))| (v - m) / s)).collect();
+        Self { dim, x, y: labels.to_vec(), scale, k, tie }
     }
 
     /// Neighbourhood size.
@@ -101,58 +85,48 @@ impl Knn {
 
     /// Classifies `q` (same features, unscaled).
     pub fn predict(&self, q: &[f64]) -> Prediction {
+        self.predict_into(q, &mut Vec::with_capacity(self.y.len()))
+    }
+
+    /// Classifies `q` using `scratch` for the distances, so that repeated calls (the live
+    /// classifier) allocate nothing once `scratch` has grown to the training-set size.
+    pub fn predict_into(&self, q: &[f64], scratch: &mut Vec<(f64, usize)>) -> Prediction {
         assert_eq!(q.len(), self.dim);
-        let qs: Vec<f64> = q
-            .iter()
-            .zip(&self.scale)
-            .map(|(v, (m, s))| (v - m) / s)
-            .collect();
-        let mut d: Vec<(f64, usize)> = self
-            .x
-            .chunks_exact(self.dim)
-            .enumerate()
-            .map(|(i, p)| {
-                (
-                    p.iter()
-                        .zip(&qs)
-                        .map(|(a, b)| (a - b) * (a - b))
-                        .sum::<f64>(),
-                    i,
-                )
-            })
-            .collect();
+        scratch.clear();
+        scratch.extend(self.x.chunks_exact(self.dim).enumerate().map(|(i, p)| {
+            let d2 = p
+                .iter()
+                .zip(q)
+                .zip(&self.scale)
+                .map(|((a, v), (m, s))| (a - (v - m) / s).powi(2))
+                .sum::<f64>();
+            (d2, i)
+        }));
         // Equal distances keep training order, so results never depend on the sort.
-        let k = self.k.min(d.len());
-        d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let order = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        let k = self.k.min(scratch.len());
+        if k < scratch.len() {
+            scratch.select_nth_unstable_by(k, order);
+        }
+        let nearest = &mut scratch[..k];
+        nearest.sort_by(order);
         let mut votes = [0usize; 3];
-        for &(_, i) in &d[..k] {
+        for &(_, i) in nearest.iter() {
             votes[self.y[i].index()] += 1;
         }
         let top = *votes.iter().max().expect("three classes");
-        let tied: Vec<HealthClass> = HealthClass::ALL
-            .into_iter()
-            .filter(|c| votes[c.index()] == top)
-            .collect();
-        let class = if tied.len() == 1 {
-            tied[0]
-        } else {
-            match self.tie {
-                TieRule::Smallest => *tied
-                    .iter()
-                    .min_by_key(|c| alphabetical_rank(**c))
-                    .expect("a tie has classes"),
-                TieRule::Nearest => d[..k]
-                    .iter()
-                    .map(|&(_, i)| self.y[i])
-                    .find(|c| tied.contains(c))
-                    .expect("tied class among neighbours"),
+        let tied = |c: &HealthClass| votes[c.index()] == top;
+        let class = match self.tie {
+            TieRule::Smallest => HealthClass::ALL
+                .into_iter()
+                .filter(tied)
+                .min_by_key(|c| alphabetical_rank(*c))
+                .expect("a top class"),
+            TieRule::Nearest => {
+                nearest.iter().map(|&(_, i)| self.y[i]).find(tied).expect("a top class among neighbours")
             }
         };
-        Prediction {
-            class,
-            votes,
-            nearest_distance: d[0].0.sqrt(),
-        }
+        Prediction { class, votes, nearest_distance: nearest[0].0.sqrt() }
     }
 }
 
@@ -171,13 +145,7 @@ mod tests {
             vec![10.0, 1.0],
             vec![4.0, 0.0],
         ];
-        Knn::fit(
-            &rows,
-            &[Healthy, Healthy, Healthy, Degrading, Degrading, Faulty],
-            k,
-            tie,
-            false,
-        )
+        Knn::fit(&rows, &[Healthy, Healthy, Healthy, Degrading, Degrading, Faulty], k, tie, false)
     }
 
     #[test]
@@ -195,10 +163,7 @@ mod tests {
         let q = [6.0, 0.0];
         let smallest = model(2, TieRule::Smallest).predict(&q);
         assert_eq!(smallest.votes, [0, 1, 1]);
-        assert_eq!(
-            smallest.class, Degrading,
-            "MATLAB order: Degrading before Faulty"
-        );
+        assert_eq!(smallest.class, Degrading, "MATLAB order: Degrading before Faulty");
         assert_eq!(model(2, TieRule::Nearest).predict(&q).class, Faulty);
     }
 

@@ -2,6 +2,7 @@
 
 pub mod crossval;
 pub mod dataset;
+pub mod figures;
 pub mod health;
 pub mod identify;
 pub mod knn;

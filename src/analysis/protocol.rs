@@ -47,14 +47,7 @@ impl Protocol {
     }
 
     /// Cross-validates on `rows`.
-    pub fn evaluate(
-        self,
-        rows: &[Row],
-        k: usize,
-        tie: TieRule,
-        folds: usize,
-        seed: u64,
-    ) -> Evaluation {
+    pub fn evaluate(self, rows: &[Row], k: usize, tie: TieRule, folds: usize, seed: u64) -> Evaluation {
         let (x, y) = self.matrix(rows);
         cross_validate(&x, &y, k, tie, self.standardise(), folds, seed)
     }

@@ -58,12 +58,7 @@ pub struct QueryComparison {
 /// Classifies the paper's queries with models trained on `rows` (paper protocol).
 pub fn compare(rows: &[Row], tie: TieRule) -> QueryComparison {
     let f: File = toml::from_str(PAPER_QUERIES_TOML).expect("assets/paper_queries.toml is valid");
-    let models: Vec<_> = f
-        .queries
-        .k
-        .iter()
-        .map(|&k| Protocol::Paper.fit(rows, k, tie))
-        .collect();
+    let models: Vec<_> = f.queries.k.iter().map(|&k| Protocol::Paper.fit(rows, k, tie)).collect();
     let mut agree = 0;
     let mut total = 0;
     let results = f
@@ -75,40 +70,19 @@ pub fn compare(rows: &[Row], tie: TieRule) -> QueryComparison {
             let paper: Vec<HealthClass> = q
                 .predicted
                 .iter()
-                .map(|s| {
-                    s.chars()
-                        .next()
-                        .and_then(HealthClass::from_letter)
-                        .expect("H, D or F")
-                })
+                .map(|s| s.chars().next().and_then(HealthClass::from_letter).expect("H, D or F"))
                 .collect();
-            let twin: Vec<HealthClass> = models
-                .iter()
-                .map(|m| m.predict(&[q.rpm, q.iq]).class)
-                .collect();
+            let twin: Vec<HealthClass> = models.iter().map(|m| m.predict(&[q.rpm, q.iq]).class).collect();
             agree += paper.iter().zip(&twin).filter(|(a, b)| a == b).count();
             total += paper.len();
-            QueryResult {
-                query: i + 1,
-                rpm: q.rpm,
-                iq: q.iq,
-                paper,
-                twin,
-            }
+            QueryResult { query: i + 1, rpm: q.rpm, iq: q.iq, paper, twin }
         })
         .collect();
-    QueryComparison {
-        k: f.queries.k,
-        rows: results,
-        agree,
-        total,
-    }
+    QueryComparison { k: f.queries.k, rows: results, agree, total }
 }
 
 /// The paper's published accuracy (section 3.2; validation not stated), 0-1.
 pub fn paper_accuracy() -> f64 {
     let v: toml::Table = toml::from_str(PAPER_QUERIES_TOML).expect("valid");
-    v["classification"]["accuracy"]
-        .as_float()
-        .expect("accuracy is a number")
+    v["classification"]["accuracy"].as_float().expect("accuracy is a number")
 }

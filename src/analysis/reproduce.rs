@@ -109,10 +109,7 @@ impl Case {
         p.ballscrew.load_factor = self.load_factor;
         if let Some(contact) = self.jam {
             config.faults.push(Fault {
-                kind: FaultKind::Jam {
-                    contact,
-                    severity: 1.0,
-                },
+                kind: FaultKind::Jam { contact, severity: 1.0 },
                 at_s: 0.0,
                 ramp_s: 0.0,
                 until_s: None,
@@ -127,14 +124,9 @@ impl Case {
 pub fn paper_cycle(rpm: f64) -> (TwinConfig, f64, Windows) {
     use crate::model::profile::paper_cycle::*;
     let rad = std::f64::consts::PI / 30.0;
-    let profile = SpeedProfile::trapezoid(
-        rpm * rad,
-        START_S,
-        ACCEL_RPM_PER_S * rad,
-        DECEL_START_S,
-        DURATION_S,
-    )
-    .expect("the paper cycle is a valid profile");
+    let profile =
+        SpeedProfile::trapezoid(rpm * rad, START_S, ACCEL_RPM_PER_S * rad, DECEL_START_S, DURATION_S)
+            .expect("the paper cycle is a valid profile");
     let windows = Windows::for_trapezoid(START_S, rpm / ACCEL_RPM_PER_S, DECEL_START_S);
     let config = TwinConfig {
         params: Params::default(),
@@ -161,22 +153,14 @@ pub fn cases() -> Vec<(u32, usize, Case, f64, Option<String>)> {
         toml::from_str(PAPER_TABLES_TOML).expect("assets/paper_tables.toml is valid");
     let mut numbered: Vec<(u32, &TableFile)> = tables
         .iter()
-        .map(|(name, t)| {
-            (
-                name.trim_start_matches("table")
-                    .parse()
-                    .expect("tables are named tableN"),
-                t,
-            )
-        })
+        .map(|(name, t)| (name.trim_start_matches("table").parse().expect("tables are named tableN"), t))
         .collect();
     numbered.sort_by_key(|&(n, _)| n);
     let mut out = Vec::new();
     for (table, t) in numbered {
         for (i, r) in t.rows.iter().enumerate() {
             let get = |row: Option<f64>, tab: Option<f64>, what: &str| {
-                row.or(tab)
-                    .unwrap_or_else(|| panic!("table {table} row {} lacks {what}", i + 1))
+                row.or(tab).unwrap_or_else(|| panic!("table {table} row {} lacks {what}", i + 1))
             };
             let case = Case {
                 rpm: get(r.rpm, t.rpm, "rpm"),
@@ -199,11 +183,7 @@ pub fn reproduce(mut progress: impl FnMut(usize, usize)) -> Reproduction {
     for (n, (table, case_no, case, paper, jam)) in all.into_iter().enumerate() {
         let twin = case.run().peak_iq_steady_a;
         let error_pct = (twin - paper) / paper * 100.0;
-        let tolerance_pct = if table == 9 {
-            JAM_TOLERANCE_PCT
-        } else {
-            TOLERANCE_PCT
-        };
+        let tolerance_pct = if table == 9 { JAM_TOLERANCE_PCT } else { TOLERANCE_PCT };
         cells.push(Cell {
             table,
             case: case_no,
@@ -221,19 +201,10 @@ pub fn reproduce(mut progress: impl FnMut(usize, usize)) -> Reproduction {
         });
         progress(n + 1, total);
     }
-    let jam = |name: &str| {
-        cells
-            .iter()
-            .find(|c| c.jam.as_deref() == Some(name))
-            .map(|c| c.twin)
-    };
+    let jam = |name: &str| cells.iter().find(|c| c.jam.as_deref() == Some(name)).map(|c| c.twin);
     let table9_order = matches!(
         (jam("both"), jam("ball_screw"), jam("ball_nut")),
         (Some(b), Some(s), Some(n)) if b > s && s > n
     );
-    Reproduction {
-        pass: table9_order && cells.iter().all(|c| c.pass),
-        table9_order,
-        cells,
-    }
+    Reproduction { pass: table9_order && cells.iter().all(|c| c.pass), table9_order, cells }
 }

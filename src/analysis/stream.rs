@@ -11,6 +11,7 @@
 
 use super::dataset::Row;
 use super::health::HealthClass;
+use super::identify::{FrictionEstimate, FrictionIdentifier, reference_viscous_nm_s_per_rad};
 use super::knn::{Knn, Prediction, TieRule};
 use serde::Serialize;
 
@@ -42,6 +43,10 @@ pub struct LiveState {
     pub nearest_std: f64,
     /// The operating point is far from every training point: the class is not to be trusted.
     pub outside_training: bool,
+    /// Friction identified since the motor last started, when the data determine it.
+    pub friction: Option<FrictionEstimate>,
+    /// Efficiency implied by the identified viscous friction (eta / load factor), %.
+    pub efficiency_est_pct: Option<f64>,
 }
 
 impl LiveState {
@@ -55,6 +60,11 @@ impl LiveState {
 #[derive(Debug, Clone)]
 pub struct LiveClassifier {
     model: Knn,
+    /// Distance buffer of the k-NN search, reused so that classifying allocates nothing.
+    scratch: Vec<(f64, usize)>,
+    identifier: FrictionIdentifier,
+    fresh_identifier: FrictionIdentifier,
+    reference_viscous: f64,
     ts: f64,
     demand: f64,
     plateau_s: f64,
@@ -68,15 +78,18 @@ pub struct LiveClassifier {
 
 impl LiveClassifier {
     /// A classifier trained on `rows` (standardised [rpm, peak steady Iq], `k` neighbours) for
-    /// samples `ts` (s) apart.
-    pub fn new(rows: &[Row], k: usize, tie: TieRule, ts: f64) -> Self {
-        let x: Vec<Vec<f64>> = rows
-            .iter()
-            .map(|r| vec![r.rpm, r.peak_iq_steady_a])
-            .collect();
+    /// samples `ts` (s) apart of a drive with torque constant `kt` (N m/A) and inertia
+    /// `inertia` (kg m^2), the last two for the friction identification.
+    pub fn new(rows: &[Row], k: usize, tie: TieRule, ts: f64, kt: f64, inertia: f64) -> Self {
+        let x: Vec<Vec<f64>> = rows.iter().map(|r| vec![r.rpm, r.peak_iq_steady_a]).collect();
         let y: Vec<HealthClass> = rows.iter().map(|r| r.class).collect();
+        let identifier = FrictionIdentifier::new(kt, inertia, ts);
         Self {
             model: Knn::fit(&x, &y, k, tie, true),
+            scratch: Vec::with_capacity(rows.len()),
+            fresh_identifier: identifier.clone(),
+            identifier,
+            reference_viscous: reference_viscous_nm_s_per_rad(),
             ts,
             demand: 0.0,
             plateau_s: 0.0,
@@ -95,9 +108,14 @@ impl LiveClassifier {
         &self.state
     }
 
-    /// Takes one sample: demand speed (rad/s) and measured Iq (A).
+    /// Takes one sample: demand and measured speed (rad/s) and measured Iq (A).
     #[inline]
-    pub fn push(&mut self, speed_ref: f64, iq: f64) {
+    pub fn push(&mut self, speed_ref: f64, speed: f64, iq: f64) {
+        // A start from standstill begins a new identification.
+        if self.demand == 0.0 && speed_ref != 0.0 {
+            self.identifier.clone_from(&self.fresh_identifier);
+        }
+        self.identifier.push(speed, iq);
         if (speed_ref - self.demand).abs() > PLATEAU_TOL_RAD_S {
             self.demand = speed_ref;
             self.plateau_s = 0.0;
@@ -125,21 +143,17 @@ impl LiveClassifier {
     }
 
     fn update(&mut self) {
+        let friction = self.identifier.estimate();
+        let efficiency_est_pct = friction.map(|f| 100.0 * f.efficiency(self.reference_viscous).0);
         let steady = self.plateau_s >= SETTLE_S + self.ts && self.demand.abs() >= MIN_SPEED_RAD_S;
         let rpm = self.demand.abs() * 30.0 / std::f64::consts::PI;
-        let peak = self
-            .blocks
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max);
+        let peak = self.blocks.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         if !steady || !peak.is_finite() {
-            self.state = LiveState {
-                rpm: if steady { rpm } else { 0.0 },
-                ..LiveState::default()
-            };
+            let rpm = if steady { rpm } else { 0.0 };
+            self.state = LiveState { rpm, friction, efficiency_est_pct, ..LiveState::default() };
             return;
         }
-        let prediction = self.model.predict(&[rpm, peak]);
+        let prediction = self.model.predict_into(&[rpm, peak], &mut self.scratch);
         self.state = LiveState {
             rpm,
             peak_iq_a: peak,
@@ -147,6 +161,8 @@ impl LiveClassifier {
             prediction: Some(prediction),
             nearest_std: prediction.nearest_distance,
             outside_training: prediction.nearest_distance > OUTSIDE_DISTANCE,
+            friction,
+            efficiency_est_pct,
         };
     }
 }

@@ -40,13 +40,9 @@ impl Windows {
     /// The windows of a trapezoid starting at `start_s` with a ramp of `ramp_s` and its ramp
     /// down at `decel_start_s`: start-up until the motor has settled, steady until the ramp down.
     pub fn for_trapezoid(start_s: f64, ramp_s: f64, decel_start_s: f64) -> Self {
-        let settle = (start_s + crate::model::profile::paper_cycle::SETTLE_S)
-            .max(start_s + ramp_s)
-            .min(decel_start_s);
-        Self {
-            start_s: (start_s, settle),
-            steady_s: (settle, decel_start_s),
-        }
+        let settle =
+            (start_s + crate::model::profile::paper_cycle::SETTLE_S).max(start_s + ramp_s).min(decel_start_s);
+        Self { start_s: (start_s, settle), steady_s: (settle, decel_start_s) }
     }
 }
 
@@ -128,9 +124,7 @@ impl SummaryBuilder {
         let (a, b) = self.windows.steady_s;
         if t >= a && t <= b {
             self.peak_steady = self.peak_steady.max(iq);
-            self.max_track = self
-                .max_track
-                .max((s.speed_ref_rad_s - s.speed_rad_s).abs());
+            self.max_track = self.max_track.max((s.speed_ref_rad_s - s.speed_rad_s).abs());
         }
         let (a, b) = self.windows.start_s;
         if t >= a && t < b {
@@ -158,20 +152,12 @@ impl SummaryBuilder {
 
     /// The summary of everything pushed.
     pub fn finish(&self) -> Summary {
-        let kinds = [
-            AlarmKind::CurrentLimit,
-            AlarmKind::VoltageSaturation,
-            AlarmKind::SpeedTracking,
-        ];
+        let kinds = [AlarmKind::CurrentLimit, AlarmKind::VoltageSaturation, AlarmKind::SpeedTracking];
         let mut alarms: Vec<Alarm> = kinds
             .iter()
             .zip(self.alarms.iter())
             .filter(|(_, a)| a.1 > 0)
-            .map(|(&kind, a)| Alarm {
-                kind,
-                first_s: a.0,
-                duration_s: a.1 as f64 * self.ts,
-            })
+            .map(|(&kind, a)| Alarm { kind, first_s: a.0, duration_s: a.1 as f64 * self.ts })
             .collect();
         alarms.sort_by(|x, y| x.first_s.total_cmp(&y.first_s));
         let finite = |x: f64| if x.is_finite() { x } else { 0.0 };

@@ -23,10 +23,7 @@ impl AtomicFile {
         #[cfg(unix)]
         builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
         let tmp = builder.tempfile_in(dir).map_err(|e| with_path(e, target))?;
-        Ok(Self {
-            target: target.to_path_buf(),
-            out: BufWriter::new(tmp),
-        })
+        Ok(Self { target: target.to_path_buf(), out: BufWriter::new(tmp) })
     }
 
     /// The target path.
@@ -37,15 +34,9 @@ impl AtomicFile {
     /// Flushes, syncs and renames into place; on error the temporary file is removed.
     pub fn commit(self) -> Result<(), std::io::Error> {
         let target = self.target;
-        let tmp = self
-            .out
-            .into_inner()
-            .map_err(|e| with_path(e.into_error(), &target))?;
-        tmp.as_file()
-            .sync_all()
-            .map_err(|e| with_path(e, &target))?;
-        tmp.persist(&target)
-            .map_err(|e| with_path(e.error, &target))?;
+        let tmp = self.out.into_inner().map_err(|e| with_path(e.into_error(), &target))?;
+        tmp.as_file().sync_all().map_err(|e| with_path(e, &target))?;
+        tmp.persist(&target).map_err(|e| with_path(e.error, &target))?;
         Ok(())
     }
 }

@@ -3,6 +3,7 @@
 use super::atomic::write_atomically;
 use crate::analysis::crossval::Evaluation;
 use crate::analysis::dataset::{self, Row, Speeds};
+use crate::analysis::figures;
 use crate::analysis::health::HealthClass;
 use crate::analysis::knn::TieRule;
 use crate::analysis::protocol::Protocol;
@@ -22,9 +23,7 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
         ProgressDrawTarget::hidden()
     };
     let bar = ProgressBar::with_draw_target(Some(len), target);
-    if let Ok(style) =
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed}, {eta} left)")
-    {
+    if let Ok(style) = ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed}, {eta} left)") {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_message(what.to_string());
@@ -50,9 +49,7 @@ pub fn cmd_dataset(out: &Path, runs: usize, seed: u64, speeds: Speeds, jobs: usi
     let t0 = Instant::now();
     let rows = generate(runs, seed, speeds, jobs)?;
     let secs = t0.elapsed().as_secs_f64();
-    write_atomically(out, |f| {
-        dataset::write_csv(&rows, f).map_err(std::io::Error::other)
-    })?;
+    write_atomically(out, |f| dataset::write_csv(&rows, f).map_err(std::io::Error::other))?;
     let count = |c: HealthClass| rows.iter().filter(|r| r.class == c).count();
     println!(
         "{} runs (Healthy {}, Degrading {}, Faulty {}), seed {seed}, in {secs:.2} s -> {}",
@@ -92,8 +89,7 @@ fn load(data: &Option<PathBuf>) -> Result<Vec<Row>, Box<dyn std::error::Error>> 
     let rows = match data {
         None => dataset::default_dataset(),
         Some(p) => {
-            let f =
-                std::fs::File::open(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+            let f = std::fs::File::open(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
             dataset::read_csv(f).map_err(|e| format!("{}: {e}", p.display()))?
         }
     };
@@ -117,12 +113,7 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
         return Ok(std::process::ExitCode::SUCCESS);
     }
     if a.folds < 2 || a.folds > rows.len() {
-        return Err(format!(
-            "--folds {} is outside 2 to {} (the number of rows)",
-            a.folds,
-            rows.len()
-        )
-        .into());
+        return Err(format!("--folds {} is outside 2 to {} (the number of rows)", a.folds, rows.len()).into());
     }
     let paper = Protocol::Paper.evaluate(&rows, a.k, a.tie, a.folds, a.seed);
     let improved = Protocol::Improved.evaluate(&rows, a.k_improved, a.tie, a.folds, a.seed);
@@ -211,4 +202,26 @@ fn print_queries(out: &mut impl Write, q: &QueryComparison) -> std::io::Result<(
         "agreement with the paper's Tables 12-13: {} of {} (* marks a difference)",
         q.agree, q.total
     )
+}
+
+/// `ema-twin figures DIR`.
+pub fn cmd_figures(dir: &Path) -> CmdResult {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let t0 = Instant::now();
+    let bar = progress_bar(7, "figures");
+    type Make = fn() -> crate::analysis::figures::Figure;
+    let makers: [Make; 5] = [figures::fig12, figures::fig14, figures::fig15, figures::fig19, figures::fig20];
+    for make in makers {
+        let f = make();
+        super::plots::figure(dir, &f)?;
+        bar.inc(1);
+    }
+    let rows = dataset::default_dataset();
+    super::plots::scatter(&dir.join("fig21_scatter.svg"), &rows)?;
+    bar.inc(1);
+    let e = Protocol::Paper.evaluate(&rows, 1, TieRule::Smallest, 10, 1);
+    super::plots::confusion(&dir.join("fig22_confusion.svg"), &e, "k-NN (k = 1), paper protocol, 10-fold")?;
+    bar.finish_and_clear();
+    println!("7 figures in {:.1} s -> {}", t0.elapsed().as_secs_f64(), dir.display());
+    Ok(std::process::ExitCode::SUCCESS)
 }

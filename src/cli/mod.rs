@@ -94,6 +94,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Write the paper's result figures (12, 14, 15, 19, 20, 21, 22) as SVG, each with its data as CSV.
+    Figures {
+        /// Output folder (created if missing).
+        dir: PathBuf,
+    },
     /// Time the paper's 3000 rpm, 20 s cycle on one core.
     Bench {
         /// Runs to time; the fastest is reported.
@@ -110,42 +115,26 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         None => cmd_run(None, None, None, false),
-        Some(Command::Run {
-            scenario,
-            csv,
-            every,
-            json,
-        }) => cmd_run(scenario, csv, every, json),
+        Some(Command::Run { scenario, csv, every, json }) => cmd_run(scenario, csv, every, json),
         Some(Command::Reproduce { json }) => cmd_reproduce(json),
         Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
-        Some(Command::Dataset {
-            out,
-            runs,
-            seed,
-            jobs,
-            speeds,
-        }) => classify::cmd_dataset(&out, runs, seed, speeds, jobs),
-        Some(Command::Classify {
-            data,
-            k,
-            k_improved,
-            folds,
-            seed,
-            tie,
-            queries,
-            plots,
-            json,
-        }) => classify::cmd_classify(&classify::ClassifyArgs {
-            data,
-            k,
-            k_improved,
-            folds,
-            seed,
-            tie,
-            queries,
-            plots,
-            json,
-        }),
+        Some(Command::Figures { dir }) => classify::cmd_figures(&dir),
+        Some(Command::Dataset { out, runs, seed, jobs, speeds }) => {
+            classify::cmd_dataset(&out, runs, seed, speeds, jobs)
+        }
+        Some(Command::Classify { data, k, k_improved, folds, seed, tie, queries, plots, json }) => {
+            classify::cmd_classify(&classify::ClassifyArgs {
+                data,
+                k,
+                k_improved,
+                folds,
+                seed,
+                tie,
+                queries,
+                plots,
+                json,
+            })
+        }
     };
     match result {
         Ok(code) => code,
@@ -158,12 +147,7 @@ pub fn main() -> ExitCode {
 
 type CmdResult = Result<ExitCode, Box<dyn std::error::Error>>;
 
-fn cmd_run(
-    path: Option<PathBuf>,
-    csv_path: Option<PathBuf>,
-    every: Option<u64>,
-    json: bool,
-) -> CmdResult {
+fn cmd_run(path: Option<PathBuf>, csv_path: Option<PathBuf>, every: Option<u64>, json: bool) -> CmdResult {
     let scenario = match &path {
         Some(p) => Scenario::load(p)?,
         None => Scenario::builtin_default(),
@@ -173,9 +157,7 @@ fn cmd_run(
     let summary = match &csv_path {
         Some(out) => {
             let mut writer = trace::TraceCsv::create(out)?;
-            let summary = run(&mut twin, scenario.duration_s, scenario.windows, |s| {
-                writer.row(s, every)
-            });
+            let summary = run(&mut twin, scenario.duration_s, scenario.windows, |s| writer.row(s, every));
             writer.commit()?;
             summary
         }
@@ -193,47 +175,24 @@ fn cmd_run(
 }
 
 fn print_summary(out: &mut impl Write, sc: &Scenario, s: &Summary) -> std::io::Result<()> {
-    writeln!(
-        out,
-        "scenario            {} ({})",
-        sc.name,
-        sc.file.display()
-    )?;
+    writeln!(out, "scenario            {} ({})", sc.name, sc.file.display())?;
     if !sc.description.is_empty() {
         writeln!(out, "                    {}", sc.description)?;
     }
     let (a, b) = s.windows.steady_s;
-    writeln!(
-        out,
-        "peak Iq, steady     {:.3} A   ({a:.2}-{b:.2} s)",
-        s.peak_iq_steady_a
-    )?;
+    writeln!(out, "peak Iq, steady     {:.3} A   ({a:.2}-{b:.2} s)", s.peak_iq_steady_a)?;
     let (a, b) = s.windows.start_s;
-    writeln!(
-        out,
-        "peak Iq, start-up   {:.3} A   ({a:.2}-{b:.2} s)",
-        s.peak_iq_start_a
-    )?;
+    writeln!(out, "peak Iq, start-up   {:.3} A   ({a:.2}-{b:.2} s)", s.peak_iq_start_a)?;
     writeln!(out, "peak phase current  {:.3} A", s.peak_phase_current_a)?;
     writeln!(out, "final speed         {:.1} rpm", s.final_speed_rpm)?;
-    writeln!(
-        out,
-        "max tracking error  {:.2} rpm (steady window)",
-        s.max_tracking_error_rpm
-    )?;
-    writeln!(
-        out,
-        "simulated           {:.3} s in {} control periods",
-        s.duration_s, s.steps
-    )?;
+    writeln!(out, "max tracking error  {:.2} rpm (steady window)", s.max_tracking_error_rpm)?;
+    writeln!(out, "simulated           {:.3} s in {} control periods", s.duration_s, s.steps)?;
     if s.alarms.is_empty() {
         writeln!(out, "alarms              none")?;
     }
     for a in &s.alarms {
-        let name = serde_json::to_value(a.kind)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_owned))
-            .unwrap_or_default();
+        let name =
+            serde_json::to_value(a.kind).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default();
         writeln!(
             out,
             "alarm               {name}: first at {:.4} s, {:.4} s in all",
@@ -259,11 +218,7 @@ fn cmd_reproduce(json: bool) -> CmdResult {
     } else {
         print_reproduction(&mut out, &r)?;
     }
-    Ok(if r.pass {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    Ok(if r.pass { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 
 fn print_reproduction(out: &mut impl Write, r: &Reproduction) -> std::io::Result<()> {
@@ -294,12 +249,7 @@ fn print_reproduction(out: &mut impl Write, r: &Reproduction) -> std::io::Result
             if c.pass { "pass" } else { "FAIL" }
         )?;
     }
-    let worst = r
-        .cells
-        .iter()
-        .filter(|c| c.table != 9)
-        .map(|c| c.error_pct.abs())
-        .fold(0.0, f64::max);
+    let worst = r.cells.iter().filter(|c| c.table != 9).map(|c| c.error_pct.abs()).fold(0.0, f64::max);
     let passed = r.cells.iter().filter(|c| c.pass).count();
     writeln!(
         out,
@@ -307,12 +257,7 @@ fn print_reproduction(out: &mut impl Write, r: &Reproduction) -> std::io::Result
         if r.table9_order { "kept" } else { "BROKEN" }
     )?;
     writeln!(out, "largest |error| outside Table 9: {worst:.2} %")?;
-    writeln!(
-        out,
-        "{passed} of {} cells pass: {}",
-        r.cells.len(),
-        if r.pass { "PASS" } else { "FAIL" }
-    )
+    writeln!(out, "{passed} of {} cells pass: {}", r.cells.len(), if r.pass { "PASS" } else { "FAIL" })
 }
 
 fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
@@ -339,17 +284,9 @@ fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
         });
         writeln!(out, "{v}")?;
     } else {
-        writeln!(
-            out,
-            "paper cycle 3000 rpm, {sim_s} s simulated, {steps} control periods"
-        )?;
+        writeln!(out, "paper cycle 3000 rpm, {sim_s} s simulated, {steps} control periods")?;
         writeln!(out, "fastest of {repeat}: {:.2} ms wall", best * 1e3)?;
-        writeln!(
-            out,
-            "{:.2} million control steps per second, {:.0}x real time (one core)",
-            sps / 1e6,
-            rtf
-        )?;
+        writeln!(out, "{:.2} million control steps per second, {:.0}x real time (one core)", sps / 1e6, rtf)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -8,7 +8,8 @@ use std::path::Path;
 const RAD_S_TO_RPM: f64 = 30.0 / std::f64::consts::PI;
 
 /// Columns, with units.
-pub const HEADER: &str = "time_s,speed_demand_rpm,speed_rpm,id_a,iq_a,ia_a,ib_a,ic_a,friction_torque_nm,load_torque_nm,position_m";
+pub const HEADER: &str =
+    "time_s,speed_demand_rpm,speed_rpm,id_a,iq_a,ia_a,ib_a,ic_a,friction_torque_nm,load_torque_nm,position_m";
 
 /// A trace CSV being written.
 pub struct TraceCsv {
@@ -22,11 +23,7 @@ impl TraceCsv {
     pub fn create(target: &Path) -> Result<Self, std::io::Error> {
         let mut file = AtomicFile::create(target)?;
         writeln!(file, "{HEADER}").map_err(|e| with_path(e, target))?;
-        Ok(Self {
-            file,
-            count: 0,
-            error: None,
-        })
+        Ok(Self { file, count: 0, error: None })
     }
 
     /// Writes `s` if it is the first of its group of `every` samples; the first error is kept

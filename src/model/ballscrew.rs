@@ -116,11 +116,7 @@ impl ContactLoad {
     fn force_and_slope(&self, omega_abs: f64) -> (f64, f64) {
         let (f, s) = self.law.force_and_slope(self.speed_per_omega * omega_abs);
         let lift = self.law.breakaway_n - f;
-        let (f, s) = if lift > 0.0 {
-            (f + self.jam * lift, (1.0 - self.jam) * s)
-        } else {
-            (f, s)
-        };
+        let (f, s) = if lift > 0.0 { (f + self.jam * lift, (1.0 - self.jam) * s) } else { (f, s) };
         (self.gain * f, self.gain * s * self.speed_per_omega)
     }
 }
@@ -238,11 +234,7 @@ impl Ballscrew {
         let force = self.load_factor * self.external_force_n;
         let motoring = 0.5 * (1.0 + dir * force.signum());
         let eff = motoring / self.efficiency + (1.0 - motoring) * self.efficiency;
-        LoadTorque {
-            friction_nm,
-            external_nm: force * self.lead_per_rad * eff,
-            slope_nm_s_per_rad: slope,
-        }
+        LoadTorque { friction_nm, external_nm: force * self.lead_per_rad * eff, slope_nm_s_per_rad: slope }
     }
 }
 
@@ -301,14 +293,7 @@ mod tests {
         let high = b.torque(300.0).friction_nm;
         assert!(low > 3.0 * mid, "{low} {mid}");
         assert!(high > 5.0 * mid);
-        let raised = Ballscrew::new(
-            &p.ballscrew,
-            &p.friction,
-            &Condition {
-                stribeck_factor: 2.0,
-                ..c
-            },
-        );
+        let raised = Ballscrew::new(&p.ballscrew, &p.friction, &Condition { stribeck_factor: 2.0, ..c });
         assert!(raised.torque(0.5).friction_nm > 1.5 * low);
         assert!((raised.torque(300.0).friction_nm - high).abs() < 1e-6 * high);
     }
@@ -316,40 +301,17 @@ mod tests {
     #[test]
     fn efficiency_and_load_factor_scale_the_reflected_torque() {
         let (p, c) = setup();
-        let t80 = Ballscrew::new(&p.ballscrew, &p.friction, &c)
-            .torque(100.0)
-            .friction_nm;
-        let t40 = Ballscrew::new(
-            &p.ballscrew,
-            &p.friction,
-            &Condition {
-                efficiency: 0.4,
-                ..c
-            },
-        );
+        let t80 = Ballscrew::new(&p.ballscrew, &p.friction, &c).torque(100.0).friction_nm;
+        let t40 = Ballscrew::new(&p.ballscrew, &p.friction, &Condition { efficiency: 0.4, ..c });
         assert!((t40.torque(100.0).friction_nm / t80 - 2.0).abs() < 1e-12);
-        let g = Ballscrew::new(
-            &p.ballscrew,
-            &p.friction,
-            &Condition {
-                load_factor: 1.2,
-                ..c
-            },
-        );
+        let g = Ballscrew::new(&p.ballscrew, &p.friction, &Condition { load_factor: 1.2, ..c });
         assert!((g.torque(100.0).friction_nm / t80 - 1.2).abs() < 1e-12);
     }
 
     #[test]
     fn external_force_through_efficiency_both_ways() {
         let (p, c) = setup();
-        let b = Ballscrew::new(
-            &p.ballscrew,
-            &p.friction,
-            &Condition {
-                external_force_n: 1000.0,
-                ..c
-            },
-        );
+        let b = Ballscrew::new(&p.ballscrew, &p.friction, &Condition { external_force_n: 1000.0, ..c });
         let lead = 5e-3 / (2.0 * PI);
         assert!((b.torque(50.0).external_nm - 1000.0 * lead / 0.8).abs() < 1e-5);
         assert!((b.torque(-50.0).external_nm - 1000.0 * lead * 0.8).abs() < 1e-5);
@@ -362,15 +324,8 @@ mod tests {
             let mut last = 0.0;
             for k in 0..=10 {
                 let s = f64::from(k) / 10.0;
-                let b = Ballscrew::new(
-                    &p.ballscrew,
-                    &p.friction,
-                    &Condition {
-                        jam_nut: s,
-                        jam_screw: s,
-                        ..c
-                    },
-                );
+                let b =
+                    Ballscrew::new(&p.ballscrew, &p.friction, &Condition { jam_nut: s, jam_screw: s, ..c });
                 let t = b.torque(w).friction_nm;
                 assert!(t >= last, "severity {s} at {w} rad/s: {t} < {last}");
                 last = t;
@@ -381,21 +336,12 @@ mod tests {
     #[test]
     fn full_jam_holds_the_contact_at_breakaway() {
         let (p, c) = setup();
-        let j = Ballscrew::new(
-            &p.ballscrew,
-            &p.friction,
-            &Condition {
-                jam_screw: 1.0,
-                ..c
-            },
-        );
+        let j = Ballscrew::new(&p.ballscrew, &p.friction, &Condition { jam_screw: 1.0, ..c });
         let g = conformity_factor(&p.friction.screw, c.contact_angle_screw_rad);
         let free = Ballscrew::new(&p.ballscrew, &p.friction, &c);
         // At 300 rad/s the jammed screw contact contributes its breakaway force times g.
         let (_, ks) = sliding_speed_per_motor_speed(&p.ballscrew, &c);
-        let screw_free = g * Stribeck::new(&p.friction.screw, 1.0)
-            .force_and_slope(ks * 300.0)
-            .0;
+        let screw_free = g * Stribeck::new(&p.friction.screw, 1.0).force_and_slope(ks * 300.0).0;
         let diff = j.end_friction_n(300.0) - free.end_friction_n(300.0);
         assert!((diff - (g * p.friction.screw.breakaway_n - screw_free)).abs() < 1e-6);
     }

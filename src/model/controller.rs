@@ -19,11 +19,7 @@ pub struct Pi {
 impl Pi {
     /// A PI with gains `kp`, `ki` and an empty integrator.
     pub fn new(kp: f64, ki: f64) -> Self {
-        Self {
-            kp,
-            ki,
-            integral: 0.0,
-        }
+        Self { kp, ki, integral: 0.0 }
     }
 
     /// The output for error `e` if the integrator advanced by one period `ts`, and that new
@@ -86,13 +82,7 @@ impl Foc {
     /// One control period: speed reference and measured speed (mechanical, rad/s), measured dq
     /// currents (A) and electrical speed (rad/s) in, the voltage to apply out. id* = 0.
     #[inline]
-    pub fn step(
-        &mut self,
-        speed_ref: f64,
-        speed: f64,
-        i_dq: &Vector2<f64>,
-        omega_e: f64,
-    ) -> Command {
+    pub fn step(&mut self, speed_ref: f64, speed: f64, i_dq: &Vector2<f64>, omega_e: f64) -> Command {
         let lim = self.current_limit_a;
         let (iq_raw, speed_int) = self.speed.propose(speed_ref - speed, self.ts);
         let current_limited = iq_raw.abs() > lim;
@@ -107,10 +97,7 @@ impl Foc {
         let (ud, d_int) = self.d.propose(ed, self.ts);
         let (uq, q_int) = self.q.propose(eq, self.ts);
         // Decoupling feed-forward of the rotational EMF terms of equations (4)-(5).
-        let v = Vector2::new(
-            ud - omega_e * m.lq_h * i_dq.y,
-            uq + omega_e * (m.ld_h * i_dq.x + m.flux_wb),
-        );
+        let v = Vector2::new(ud - omega_e * m.lq_h * i_dq.y, uq + omega_e * (m.ld_h * i_dq.x + m.flux_wb));
         let norm = v.norm();
         let voltage_saturated = norm > self.voltage_limit_v;
         let v_dq = if voltage_saturated {
@@ -120,12 +107,7 @@ impl Foc {
             self.q.integral = q_int;
             v
         };
-        Command {
-            v_dq,
-            iq_ref_a: iq_ref,
-            current_limited,
-            voltage_saturated,
-        }
+        Command { v_dq, iq_ref_a: iq_ref, current_limited, voltage_saturated }
     }
 }
 

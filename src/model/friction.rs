@@ -35,8 +35,7 @@ impl Stribeck {
     pub fn force_and_slope(&self, speed_m_s: f64) -> (f64, f64) {
         let x = speed_m_s / self.stribeck_velocity_m_s;
         let e = if x < STRIBECK_CUTOFF { (-x).exp() } else { 0.0 };
-        let force =
-            self.breakaway_n + self.stribeck_n * (e - 1.0) + self.viscous_n_s_per_m * speed_m_s;
+        let force = self.breakaway_n + self.stribeck_n * (e - 1.0) + self.viscous_n_s_per_m * speed_m_s;
         let slope = self.viscous_n_s_per_m - self.stribeck_n / self.stribeck_velocity_m_s * e;
         (force, slope)
     }
@@ -70,10 +69,7 @@ mod tests {
         let f = law();
         assert_eq!(f.force_and_slope(0.0).0, 100.0);
         // v = v0: 100 + 60 (e^-1 - 1) + 10 x 0.01 = 62.1733
-        assert!(
-            (f.force_and_slope(0.01).0 - (100.0 + 60.0 * ((-1f64).exp() - 1.0) + 0.1)).abs()
-                < 1e-12
-        );
+        assert!((f.force_and_slope(0.01).0 - (100.0 + 60.0 * ((-1f64).exp() - 1.0) + 0.1)).abs() < 1e-12);
         // Far above v0 only Coulomb + viscous remain: 40 + 10 v.
         assert!((f.force_and_slope(2.0).0 - 60.0).abs() < 1e-12);
         // Slope by finite difference.

@@ -112,11 +112,7 @@ impl DriveParams {
     }
     /// The current limit in force, A (infinite when switched off).
     pub fn effective_current_limit_a(&self) -> f64 {
-        if self.current_limit_enabled {
-            self.current_limit_a
-        } else {
-            f64::INFINITY
-        }
+        if self.current_limit_enabled { self.current_limit_a } else { f64::INFINITY }
     }
 }
 
@@ -213,25 +209,18 @@ mod tests {
         assert!((p.motor.torque_constant_nm_per_a() - 1.6).abs() < 1e-5);
         assert!((p.ballscrew.contact_angle_nut_rad - 40f64.to_radians()).abs() < 1e-12);
         assert!((p.ballscrew.efficiency - 0.8).abs() < 1e-12);
-        assert!(
-            (p.friction.nut.conformity_per_rad - 0.0234 * 180.0 / std::f64::consts::PI).abs()
-                < 1e-9
-        );
+        assert!((p.friction.nut.conformity_per_rad - 0.0234 * 180.0 / std::f64::consts::PI).abs() < 1e-9);
     }
 
     #[test]
     fn partial_tables_keep_defaults() {
         let over: toml::Table =
-            toml::from_str("[ballscrew]\nefficiency_pct = 35\n[friction.nut]\nbreakaway_n = 1.0\n")
-                .unwrap();
+            toml::from_str("[ballscrew]\nefficiency_pct = 35\n[friction.nut]\nbreakaway_n = 1.0\n").unwrap();
         let p = Params::with_overrides(&over).unwrap();
         let d = Params::default();
         assert!((p.ballscrew.efficiency - 0.35).abs() < 1e-12);
         assert_eq!(p.friction.nut.breakaway_n, 1.0);
-        assert_eq!(
-            p.friction.nut.viscous_n_s_per_m,
-            d.friction.nut.viscous_n_s_per_m
-        );
+        assert_eq!(p.friction.nut.viscous_n_s_per_m, d.friction.nut.viscous_n_s_per_m);
         assert_eq!(p.motor, d.motor);
     }
 }

@@ -38,10 +38,7 @@ mod tests {
             let theta = -7.0 + 0.37 * f64::from(k);
             let dq0 = Vector3::new(1.5 - 0.1 * f64::from(k), 3.0, 0.25);
             let back = park(&inverse_park(&dq0, theta), theta);
-            assert!(
-                (back - dq0).norm() < 1e-12,
-                "theta {theta}: {back:?} vs {dq0:?}"
-            );
+            assert!((back - dq0).norm() < 1e-12, "theta {theta}: {back:?} vs {dq0:?}");
             let abc = Vector3::new(2.0, -0.5, 0.7 + 0.01 * f64::from(k));
             assert!((inverse_park(&park(&abc, theta), theta) - abc).norm() < 1e-12);
         }

@@ -33,12 +33,7 @@ impl Pmsm {
     /// d/dt of (id, iq) in A/s for dq voltages `v` (V) at electrical speed `omega_e` (rad/s):
     /// equations (4)-(7) solved for the current derivatives.
     #[inline]
-    pub fn current_derivative(
-        &self,
-        i: &Vector2<f64>,
-        v: &Vector2<f64>,
-        omega_e: f64,
-    ) -> Vector2<f64> {
+    pub fn current_derivative(&self, i: &Vector2<f64>, v: &Vector2<f64>, omega_e: f64) -> Vector2<f64> {
         let lambda_d = self.ld_h * i.x + self.flux_wb;
         let lambda_q = self.lq_h * i.y;
         Vector2::new(

@@ -50,10 +50,7 @@ impl SpeedProfile {
         for (index, w) in points.windows(2).enumerate() {
             // NaN times fail too.
             if w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater) {
-                return Err(ProfileError::NotIncreasing {
-                    index: index + 1,
-                    time_s: w[1].0,
-                });
+                return Err(ProfileError::NotIncreasing { index: index + 1, time_s: w[1].0 });
             }
         }
         Ok(Self { points, cursor: 0 })
@@ -69,12 +66,8 @@ impl SpeedProfile {
         duration_s: f64,
     ) -> Result<Self, ProfileError> {
         let ramp = speed_rad_s.abs() / accel_rad_s2;
-        let mut pts = vec![
-            (0.0, 0.0),
-            (start_s, 0.0),
-            (start_s + ramp, speed_rad_s),
-            (decel_start_s, speed_rad_s),
-        ];
+        let mut pts =
+            vec![(0.0, 0.0), (start_s, 0.0), (start_s + ramp, speed_rad_s), (decel_start_s, speed_rad_s)];
         pts.push((decel_start_s + ramp, 0.0));
         if duration_s > decel_start_s + ramp {
             pts.push((duration_s, 0.0));
@@ -136,10 +129,7 @@ mod tests {
         let mut p = SpeedProfile::new(vec![(0.0, 0.0), (1.0, 100.0), (2.0, -100.0)]).unwrap();
         assert!((p.at(1.5)).abs() < 1e-12);
         assert_eq!(p.at(2.0), -100.0);
-        assert_eq!(
-            SpeedProfile::new(vec![(0.0, 1.0)]),
-            Err(ProfileError::TooFewPoints)
-        );
+        assert_eq!(SpeedProfile::new(vec![(0.0, 1.0)]), Err(ProfileError::TooFewPoints));
         assert!(matches!(
             SpeedProfile::new(vec![(0.0, 1.0), (0.0, 2.0)]),
             Err(ProfileError::NotIncreasing { index: 1, .. })

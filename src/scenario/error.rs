@@ -42,11 +42,7 @@ pub fn line_of(src: &str, path: &str) -> Option<usize> {
             Some((k, rest)) => (k, rest.trim_end_matches(']').parse::<usize>().ok()),
             None => (part, None),
         };
-        let mut value = if key.is_empty() {
-            array?.get(index?)?
-        } else {
-            table?.get(key)?
-        };
+        let mut value = if key.is_empty() { array?.get(index?)? } else { table?.get(key)? };
         if let (false, Some(i)) = (key.is_empty(), index) {
             match value.get_ref() {
                 toml::de::DeValue::Array(a) => value = a.get(i)?,

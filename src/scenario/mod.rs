@@ -148,9 +148,7 @@ fn d_every() -> u64 {
 
 impl Default for OutputOptions {
     fn default() -> Self {
-        Self {
-            csv_every: d_every(),
-        }
+        Self { csv_every: d_every() }
     }
 }
 
@@ -187,65 +185,42 @@ impl Scenario {
 
     /// The built-in default scenario.
     pub fn builtin_default() -> Self {
-        Self::parse(
-            DEFAULT_SCENARIO_TOML,
-            Path::new("<built-in>/paper_3000rpm.toml"),
-        )
-        .expect("the built-in scenario is valid")
+        Self::parse(DEFAULT_SCENARIO_TOML, Path::new("<built-in>/paper_3000rpm.toml"))
+            .expect("the built-in scenario is valid")
     }
 
     /// Parses and validates scenario text `src`; `file` names it in errors.
     pub fn parse(src: &str, file: &Path) -> Result<Self, ScenarioError> {
         let err = |field: Option<String>, message: String| {
             let line = field.as_deref().and_then(|f| error::line_of(src, f));
-            ScenarioError {
-                file: file.to_path_buf(),
-                field,
-                line,
-                message,
-            }
+            ScenarioError { file: file.to_path_buf(), field, line, message }
         };
         let raw: File = toml::from_str(src).map_err(|e| {
             let mut at = e.span().map(|s| s.start.min(src.len()));
             // Inside a tagged table the parser points at the table; find the unknown key in it.
-            let unknown = e
-                .message()
-                .strip_prefix("unknown field `")
-                .and_then(|r| r.split('`').next());
+            let unknown = e.message().strip_prefix("unknown field `").and_then(|r| r.split('`').next());
             if let (Some(span), Some(key)) = (e.span(), unknown) {
                 let from = span.start.min(src.len());
                 let key_line = src[from..]
                     .match_indices(&format!("\n{key}"))
                     .map(|(i, _)| from + i + 1)
-                    .find(|&i| {
-                        src[i + key.len()..]
-                            .trim_start_matches([' ', '\t'])
-                            .starts_with('=')
-                    });
+                    .find(|&i| src[i + key.len()..].trim_start_matches([' ', '\t']).starts_with('='));
                 at = key_line.or(at);
             }
             let line = at.map(|a| src[..a].matches('\n').count() + 1);
-            ScenarioError {
-                file: file.to_path_buf(),
-                field: None,
-                line,
-                message: one_line(e.message()),
-            }
+            ScenarioError { file: file.to_path_buf(), field: None, line, message: one_line(e.message()) }
         })?;
         let params = Params::with_overrides(&raw.params).map_err(|e| {
             let msg = e.to_string();
             // The toml crate ends value errors with "in `a.b`"; lift that into the field.
             let (text, path) = match msg.rsplit_once("\nin `") {
-                Some((t, p)) => (
-                    t.to_string(),
-                    Some(format!("params.{}", p.trim_end().trim_end_matches('`'))),
-                ),
+                Some((t, p)) => {
+                    (t.to_string(), Some(format!("params.{}", p.trim_end().trim_end_matches('`'))))
+                }
                 None => (msg.to_string(), Some("params".to_string())),
             };
             // An unknown key is the offending field itself, one level below the table.
-            let unknown = text
-                .strip_prefix("unknown field `")
-                .and_then(|r| r.split('`').next());
+            let unknown = text.strip_prefix("unknown field `").and_then(|r| r.split('`').next());
             let path = match (path, unknown) {
                 (Some(p), Some(k)) => Some(format!("{p}.{k}")),
                 (p, _) => p,
@@ -257,26 +232,20 @@ impl Scenario {
         let (profile, duration_s, default_windows) =
             build_profile(&raw.profile).map_err(|(f, m)| err(Some(f), m))?;
         let windows = match raw.windows {
-            Some(w) => Windows {
-                start_s: (w.start_s[0], w.start_s[1]),
-                steady_s: (w.steady_s[0], w.steady_s[1]),
-            },
+            Some(w) => {
+                Windows { start_s: (w.start_s[0], w.start_s[1]), steady_s: (w.steady_s[0], w.steady_s[1]) }
+            }
             None => default_windows,
         };
         validate::windows(&windows, duration_s).map_err(|(f, m)| err(Some(f), m))?;
-        let noise = NoiseConfig {
-            current_a: raw.noise.current_a,
-            speed_rad_s: raw.noise.speed_rpm * RPM,
-        };
-        validate::noise(&raw.noise.current_a, &raw.noise.speed_rpm)
-            .map_err(|(f, m)| err(Some(f), m))?;
+        let noise = NoiseConfig { current_a: raw.noise.current_a, speed_rad_s: raw.noise.speed_rpm * RPM };
+        validate::noise(&raw.noise.current_a, &raw.noise.speed_rpm).map_err(|(f, m)| err(Some(f), m))?;
         let faults = raw
             .faults
             .iter()
             .enumerate()
             .map(|(i, f)| {
-                build_fault(f, duration_s)
-                    .map_err(|(field, m)| err(Some(format!("faults[{i}].{field}")), m))
+                build_fault(f, duration_s).map_err(|(field, m)| err(Some(format!("faults[{i}].{field}")), m))
             })
             .collect::<Result<Vec<_>, _>>()?;
         if raw.output.csv_every == 0 {
@@ -286,21 +255,13 @@ impl Scenario {
             ));
         }
         let name = raw.name.unwrap_or_else(|| {
-            file.file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default()
+            file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
         });
         Ok(Self {
             file: file.to_path_buf(),
             name,
             description: raw.description.unwrap_or_default(),
-            config: TwinConfig {
-                params,
-                profile,
-                faults,
-                noise,
-                seed: raw.seed,
-            },
+            config: TwinConfig { params, profile, faults, noise, seed: raw.seed },
             duration_s,
             windows,
             output: raw.output,
@@ -317,32 +278,14 @@ type FieldError = (String, String);
 fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldError> {
     use validate::range;
     match *p {
-        ProfileFile::Trapezoid {
-            speed_rpm,
-            start_s,
-            accel_rpm_per_s,
-            decel_start_s,
-            duration_s,
-        } => {
+        ProfileFile::Trapezoid { speed_rpm, start_s, accel_rpm_per_s, decel_start_s, duration_s } => {
             range("profile.duration_s", duration_s, 0.001, 86_400.0, "s")?;
             range("profile.speed_rpm", speed_rpm, -10_000.0, 10_000.0, "rpm")?;
-            range(
-                "profile.start_s",
-                start_s,
-                0.0,
-                duration_s,
-                "s (0 to the duration)",
-            )?;
-            range(
-                "profile.accel_rpm_per_s",
-                accel_rpm_per_s,
-                1.0,
-                1e6,
-                "rpm/s",
-            )?;
+            range("profile.start_s", start_s, 0.0, duration_s, "s (0 to the duration)")?;
+            range("profile.accel_rpm_per_s", accel_rpm_per_s, 1.0, 1e6, "rpm/s")?;
             let ramp = speed_rpm.abs() / accel_rpm_per_s;
-            let decel_start_s = decel_start_s
-                .unwrap_or(duration_s - (paper_cycle::DURATION_S - paper_cycle::DECEL_START_S));
+            let decel_start_s =
+                decel_start_s.unwrap_or(duration_s - (paper_cycle::DURATION_S - paper_cycle::DECEL_START_S));
             range(
                 "profile.decel_start_s",
                 decel_start_s,
@@ -363,30 +306,15 @@ fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldE
         }
         ProfileFile::Points { ref points } => {
             for (i, pt) in points.iter().enumerate() {
-                range(
-                    &format!("profile.points[{i}]"),
-                    pt[0],
-                    0.0,
-                    86_400.0,
-                    "s (time)",
-                )?;
-                range(
-                    &format!("profile.points[{i}]"),
-                    pt[1],
-                    -10_000.0,
-                    10_000.0,
-                    "rpm (speed)",
-                )?;
+                range(&format!("profile.points[{i}]"), pt[0], 0.0, 86_400.0, "s (time)")?;
+                range(&format!("profile.points[{i}]"), pt[1], -10_000.0, 10_000.0, "rpm (speed)")?;
             }
             let prof = SpeedProfile::new(points.iter().map(|p| (p[0], p[1] * RPM)).collect())
                 .map_err(|e| ("profile.points".to_string(), e.to_string()))?;
             let end = prof.end_s();
             let start = points.iter().find(|p| p[1] != 0.0).map_or(0.0, |p| p[0]);
             let settle = (start + paper_cycle::SETTLE_S).min(end);
-            let w = Windows {
-                start_s: (0.0, settle),
-                steady_s: (settle, end),
-            };
+            let w = Windows { start_s: (0.0, settle), steady_s: (settle, end) };
             Ok((prof, end, w))
         }
     }
@@ -397,40 +325,25 @@ fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {
     range("at_s", f.at_s, 0.0, duration_s, "s (within the run)")?;
     range("ramp_s", f.ramp_s, 0.0, duration_s, "s")?;
     if let Some(u) = f.until_s {
-        range(
-            "until_s",
-            u,
-            f.at_s,
-            duration_s,
-            "s (after at_s, within the run)",
-        )?;
+        range("until_s", u, f.at_s, duration_s, "s (after at_s, within the run)")?;
     }
     let need = |name: &str, v: Option<f64>| {
-        v.ok_or_else(|| {
-            (
-                name.to_string(),
-                format!("missing; a {:?} fault needs it", f.kind),
-            )
-        })
+        v.ok_or_else(|| (name.to_string(), format!("missing; a {:?} fault needs it", f.kind)))
     };
     let contact = |default: Option<Contact>| match (f.contact, default) {
         (Some(ContactName::Nut), _) => Ok(Contact::Nut),
         (Some(ContactName::Screw), _) => Ok(Contact::Screw),
         (Some(ContactName::Both), _) => Ok(Contact::Both),
         (None, Some(c)) => Ok(c),
-        (None, None) => Err((
-            "contact".to_string(),
-            "missing; one of \"nut\", \"screw\", \"both\"".to_string(),
-        )),
+        (None, None) => {
+            Err(("contact".to_string(), "missing; one of \"nut\", \"screw\", \"both\"".to_string()))
+        }
     };
     let kind = match f.kind {
         FaultName::ContactAngle => {
             let shift = need("shift_deg", f.shift_deg)?;
             range("shift_deg", shift, -20.0, 20.0, "deg")?;
-            FaultKind::ContactAngle {
-                contact: contact(None)?,
-                shift_rad: shift.to_radians(),
-            }
+            FaultKind::ContactAngle { contact: contact(None)?, shift_rad: shift.to_radians() }
         }
         FaultName::EfficiencyDrop => {
             let d = need("drop_pct", f.drop_pct)?;
@@ -440,10 +353,7 @@ fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {
         FaultName::Jam => {
             let s = need("severity", f.severity)?;
             range("severity", s, 0.0, 1.0, "(0 onset, 1 full jam)")?;
-            FaultKind::Jam {
-                contact: contact(Some(Contact::Both))?,
-                severity: s,
-            }
+            FaultKind::Jam { contact: contact(Some(Contact::Both))?, severity: s }
         }
         FaultName::Gust => {
             let k = f.factor.unwrap_or(1.2);
@@ -461,10 +371,5 @@ fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {
             FaultKind::Stribeck { factor: k }
         }
     };
-    Ok(Fault {
-        kind,
-        at_s: f.at_s,
-        ramp_s: f.ramp_s,
-        until_s: f.until_s,
-    })
+    Ok(Fault { kind, at_s: f.at_s, ramp_s: f.ramp_s, until_s: f.until_s })
 }

@@ -10,116 +10,35 @@ pub fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> R {
     if v >= lo && v <= hi {
         Ok(())
     } else {
-        Err((
-            field.to_string(),
-            format!("{v} is outside the allowed range {lo} to {hi} {unit}"),
-        ))
+        Err((field.to_string(), format!("{v} is outside the allowed range {lo} to {hi} {unit}")))
     }
 }
 
 fn contact(prefix: &str, c: &ContactFriction) -> R {
     let f = |n: &str| format!("params.friction.{prefix}.{n}");
     range(&f("breakaway_n"), c.breakaway_n, 0.0, 1e6, "N")?;
-    range(
-        &f("stribeck_n"),
-        c.stribeck_n,
-        0.0,
-        c.breakaway_n,
-        "N (0 to breakaway_n)",
-    )?;
-    range(
-        &f("viscous_n_s_per_m"),
-        c.viscous_n_s_per_m,
-        0.0,
-        1e7,
-        "N s/m",
-    )?;
-    range(
-        &f("stribeck_velocity_m_s"),
-        c.stribeck_velocity_m_s,
-        1e-6,
-        10.0,
-        "m/s",
-    )?;
-    range(
-        &f("design_angle_deg"),
-        c.design_angle_rad.to_degrees(),
-        20.0,
-        60.0,
-        "deg",
-    )?;
-    range(
-        &f("conformity_per_deg"),
-        c.conformity_per_rad.to_radians(),
-        0.0,
-        1.0,
-        "per deg",
-    )
+    range(&f("stribeck_n"), c.stribeck_n, 0.0, c.breakaway_n, "N (0 to breakaway_n)")?;
+    range(&f("viscous_n_s_per_m"), c.viscous_n_s_per_m, 0.0, 1e7, "N s/m")?;
+    range(&f("stribeck_velocity_m_s"), c.stribeck_velocity_m_s, 1e-6, 10.0, "m/s")?;
+    range(&f("design_angle_deg"), c.design_angle_rad.to_degrees(), 20.0, 60.0, "deg")?;
+    range(&f("conformity_per_deg"), c.conformity_per_rad.to_radians(), 0.0, 1.0, "per deg")
 }
 
 /// Checks every model parameter.
 pub fn params(p: &Params) -> R {
     let m = &p.motor;
-    range(
-        "params.motor.resistance_ohm",
-        m.resistance_ohm,
-        1e-4,
-        100.0,
-        "ohm",
-    )?;
+    range("params.motor.resistance_ohm", m.resistance_ohm, 1e-4, 100.0, "ohm")?;
     range("params.motor.inductance_d_h", m.ld_h, 1e-6, 1.0, "H")?;
     range("params.motor.inductance_q_h", m.lq_h, 1e-6, 1.0, "H")?;
-    range(
-        "params.motor.pole_pairs",
-        f64::from(m.pole_pairs),
-        1.0,
-        50.0,
-        "pole pairs",
-    )?;
-    range(
-        "params.motor.flux_linkage_wb",
-        m.flux_linkage_wb,
-        1e-4,
-        10.0,
-        "Wb",
-    )?;
-    range(
-        "params.motor.inertia_kg_m2",
-        m.inertia_kg_m2,
-        1e-7,
-        100.0,
-        "kg m^2",
-    )?;
-    range(
-        "params.motor.viscous_nm_s_per_rad",
-        m.viscous_nm_s_per_rad,
-        0.0,
-        10.0,
-        "N m s/rad",
-    )?;
+    range("params.motor.pole_pairs", f64::from(m.pole_pairs), 1.0, 50.0, "pole pairs")?;
+    range("params.motor.flux_linkage_wb", m.flux_linkage_wb, 1e-4, 10.0, "Wb")?;
+    range("params.motor.inertia_kg_m2", m.inertia_kg_m2, 1e-7, 100.0, "kg m^2")?;
+    range("params.motor.viscous_nm_s_per_rad", m.viscous_nm_s_per_rad, 0.0, 10.0, "N m s/rad")?;
     let d = &p.drive;
-    range(
-        "params.drive.sample_rate_hz",
-        d.sample_rate_hz,
-        1000.0,
-        1e6,
-        "Hz",
-    )?;
-    range(
-        "params.drive.substeps",
-        f64::from(d.substeps),
-        1.0,
-        100.0,
-        "steps per period",
-    )?;
+    range("params.drive.sample_rate_hz", d.sample_rate_hz, 1000.0, 1e6, "Hz")?;
+    range("params.drive.substeps", f64::from(d.substeps), 1.0, 100.0, "steps per period")?;
     range("params.drive.dc_link_v", d.dc_link_v, 10.0, 10_000.0, "V")?;
-    range(
-        "params.drive.current_limit_a",
-        d.current_limit_a,
-        0.1,
-        1000.0,
-        "A",
-    )?;
+    range("params.drive.current_limit_a", d.current_limit_a, 0.1, 1000.0, "A")?;
     // The current loop must stay well inside the sampling rate to be stable when discretised.
     let wc_max = 0.5 * d.sample_rate_hz;
     range(
@@ -147,13 +66,7 @@ pub fn params(p: &Params) -> R {
     let b = &p.ballscrew;
     range("params.ballscrew.lead_m", b.lead_m, 1e-4, 0.1, "m")?;
     range("params.ballscrew.length_m", b.length_m, 0.01, 10.0, "m")?;
-    range(
-        "params.ballscrew.screw_diameter_m",
-        b.screw_diameter_m,
-        1e-3,
-        0.5,
-        "m",
-    )?;
+    range("params.ballscrew.screw_diameter_m", b.screw_diameter_m, 1e-3, 0.5, "m")?;
     range(
         "params.ballscrew.ball_diameter_m",
         b.ball_diameter_m,
@@ -161,42 +74,12 @@ pub fn params(p: &Params) -> R {
         b.screw_diameter_m / 2.0,
         "m (up to half the screw diameter)",
     )?;
-    range(
-        "params.ballscrew.lead_angle_deg",
-        b.lead_angle_rad.to_degrees(),
-        0.5,
-        45.0,
-        "deg",
-    )?;
-    range(
-        "params.ballscrew.density_kg_m3",
-        b.density_kg_m3,
-        100.0,
-        30_000.0,
-        "kg/m^3",
-    )?;
-    range(
-        "params.ballscrew.preload_friction_coefficient",
-        b.preload_friction_coefficient,
-        0.0,
-        1.0,
-        "",
-    )?;
+    range("params.ballscrew.lead_angle_deg", b.lead_angle_rad.to_degrees(), 0.5, 45.0, "deg")?;
+    range("params.ballscrew.density_kg_m3", b.density_kg_m3, 100.0, 30_000.0, "kg/m^3")?;
+    range("params.ballscrew.preload_friction_coefficient", b.preload_friction_coefficient, 0.0, 1.0, "")?;
     range("params.ballscrew.preload_n", b.preload_n, 0.0, 1e6, "N")?;
-    range(
-        "params.ballscrew.load_mass_kg",
-        b.load_mass_kg,
-        0.0,
-        1e6,
-        "kg",
-    )?;
-    range(
-        "params.ballscrew.contact_angle_nut_deg",
-        b.contact_angle_nut_rad.to_degrees(),
-        20.0,
-        60.0,
-        "deg",
-    )?;
+    range("params.ballscrew.load_mass_kg", b.load_mass_kg, 0.0, 1e6, "kg")?;
+    range("params.ballscrew.contact_angle_nut_deg", b.contact_angle_nut_rad.to_degrees(), 20.0, 60.0, "deg")?;
     range(
         "params.ballscrew.contact_angle_screw_deg",
         b.contact_angle_screw_rad.to_degrees(),
@@ -204,20 +87,8 @@ pub fn params(p: &Params) -> R {
         60.0,
         "deg",
     )?;
-    range(
-        "params.ballscrew.efficiency_pct",
-        b.efficiency * 100.0,
-        1.0,
-        100.0,
-        "%",
-    )?;
-    range(
-        "params.ballscrew.external_force_n",
-        b.external_force_n,
-        -1e6,
-        1e6,
-        "N",
-    )?;
+    range("params.ballscrew.efficiency_pct", b.efficiency * 100.0, 1.0, 100.0, "%")?;
+    range("params.ballscrew.external_force_n", b.external_force_n, -1e6, 1e6, "N")?;
     range("params.ballscrew.load_factor", b.load_factor, 0.0, 10.0, "")?;
     range(
         "params.friction.regularisation_speed_rad_s",
@@ -232,18 +103,9 @@ pub fn params(p: &Params) -> R {
 
 /// Checks the feature windows against the run's length.
 pub fn windows(w: &Windows, duration_s: f64) -> R {
-    for (name, (a, b)) in [
-        ("windows.start_s", w.start_s),
-        ("windows.steady_s", w.steady_s),
-    ] {
+    for (name, (a, b)) in [("windows.start_s", w.start_s), ("windows.steady_s", w.steady_s)] {
         range(name, a, 0.0, duration_s, "s (window start, within the run)")?;
-        range(
-            name,
-            b,
-            a,
-            duration_s,
-            "s (window end, after its start, within the run)",
-        )?;
+        range(name, b, a, duration_s, "s (window end, after its start, within the run)")?;
     }
     Ok(())
 }

@@ -139,12 +139,7 @@ impl FaultSchedule {
         let mut breakpoints: Vec<f64> = faults.iter().flat_map(Fault::breakpoints).collect();
         breakpoints.sort_by(f64::total_cmp);
         breakpoints.dedup();
-        Self {
-            faults,
-            breakpoints,
-            next: 0,
-            ramping: false,
-        }
+        Self { faults, breakpoints, next: 0, ramping: false }
     }
 
     /// The faults, in the order given.
@@ -156,11 +151,8 @@ impl FaultSchedule {
     pub fn push(&mut self, fault: Fault, now_s: f64) {
         self.faults.push(fault);
         let rest = self.breakpoints.split_off(self.next);
-        let mut later: Vec<f64> = rest
-            .into_iter()
-            .chain(fault.breakpoints())
-            .filter(|&t| t >= now_s)
-            .collect();
+        let mut later: Vec<f64> =
+            rest.into_iter().chain(fault.breakpoints()).filter(|&t| t >= now_s).collect();
         later.sort_by(f64::total_cmp);
         later.dedup();
         self.breakpoints.extend(later);
@@ -220,11 +212,7 @@ mod tests {
         assert_eq!(f.weight(4.0), 1.0);
         assert!((f.weight(5.25) - 0.75).abs() < 1e-12);
         assert_eq!(f.weight(7.0), 0.0);
-        let step = Fault {
-            ramp_s: 0.0,
-            until_s: None,
-            ..f
-        };
+        let step = Fault { ramp_s: 0.0, until_s: None, ..f };
         assert_eq!(step.weight(1.999), 0.0);
         assert_eq!(step.weight(2.0), 1.0);
     }
@@ -233,10 +221,7 @@ mod tests {
     fn schedule_updates_only_when_needed() {
         let b = base();
         let f = Fault {
-            kind: FaultKind::Jam {
-                contact: Contact::Both,
-                severity: 0.8,
-            },
+            kind: FaultKind::Jam { contact: Contact::Both, severity: 0.8 },
             at_s: 1.0,
             ramp_s: 0.5,
             until_s: None,
@@ -245,10 +230,7 @@ mod tests {
         assert!(s.update(0.5, &b).is_none());
         let c = s.update(1.25, &b).unwrap();
         assert!((c.jam_nut - 0.4).abs() < 1e-12 && (c.jam_screw - 0.4).abs() < 1e-12);
-        assert!(
-            s.update(1.3, &b).is_some(),
-            "ramping: re-evaluated every step"
-        );
+        assert!(s.update(1.3, &b).is_some(), "ramping: re-evaluated every step");
         let c = s.update(1.6, &b).unwrap();
         assert!((c.jam_nut - 0.8).abs() < 1e-12);
         assert!(s.update(1.7, &b).is_none(), "ramp over: nothing to do");
@@ -259,24 +241,14 @@ mod tests {
         let b = base();
         let deg = 1f64.to_radians();
         let kinds = [
-            FaultKind::ContactAngle {
-                contact: Contact::Nut,
-                shift_rad: -3.0 * deg,
-            },
+            FaultKind::ContactAngle { contact: Contact::Nut, shift_rad: -3.0 * deg },
             FaultKind::EfficiencyDrop { drop: 0.2 },
             FaultKind::LoadFactor { factor: 1.2 },
             FaultKind::AxialForce { force_n: 500.0 },
             FaultKind::Stribeck { factor: 3.0 },
         ];
-        let faults = kinds
-            .iter()
-            .map(|&kind| Fault {
-                kind,
-                at_s: 0.0,
-                ramp_s: 0.0,
-                until_s: None,
-            })
-            .collect();
+        let faults =
+            kinds.iter().map(|&kind| Fault { kind, at_s: 0.0, ramp_s: 0.0, until_s: None }).collect();
         let c = FaultSchedule::new(faults).condition_at(1.0, &b);
         assert!((c.contact_angle_nut_rad - 37.0 * deg).abs() < 1e-12);
         assert_eq!(c.contact_angle_screw_rad, b.contact_angle_screw_rad);

@@ -172,12 +172,7 @@ impl Twin {
         let speed_ref = self.profile.at(t);
         let theta_e = pp * self.theta;
         let meas = self.sensors.measure(&self.i, theta_e, self.omega);
-        let cmd = self.foc.step(
-            speed_ref,
-            meas.speed_rad_s,
-            &meas.i_dq,
-            pp * meas.speed_rad_s,
-        );
+        let cmd = self.foc.step(speed_ref, meas.speed_rad_s, &meas.i_dq, pp * meas.speed_rad_s);
 
         let load0 = self.screw.torque(self.omega);
         let sample = Sample {
@@ -225,8 +220,7 @@ impl Twin {
 
         let te = m.torque_nm(&((i0 + i1) * 0.5));
         let b = self.viscous_nm_s_per_rad;
-        let accel =
-            (te - load.friction_nm - load.external_nm - b * self.omega) / self.inertia_kg_m2;
+        let accel = (te - load.friction_nm - load.external_nm - b * self.omega) / self.inertia_kg_m2;
         // Only the stabilising (positive) part of the slope is taken implicitly; the Stribeck
         // fall's negative slope stays explicit so the denominator never drops below 1.
         let stiff = (load.slope_nm_s_per_rad + b).max(0.0) / self.inertia_kg_m2;

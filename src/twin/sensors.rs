@@ -35,10 +35,7 @@ pub struct Sensors {
 impl Sensors {
     /// Sensors with `noise`, seeded with `seed` (same seed, same noise, on every platform).
     pub fn new(noise: NoiseConfig, seed: u64) -> Self {
-        Self {
-            noise,
-            rng: ChaCha8Rng::seed_from_u64(seed),
-        }
+        Self { noise, rng: ChaCha8Rng::seed_from_u64(seed) }
     }
 
     fn gauss(&mut self, sigma: f64) -> f64 {
@@ -54,20 +51,14 @@ impl Sensors {
         let mut dq = *i_dq;
         if self.noise.current_a > 0.0 {
             let s = self.noise.current_a;
-            let i_abc = phase_currents(i_dq, theta_e)
-                + Vector3::new(self.gauss(s), self.gauss(s), self.gauss(s));
+            let i_abc =
+                phase_currents(i_dq, theta_e) + Vector3::new(self.gauss(s), self.gauss(s), self.gauss(s));
             let m = park(&i_abc, theta_e);
             dq = Vector2::new(m.x, m.y);
         }
-        let speed_rad_s = if self.noise.speed_rad_s > 0.0 {
-            speed + self.gauss(self.noise.speed_rad_s)
-        } else {
-            speed
-        };
-        Measurement {
-            i_dq: dq,
-            speed_rad_s,
-        }
+        let speed_rad_s =
+            if self.noise.speed_rad_s > 0.0 { speed + self.gauss(self.noise.speed_rad_s) } else { speed };
+        Measurement { i_dq: dq, speed_rad_s }
     }
 }
 
@@ -81,25 +72,16 @@ mod tests {
         let m = Sensors::new(NoiseConfig::default(), 1).measure(&i, 0.3, 10.0);
         assert_eq!(m.i_dq, i);
         assert_eq!(m.speed_rad_s, 10.0);
-        let noise = NoiseConfig {
-            current_a: 0.1,
-            speed_rad_s: 0.5,
-        };
+        let noise = NoiseConfig { current_a: 0.1, speed_rad_s: 0.5 };
         let run = |seed| {
             let mut s = Sensors::new(noise, seed);
-            (0..2000)
-                .map(|k| s.measure(&i, f64::from(k) * 0.01, 10.0))
-                .collect::<Vec<_>>()
+            (0..2000).map(|k| s.measure(&i, f64::from(k) * 0.01, 10.0)).collect::<Vec<_>>()
         };
         let (a, b, c) = (run(7), run(7), run(8));
         assert_eq!(a, b);
         assert_ne!(a, c);
         // The phase noise reaches dq with variance 2/3 of sigma^2 per axis (amplitude-invariant).
         let var = a.iter().map(|m| (m.i_dq.y - 8.0).powi(2)).sum::<f64>() / a.len() as f64;
-        assert!(
-            (var.sqrt() - 0.1 * (2.0f64 / 3.0).sqrt()).abs() < 0.01,
-            "{}",
-            var.sqrt()
-        );
+        assert!((var.sqrt() - 0.1 * (2.0f64 / 3.0).sqrt()).abs() < 0.01, "{}", var.sqrt());
     }
 }

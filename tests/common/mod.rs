@@ -11,11 +11,7 @@ pub const RPM: f64 = std::f64::consts::PI / 30.0;
 
 /// The paper cycle at `rpm` with `edit` applied to its configuration, run to the end; returns
 /// the summary and every sample.
-pub fn run_cycle(
-    rpm: f64,
-    faults: Vec<Fault>,
-    edit: impl FnOnce(&mut TwinConfig),
-) -> (Summary, Vec<Sample>) {
+pub fn run_cycle(rpm: f64, faults: Vec<Fault>, edit: impl FnOnce(&mut TwinConfig)) -> (Summary, Vec<Sample>) {
     let (mut cfg, duration, windows) = paper_cycle(rpm);
     cfg.faults = faults;
     edit(&mut cfg);
@@ -27,19 +23,11 @@ pub fn run_cycle(
 
 /// Mean of `f` over the samples with t in [a, b).
 pub fn mean(samples: &[Sample], a: f64, b: f64, f: impl Fn(&Sample) -> f64) -> f64 {
-    let v: Vec<f64> = samples
-        .iter()
-        .filter(|s| s.t_s >= a && s.t_s < b)
-        .map(f)
-        .collect();
+    let v: Vec<f64> = samples.iter().filter(|s| s.t_s >= a && s.t_s < b).map(f).collect();
     v.iter().sum::<f64>() / v.len() as f64
 }
 
 /// Max of `f` over the samples with t in [a, b).
 pub fn max(samples: &[Sample], a: f64, b: f64, f: impl Fn(&Sample) -> f64) -> f64 {
-    samples
-        .iter()
-        .filter(|s| s.t_s >= a && s.t_s < b)
-        .map(f)
-        .fold(f64::NEG_INFINITY, f64::max)
+    samples.iter().filter(|s| s.t_s >= a && s.t_s < b).map(f).fold(f64::NEG_INFINITY, f64::max)
 }
