@@ -37,23 +37,24 @@ pub struct Figure {
 pub const SWEEP_RPM: [f64; 12] =
     [250.0, 500.0, 750.0, 1000.0, 1250.0, 1500.0, 1750.0, 2000.0, 2250.0, 2500.0, 2750.0, 3000.0];
 
-fn simulate(cfg: TwinConfig, end_s: f64, keep: impl Fn(&Sample) -> bool) -> Vec<Sample> {
+/// Runs `cfg` to `end_s` and keeps every `every`-th sample from `from_s` on.
+fn simulate(cfg: TwinConfig, end_s: f64, from_s: f64, every: usize) -> Vec<Sample> {
     let mut twin = Twin::new(cfg);
     let steps = (end_s / twin.sample_time_s()).round() as u64;
-    (0..steps).map(|_| twin.step()).filter(|s| keep(s)).collect()
+    (0..steps).map(|_| twin.step()).filter(|s| s.t_s >= from_s).step_by(every).collect()
 }
 
 fn series(name: impl Into<String>, samples: &[Sample], y: impl Fn(&Sample) -> f64) -> Series {
     Series { name: name.into(), points: samples.iter().map(|s| (s.t_s, y(s))).collect() }
 }
 
-/// Figure 12: Iq over the cycle at 500, 1500 and 3000 rpm (every 2 ms).
+/// Figure 12: Iq over the cycle at 500, 1500 and 3000 rpm (every 20th control period).
 pub fn fig12() -> Figure {
     let series = [500.0, 1500.0, 3000.0]
         .par_iter()
         .map(|&rpm| {
             let (cfg, end, _) = paper_cycle(rpm);
-            let s = simulate(cfg, end, |s| (s.t_s * 1e4).round() as u64 % 20 == 0);
+            let s = simulate(cfg, end, 0.0, 20);
             series(format!("{rpm} rpm"), &s, |s| s.i_dq_meas.y)
         })
         .collect();
@@ -80,7 +81,7 @@ pub fn fig14() -> Figure {
                 ramp_s: 0.0,
                 until_s: None,
             });
-            let s = simulate(cfg, 1.3, |s| s.t_s >= 0.98);
+            let s = simulate(cfg, 1.3, 0.98, 1);
             series(format!("Stribeck x{k}"), &s, |s| s.i_dq_meas.y)
         })
         .collect();
@@ -162,7 +163,7 @@ pub fn fig20() -> Figure {
             until_s: None,
         });
     }
-    let s = simulate(cfg, 10.6, |s| s.t_s >= 9.8);
+    let s = simulate(cfg, 10.6, 9.8, 1);
     let series = vec![
         series("ia", &s, |s| s.phase_currents().x),
         series("ib", &s, |s| s.phase_currents().y),
