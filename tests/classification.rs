@@ -203,3 +203,29 @@ fn live_classifier_flags_points_outside_the_training_data_and_ramps() {
     feed(&mut live, 6000.0, 5.0, 2.0);
     assert!(live.state().outside_training, "{:?}", live.state());
 }
+
+#[test]
+fn a_gust_on_a_healthy_actuator_is_indistinguishable_from_lower_efficiency() {
+    // Healthy at 70 % under the x1.2 load against Degrading at 70 / 1.2 = 58.3 % without it:
+    // every torque the motor sees is divided by eta and multiplied by the load factor, so the
+    // two draw the same current in every phase of the cycle and no current feature separates them.
+    let base = condition(1, DEFAULT_SEED);
+    let gust = dataset::Condition { efficiency_pct: 70.0, load_factor: 1.2, ..base };
+    let worn = dataset::Condition {
+        efficiency_pct: 70.0 / 1.2,
+        load_factor: 1.0,
+        class: HealthClass::Degrading,
+        subtype: Subtype::LowEfficiency,
+        ..base
+    };
+    let (a, b) = (simulate(&gust), simulate(&worn));
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+    println!(
+        "gust: {:.4} A, signature {:.3} rad/s, eta_est {:.2} %; worn: {:.4} A, {:.3} rad/s, {:.2} %",
+        a.peak_iq_steady_a, a.signature_rad_s, a.efficiency_est_pct, b.peak_iq_steady_a, b.signature_rad_s, b.efficiency_est_pct
+    );
+    assert!(rel(a.peak_iq_steady_a, b.peak_iq_steady_a) < 1e-3);
+    assert!(rel(a.peak_iq_start_a, b.peak_iq_start_a) < 1e-3);
+    assert!(rel(a.signature_rad_s, b.signature_rad_s) < 1e-3);
+    assert!(rel(a.efficiency_est_pct, b.efficiency_est_pct) < 1e-3);
+}
