@@ -222,7 +222,12 @@ fn a_gust_on_a_healthy_actuator_is_indistinguishable_from_lower_efficiency() {
     let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
     println!(
         "gust: {:.4} A, signature {:.3} rad/s, eta_est {:.2} %; worn: {:.4} A, {:.3} rad/s, {:.2} %",
-        a.peak_iq_steady_a, a.signature_rad_s, a.efficiency_est_pct, b.peak_iq_steady_a, b.signature_rad_s, b.efficiency_est_pct
+        a.peak_iq_steady_a,
+        a.signature_rad_s,
+        a.efficiency_est_pct,
+        b.peak_iq_steady_a,
+        b.signature_rad_s,
+        b.efficiency_est_pct
     );
     assert!(rel(a.peak_iq_steady_a, b.peak_iq_steady_a) < 1e-3);
     assert!(rel(a.peak_iq_start_a, b.peak_iq_start_a) < 1e-3);

@@ -113,3 +113,44 @@ fn ramp_down_defaults_to_one_second_before_the_end() {
     assert_eq!(s.duration_s, 8.0);
     assert_eq!(s.windows.steady_s, (2.0, 7.0));
 }
+
+#[test]
+fn scripted_actions_are_an_operator_session() {
+    use ema_twin::twin::Twin;
+    use ema_twin::twin::actions::{Action, FaultClass};
+    use ema_twin::twin::faults::{Contact, FaultKind};
+    let sc = Scenario::load(Path::new("scenarios/operator_session.toml")).unwrap();
+    assert_eq!(sc.config.actions.len(), 5);
+    let mut scripted = Twin::new(sc.config.clone());
+    let mut by_hand = Twin::new(ema_twin::twin::TwinConfig { actions: vec![], ..sc.config.clone() });
+    let keys: [(u64, Action); 5] = [
+        (50_000, Action::step(FaultKind::Jam { contact: Contact::Nut, severity: 0.5 })),
+        (80_000, Action::step(FaultKind::LoadFactor { factor: 1.2 })),
+        (120_000, Action::Clear(Some(FaultClass::Jam))),
+        (
+            140_000,
+            Action::Inject {
+                kind: FaultKind::AxialForce { force_n: 3000.0 },
+                ramp_s: 0.0,
+                duration_s: Some(2.0),
+            },
+        ),
+        (170_000, Action::Clear(None)),
+    ];
+    let mut iq = Vec::new();
+    for k in 0..200_000u64 {
+        for (at, a) in &keys {
+            if *at == k {
+                by_hand.apply(a);
+            }
+        }
+        let (a, b) = (scripted.step(), by_hand.step());
+        assert_eq!(a, b, "step {k}");
+        iq.push(a.i_dq.y);
+    }
+    // The session did something: jam and gust raise Iq, clearing all brings it back.
+    let mean = |a: usize, b: usize| iq[a..b].iter().sum::<f64>() / (b - a) as f64;
+    let base = mean(30_000, 50_000);
+    assert!(mean(100_000, 120_000) > 1.3 * base);
+    assert!((mean(180_000, 190_000) - base).abs() < 0.01 * base);
+}

@@ -134,6 +134,7 @@ pub fn paper_cycle(rpm: f64) -> (TwinConfig, f64, Windows) {
         faults: Vec::new(),
         noise: NoiseConfig::default(),
         seed: 0,
+        actions: Vec::new(),
     };
     (config, DURATION_S, windows)
 }

@@ -11,6 +11,7 @@ use crate::analysis::summary::Windows;
 use crate::model::params::Params;
 use crate::model::profile::{SpeedProfile, paper_cycle};
 use crate::twin::TwinConfig;
+use crate::twin::actions::{Action, FaultClass, TimedAction};
 use crate::twin::faults::{Contact, Fault, FaultKind};
 use crate::twin::sensors::NoiseConfig;
 use serde::Deserialize;
@@ -40,6 +41,8 @@ struct File {
     noise: NoiseFile,
     #[serde(default)]
     faults: Vec<FaultFile>,
+    #[serde(default)]
+    actions: Vec<ActionFile>,
     #[serde(default)]
     output: OutputOptions,
 }
@@ -89,6 +92,47 @@ struct NoiseFile {
     current_a: f64,
     #[serde(default)]
     speed_rpm: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ActionName {
+    ContactAngle,
+    EfficiencyDrop,
+    Jam,
+    Gust,
+    AxialForce,
+    Stribeck,
+    Clear,
+    ClearAll,
+}
+
+/// A timed operator action: the dashboard's keys, scripted.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ActionFile {
+    #[serde(alias = "at")]
+    at_s: f64,
+    action: ActionName,
+    #[serde(default)]
+    ramp_s: f64,
+    #[serde(default)]
+    duration_s: Option<f64>,
+    #[serde(default)]
+    contact: Option<ContactName>,
+    #[serde(default)]
+    shift_deg: Option<f64>,
+    #[serde(default)]
+    drop_pct: Option<f64>,
+    #[serde(default)]
+    severity: Option<f64>,
+    #[serde(default)]
+    factor: Option<f64>,
+    #[serde(default)]
+    force_n: Option<f64>,
+    /// For `clear`: which family.
+    #[serde(default)]
+    fault: Option<FaultName>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -248,6 +292,15 @@ impl Scenario {
                 build_fault(f, duration_s).map_err(|(field, m)| err(Some(format!("faults[{i}].{field}")), m))
             })
             .collect::<Result<Vec<_>, _>>()?;
+        let actions = raw
+            .actions
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                build_action(a, duration_s)
+                    .map_err(|(field, m)| err(Some(format!("actions[{i}].{field}")), m))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         if raw.output.csv_every == 0 {
             return Err(err(
                 Some("output.csv_every".into()),
@@ -261,7 +314,7 @@ impl Scenario {
             file: file.to_path_buf(),
             name,
             description: raw.description.unwrap_or_default(),
-            config: TwinConfig { params, profile, faults, noise, seed: raw.seed },
+            config: TwinConfig { params, profile, faults, noise, seed: raw.seed, actions },
             duration_s,
             windows,
             output: raw.output,
@@ -372,4 +425,53 @@ fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {
         }
     };
     Ok(Fault { kind, at_s: f.at_s, ramp_s: f.ramp_s, until_s: f.until_s })
+}
+
+fn build_action(a: &ActionFile, duration_s: f64) -> Result<TimedAction, FieldError> {
+    use validate::range;
+    range("at_s", a.at_s, 0.0, duration_s, "s (within the run)")?;
+    let kind = match a.action {
+        ActionName::Clear => {
+            let f = a
+                .fault
+                .ok_or_else(|| ("fault".to_string(), "missing; the fault family to clear".to_string()))?;
+            let class = match f {
+                FaultName::ContactAngle => FaultClass::ContactAngle,
+                FaultName::EfficiencyDrop => FaultClass::EfficiencyDrop,
+                FaultName::Jam => FaultClass::Jam,
+                FaultName::Gust => FaultClass::LoadFactor,
+                FaultName::AxialForce => FaultClass::AxialForce,
+                FaultName::Stribeck => FaultClass::Stribeck,
+            };
+            return Ok(TimedAction { at_s: a.at_s, action: Action::Clear(Some(class)) });
+        }
+        ActionName::ClearAll => return Ok(TimedAction { at_s: a.at_s, action: Action::Clear(None) }),
+        ActionName::ContactAngle => FaultName::ContactAngle,
+        ActionName::EfficiencyDrop => FaultName::EfficiencyDrop,
+        ActionName::Jam => FaultName::Jam,
+        ActionName::Gust => FaultName::Gust,
+        ActionName::AxialForce => FaultName::AxialForce,
+        ActionName::Stribeck => FaultName::Stribeck,
+    };
+    if let Some(d) = a.duration_s {
+        range("duration_s", d, 0.0, duration_s, "s")?;
+    }
+    // The same checks as a scheduled fault's.
+    let as_fault = FaultFile {
+        kind,
+        at_s: a.at_s,
+        ramp_s: a.ramp_s,
+        until_s: None,
+        contact: a.contact,
+        shift_deg: a.shift_deg,
+        drop_pct: a.drop_pct,
+        severity: a.severity,
+        factor: a.factor,
+        force_n: a.force_n,
+    };
+    let f = build_fault(&as_fault, duration_s)?;
+    Ok(TimedAction {
+        at_s: a.at_s,
+        action: Action::Inject { kind: f.kind, ramp_s: f.ramp_s, duration_s: a.duration_s },
+    })
 }

@@ -123,6 +123,20 @@ impl Fault {
     }
 }
 
+/// Sets the removal time of every fault in `faults` that `which` selects and that has not been
+/// removed by `now_s` to `now_s`; returns how many. Shared by live clearing and by scenario
+/// actions, which are resolved the same way ahead of the run.
+pub fn clear_from(faults: &mut [Fault], now_s: f64, which: impl Fn(&FaultKind) -> bool) -> usize {
+    let mut n = 0;
+    for f in faults.iter_mut().filter(|f| which(&f.kind)) {
+        if f.until_s.is_none_or(|u| u > now_s) {
+            f.until_s = Some(now_s.max(f.at_s));
+            n += 1;
+        }
+    }
+    n
+}
+
 /// The faults of a run, evaluated lazily: the condition is recomputed only at a breakpoint or
 /// during a ramp, so a fault-free step costs one comparison.
 #[derive(Debug, Clone, PartialEq)]
@@ -136,10 +150,19 @@ pub struct FaultSchedule {
 impl FaultSchedule {
     /// A schedule of `faults`.
     pub fn new(faults: Vec<Fault>) -> Self {
-        let mut breakpoints: Vec<f64> = faults.iter().flat_map(Fault::breakpoints).collect();
-        breakpoints.sort_by(f64::total_cmp);
-        breakpoints.dedup();
-        Self { faults, breakpoints, next: 0, ramping: false }
+        let mut s = Self { faults, breakpoints: Vec::new(), next: 0, ramping: false };
+        s.rebuild(f64::NEG_INFINITY);
+        s
+    }
+
+    /// Recomputes the breakpoints after the faults changed at `now_s`, and forces a
+    /// re-evaluation at the next step.
+    fn rebuild(&mut self, now_s: f64) {
+        self.breakpoints = self.faults.iter().flat_map(Fault::breakpoints).collect();
+        self.breakpoints.sort_by(f64::total_cmp);
+        self.breakpoints.dedup();
+        self.next = self.breakpoints.partition_point(|&b| b < now_s);
+        self.ramping = now_s.is_finite();
     }
 
     /// The faults, in the order given.
@@ -150,16 +173,16 @@ impl FaultSchedule {
     /// Adds a fault during a run (the dashboard's injections).
     pub fn push(&mut self, fault: Fault, now_s: f64) {
         self.faults.push(fault);
-        let rest = self.breakpoints.split_off(self.next);
-        let mut later: Vec<f64> =
-            rest.into_iter().chain(fault.breakpoints()).filter(|&t| t >= now_s).collect();
-        later.sort_by(f64::total_cmp);
-        later.dedup();
-        self.breakpoints.extend(later);
-        // Force a re-evaluation at the next step.
-        self.ramping = true;
+        self.rebuild(now_s);
     }
 
+    /// Removes, from `now_s` on (ramping out with their own ramps), every fault that `which`
+    /// selects and that is active or still to come; returns how many.
+    pub fn clear(&mut self, now_s: f64, which: impl Fn(&FaultKind) -> bool) -> usize {
+        let n = clear_from(&mut self.faults, now_s, which);
+        self.rebuild(now_s);
+        n
+    }
     /// The condition at `t_s` if it may have changed since the last call, else `None`.
     #[inline]
     pub fn update(&mut self, t_s: f64, base: &Condition) -> Option<Condition> {

@@ -1,6 +1,7 @@
 //! The twin: motor, drive, ballscrew and sensors composed and stepped in fixed time steps,
 //! with faults applied to the screw's condition as the run goes.
 
+pub mod actions;
 pub mod faults;
 pub mod sensors;
 
@@ -11,6 +12,7 @@ use crate::model::params::Params;
 use crate::model::park::phase_currents;
 use crate::model::pmsm::Pmsm;
 use crate::model::profile::SpeedProfile;
+use actions::{Action, FaultClass, TimedAction};
 use faults::{Fault, FaultSchedule};
 use nalgebra::{Vector2, Vector3};
 use sensors::{NoiseConfig, Sensors};
@@ -28,6 +30,8 @@ pub struct TwinConfig {
     pub noise: NoiseConfig,
     /// Seed of the sensor noise.
     pub seed: u64,
+    /// Operator actions applied at their times, as if typed at the dashboard.
+    pub actions: Vec<TimedAction>,
 }
 
 /// One control period's worth of signals, taken at its start.
@@ -81,6 +85,8 @@ pub struct Twin {
     condition: Condition,
     profile: SpeedProfile,
     faults: FaultSchedule,
+    actions: Vec<TimedAction>,
+    next_action: usize,
     sensors: Sensors,
     inertia_kg_m2: f64,
     viscous_nm_s_per_rad: f64,
@@ -105,7 +111,11 @@ impl Twin {
         let base = Condition::from_params(&p.ballscrew);
         let mut faults = FaultSchedule::new(cfg.faults);
         let condition = faults.condition_at(0.0, &base);
+        let mut actions = cfg.actions;
+        actions.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         Self {
+            actions,
+            next_action: 0,
             foc: Foc::new(&p.drive, motor, inertia),
             screw: Ballscrew::new(&p.ballscrew, &p.friction, &condition),
             base,
@@ -157,11 +167,33 @@ impl Twin {
         self.faults.push(fault, now);
     }
 
+    /// Applies an operator action at the current time; returns how many faults it touched.
+    pub fn apply(&mut self, action: &Action) -> usize {
+        let now = self.time_s();
+        match *action {
+            Action::Inject { kind, ramp_s, duration_s } => {
+                self.inject(Fault { kind, at_s: now, ramp_s, until_s: duration_s.map(|d| now + d) });
+                1
+            }
+            Action::Clear(which) => self.faults.clear(now, |k| which.is_none_or(|c| FaultClass::of(k) == c)),
+        }
+    }
+
+    /// The faults scheduled so far (scenario faults, actions and injections).
+    pub fn faults(&self) -> &[Fault] {
+        self.faults.faults()
+    }
+
     /// Advances one control period and returns the signals at its start.
     #[inline]
     pub fn step(&mut self) -> Sample {
         // Time from the step count, so that long runs do not accumulate rounding.
         let t = self.k as f64 * self.ts;
+        while self.next_action < self.actions.len() && t >= self.actions[self.next_action].at_s {
+            let a = self.actions[self.next_action].action;
+            self.apply(&a);
+            self.next_action += 1;
+        }
         if let Some(c) = self.faults.update(t, &self.base)
             && c != self.condition
         {

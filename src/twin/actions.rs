@@ -1,0 +1,97 @@
+//! Operator actions: what the dashboard's keys do and what a scenario's `[[actions]]` script,
+//! applied through the same path at the current simulated time.
+
+use super::faults::{Contact, FaultKind};
+
+/// A family of faults, for clearing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultClass {
+    /// Contact-angle shifts.
+    ContactAngle,
+    /// Efficiency drops.
+    EfficiencyDrop,
+    /// Jams.
+    Jam,
+    /// Load-factor gusts.
+    LoadFactor,
+    /// Axial-force gusts.
+    AxialForce,
+    /// Raised Stribeck friction.
+    Stribeck,
+}
+
+impl FaultClass {
+    /// The family of a fault.
+    pub fn of(kind: &FaultKind) -> Self {
+        match kind {
+            FaultKind::ContactAngle { .. } => FaultClass::ContactAngle,
+            FaultKind::EfficiencyDrop { .. } => FaultClass::EfficiencyDrop,
+            FaultKind::Jam { .. } => FaultClass::Jam,
+            FaultKind::LoadFactor { .. } => FaultClass::LoadFactor,
+            FaultKind::AxialForce { .. } => FaultClass::AxialForce,
+            FaultKind::Stribeck { .. } => FaultClass::Stribeck,
+        }
+    }
+}
+
+/// One operator action.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    /// Inject a fault now, ramping in over `ramp_s` (s), lasting `duration_s` (s) if given.
+    Inject {
+        /// The fault.
+        kind: FaultKind,
+        /// Ramp, s (0 = step).
+        ramp_s: f64,
+        /// How long it lasts, s (for good if `None`).
+        duration_s: Option<f64>,
+    },
+    /// Remove every active fault of a family (all families if `None`).
+    Clear(Option<FaultClass>),
+}
+
+impl Action {
+    /// A step fault injected for good.
+    pub fn step(kind: FaultKind) -> Self {
+        Action::Inject { kind, ramp_s: 0.0, duration_s: None }
+    }
+
+    /// One line for event logs, in display units (deg, %, N).
+    pub fn describe(&self) -> String {
+        let contact = |c: &Contact| match c {
+            Contact::Nut => "ball-nut",
+            Contact::Screw => "ball-screw",
+            Contact::Both => "both contacts",
+        };
+        match self {
+            Action::Inject { kind, ramp_s, duration_s } => {
+                let what = match kind {
+                    FaultKind::ContactAngle { contact: c, shift_rad } => {
+                        format!("contact angle {} {:+.1} deg", contact(c), shift_rad.to_degrees())
+                    }
+                    FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", drop * 100.0),
+                    FaultKind::Jam { contact: c, severity } => {
+                        format!("jam {} severity {severity:.2}", contact(c))
+                    }
+                    FaultKind::LoadFactor { factor } => format!("gust: load factor x{factor}"),
+                    FaultKind::AxialForce { force_n } => format!("axial-force gust {force_n:.0} N"),
+                    FaultKind::Stribeck { factor } => format!("Stribeck friction x{factor}"),
+                };
+                let ramp = if *ramp_s > 0.0 { format!(", ramp {ramp_s} s") } else { String::new() };
+                let dur = duration_s.map(|d| format!(", for {d} s")).unwrap_or_default();
+                format!("inject {what}{ramp}{dur}")
+            }
+            Action::Clear(None) => "clear all faults".to_string(),
+            Action::Clear(Some(c)) => format!("clear {c:?} faults"),
+        }
+    }
+}
+
+/// An action scheduled at a simulated time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimedAction {
+    /// When, s.
+    pub at_s: f64,
+    /// What.
+    pub action: Action,
+}
