@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod dashboard;
 pub mod model;
 pub mod scenario;
 pub mod twin;

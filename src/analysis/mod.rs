@@ -1,5 +1,6 @@
 //! Features of runs and the reproduction of the paper's tables.
 
+pub mod alarms;
 pub mod crossval;
 pub mod dataset;
 pub mod figures;

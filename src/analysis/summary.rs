@@ -1,20 +1,10 @@
 //! What a run amounts to: the paper's features (peak steady-state and starting Iq), the peak
 //! phase current, the final speed, and the alarms raised.
 
+pub use super::alarms::AlarmKind;
+use super::alarms::AlarmMonitor;
 use crate::twin::Sample;
 use serde::Serialize;
-
-/// Alarm kinds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AlarmKind {
-    /// The speed loop asked for more than the drive's current limit.
-    CurrentLimit,
-    /// The current loops asked for more than the DC link can give.
-    VoltageSaturation,
-    /// Speed far from its demand for longer than the tracking delay.
-    SpeedTracking,
-}
 
 /// An alarm with when it first rose and how long it was up in all, s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -69,12 +59,6 @@ pub struct Summary {
     pub windows: Windows,
 }
 
-/// Speed error that counts as a tracking alarm: this fraction of the demand plus a floor.
-const TRACKING_FRACTION: f64 = 0.1;
-const TRACKING_FLOOR_RAD_S: f64 = 10.0;
-/// How long the error must last before the alarm rises, s.
-const TRACKING_DELAY_S: f64 = 0.2;
-
 /// Builds a [`Summary`] sample by sample, allocation-free.
 #[derive(Debug, Clone)]
 pub struct SummaryBuilder {
@@ -86,9 +70,9 @@ pub struct SummaryBuilder {
     max_track: f64,
     last: Sample,
     steps: u64,
-    tracking_run_s: f64,
-    /// (first time, steps up) per alarm kind, in [`AlarmKind`] order.
-    alarms: [(f64, u64); 3],
+    monitor: AlarmMonitor,
+    /// (first time, steps up) per alarm kind, in [`AlarmKind::ALL`] order.
+    alarms: [(f64, u64); 4],
 }
 
 impl SummaryBuilder {
@@ -103,8 +87,8 @@ impl SummaryBuilder {
             max_track: 0.0,
             last: Sample::default(),
             steps: 0,
-            tracking_run_s: 0.0,
-            alarms: [(f64::NAN, 0); 3],
+            monitor: AlarmMonitor::new(ts),
+            alarms: [(f64::NAN, 0); 4],
         }
     }
 
@@ -131,20 +115,10 @@ impl SummaryBuilder {
             self.peak_start = self.peak_start.max(iq);
         }
         self.peak_phase = self.peak_phase.max(s.i_dq.norm());
-        if s.current_limited {
-            self.raise(0, t);
-        }
-        if s.voltage_saturated {
-            self.raise(1, t);
-        }
-        let err = (s.speed_ref_rad_s - s.speed_rad_s).abs();
-        if err > TRACKING_FRACTION * s.speed_ref_rad_s.abs() + TRACKING_FLOOR_RAD_S {
-            self.tracking_run_s += self.ts;
-            if self.tracking_run_s > TRACKING_DELAY_S {
-                self.raise(2, t);
+        for (kind, up) in self.monitor.push(s).into_iter().enumerate() {
+            if up {
+                self.raise(kind, t);
             }
-        } else {
-            self.tracking_run_s = 0.0;
         }
         self.last = *s;
         self.steps += 1;
@@ -152,8 +126,7 @@ impl SummaryBuilder {
 
     /// The summary of everything pushed.
     pub fn finish(&self) -> Summary {
-        let kinds = [AlarmKind::CurrentLimit, AlarmKind::VoltageSaturation, AlarmKind::SpeedTracking];
-        let mut alarms: Vec<Alarm> = kinds
+        let mut alarms: Vec<Alarm> = AlarmKind::ALL
             .iter()
             .zip(self.alarms.iter())
             .filter(|(_, a)| a.1 > 0)

@@ -1,5 +1,4 @@
-//! The command line: `run`, `reproduce`, `bench`, `dataset`, `classify`. With no command, a headless run of the
-//! built-in default scenario (the dashboard will take that place).
+//! The command line. With no command, the dashboard on the built-in default scenario.
 
 mod atomic;
 mod classify;
@@ -26,6 +25,20 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The operator's dashboard: the twin in real time with fault injection and live health.
+    Tui {
+        /// Scenario file (TOML); the built-in default scenario if omitted.
+        scenario: Option<PathBuf>,
+        /// Draw this many frames, then quit and print frame and step rates (a benchmark).
+        #[arg(long, value_name = "N")]
+        bench_frames: Option<u64>,
+        /// Start as fast as possible instead of in real time.
+        #[arg(long)]
+        max: bool,
+        /// Start with cycles running back to back (extend, retract, ...).
+        #[arg(long)]
+        continuous: bool,
+    },
     /// Run a scenario headless, as fast as the machine allows, and print its summary.
     Run {
         /// Scenario file (TOML); the built-in default scenario if omitted.
@@ -114,7 +127,10 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => cmd_run(None, None, None, false),
+        None => cmd_tui(None, None, false, false),
+        Some(Command::Tui { scenario, bench_frames, max, continuous }) => {
+            cmd_tui(scenario, bench_frames, max, continuous)
+        }
         Some(Command::Run { scenario, csv, every, json }) => cmd_run(scenario, csv, every, json),
         Some(Command::Reproduce { json }) => cmd_reproduce(json),
         Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
@@ -287,6 +303,42 @@ fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
         writeln!(out, "paper cycle 3000 rpm, {sim_s} s simulated, {steps} control periods")?;
         writeln!(out, "fastest of {repeat}: {:.2} ms wall", best * 1e3)?;
         writeln!(out, "{:.2} million control steps per second, {:.0}x real time (one core)", sps / 1e6, rtf)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_tui(path: Option<PathBuf>, bench_frames: Option<u64>, max: bool, continuous: bool) -> CmdResult {
+    use std::io::IsTerminal;
+    let scenario = match &path {
+        Some(p) => Scenario::load(p)?,
+        None => Scenario::builtin_default(),
+    };
+    if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
+        if path.is_none() && bench_frames.is_none() {
+            eprintln!(
+                "ema-twin: not a terminal, so no dashboard; running the default scenario headless instead"
+            );
+            return cmd_run(None, None, None, false);
+        }
+        return Err("the dashboard needs a terminal (use `ema-twin run SCENARIO` for a headless run)".into());
+    }
+    let mut app = crate::dashboard::app::App::new(scenario, &crate::analysis::dataset::envelope_dataset());
+    if max {
+        app.handle(crate::dashboard::app::Command::ToggleMax);
+    }
+    if continuous {
+        app.handle(crate::dashboard::app::Command::ToggleContinuous);
+    }
+    let report = crate::dashboard::run(app, bench_frames)?;
+    if bench_frames.is_some() {
+        println!(
+            "{} frames in {:.2} s: {:.1} fps, {:.1}x real time, loop busy {:.1} % of one core",
+            report.frames,
+            report.wall_s,
+            report.fps,
+            report.realtime_factor,
+            100.0 * report.busy_fraction
+        );
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -86,6 +86,12 @@ impl Fault {
         }
     }
 
+    /// Whether `t_s` falls inside its ramp in or its ramp out.
+    fn in_ramp(&self, t_s: f64) -> bool {
+        let inside = |t0: f64| t_s >= t0 && t_s < t0 + self.ramp_s;
+        self.ramp_s > 0.0 && (inside(self.at_s) || self.until_s.is_some_and(inside))
+    }
+
     /// Adds this fault at strength `w` onto condition `c`.
     fn apply(&self, c: &mut Condition, w: f64) {
         let hits = |contact: Contact| (contact != Contact::Screw, contact != Contact::Nut);
@@ -202,7 +208,9 @@ impl FaultSchedule {
         self.ramping = false;
         for f in &self.faults {
             let w = f.weight(t_s);
-            if w > 0.0 && w < 1.0 {
+            // Inside a ramp, endpoints included: at a ramp's first instant the weight is still 0
+            // (or 1 when ramping out), but it changes at the next step.
+            if f.in_ramp(t_s) {
                 self.ramping = true;
             }
             if w > 0.0 {
@@ -279,5 +287,32 @@ mod tests {
         assert!((c.load_factor - 1.2).abs() < 1e-12);
         assert_eq!(c.external_force_n, 500.0);
         assert_eq!(c.stribeck_factor, 3.0);
+    }
+
+    #[test]
+    fn a_ramp_starting_exactly_on_a_step_is_followed_through() {
+        // The step that lands exactly on a ramp's start sees weight 0; the ramp must still be
+        // evaluated at the following steps, not only at its end.
+        let b = base();
+        let f = Fault {
+            kind: FaultKind::AxialForce { force_n: 1000.0 },
+            at_s: 1.0,
+            ramp_s: 1.0,
+            until_s: Some(3.0),
+        };
+        let mut s = FaultSchedule::new(vec![f]);
+        assert_eq!(s.update(1.0, &b).unwrap().external_force_n, 0.0);
+        assert!((s.update(1.5, &b).unwrap().external_force_n - 500.0).abs() < 1e-9);
+        assert_eq!(s.update(2.5, &b).unwrap().external_force_n, 1000.0);
+        assert!(s.update(2.6, &b).is_none(), "held: nothing to recompute");
+        assert_eq!(s.update(3.0, &b).unwrap().external_force_n, 1000.0);
+        assert!((s.update(3.25, &b).unwrap().external_force_n - 750.0).abs() < 1e-9);
+        // Cleared mid-hold: it ramps out from the clearing time.
+        let mut s = FaultSchedule::new(vec![Fault { until_s: None, ..f }]);
+        s.update(2.5, &b);
+        assert_eq!(s.clear(2.5, |_| true), 1);
+        assert_eq!(s.update(2.5, &b).unwrap().external_force_n, 1000.0);
+        assert!((s.update(3.0, &b).unwrap().external_force_n - 500.0).abs() < 1e-9);
+        assert_eq!(s.update(3.5, &b).unwrap().external_force_n, 0.0);
     }
 }

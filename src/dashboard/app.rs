@@ -1,0 +1,496 @@
+//! The dashboard's state and its update: everything an operator can do and see, without a
+//! terminal, so that it is tested directly.
+
+use super::history::{History, Ring};
+use crate::analysis::alarms::{AlarmFlags, AlarmKind, AlarmMonitor};
+use crate::analysis::dataset::Row;
+use crate::analysis::health::HealthClass;
+use crate::analysis::knn::TieRule;
+use crate::analysis::stream::{LiveClassifier, LiveState};
+use crate::model::mechanics::total_inertia_kg_m2;
+use crate::model::profile::{SpeedProfile, paper_cycle};
+use crate::scenario::Scenario;
+use crate::twin::actions::{Action, FaultClass};
+use crate::twin::faults::{Contact, Fault, FaultKind};
+use crate::twin::{Sample, Twin, TwinConfig};
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+
+/// Speed multipliers the operator steps through.
+pub const SPEEDS: [f64; 10] = [0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0];
+/// Index of 1x in [`SPEEDS`].
+const REAL_TIME: usize = 3;
+/// Neighbours of the live classifier.
+const LIVE_K: usize = 5;
+/// An alarm stays shown this long after it last fired, s (simulated).
+const ALARM_HOLD_S: f64 = 0.2;
+/// The class history strip takes one entry this often, s (simulated) ...
+const CLASS_PERIOD_S: f64 = 0.5;
+/// ... and keeps this many.
+pub const CLASS_HISTORY: usize = 60;
+/// Event-log length.
+const EVENTS: usize = 200;
+/// A single step advances this much simulated time, s.
+pub const SINGLE_STEP_S: f64 = 0.01;
+
+/// How fast simulated time runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pace {
+    /// A multiple of real time, index into [`SPEEDS`].
+    Times(usize),
+    /// As fast as the machine allows.
+    Max,
+}
+
+/// Which speed profile the cycles run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ProfileChoice {
+    /// The scenario's own profile.
+    Scenario,
+    /// The paper's trapezoid at this demand speed, rpm.
+    Paper(f64),
+}
+
+/// Everything the operator can ask for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// Pause or resume.
+    TogglePause,
+    /// Advance [`SINGLE_STEP_S`] (while paused).
+    Step,
+    /// Next speed multiplier.
+    Faster,
+    /// Previous speed multiplier.
+    Slower,
+    /// As fast as possible, or back to the last multiplier.
+    ToggleMax,
+    /// Restart the current cycle from standstill with the scenario's faults and actions.
+    Restart,
+    /// Switch profile (restarts).
+    Profile(ProfileChoice),
+    /// Run cycles back to back, extend then retract.
+    ToggleContinuous,
+    /// An operator action on the twin (fault injection or clearing).
+    Act(Action),
+    /// Clear the family of the last injected fault.
+    ClearLast,
+    /// Show or hide the help overlay.
+    ToggleHelp,
+    /// Leave.
+    Quit,
+}
+
+/// Rates the run loop measures and the status bar shows.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Stats {
+    /// Frames drawn per second (wall clock).
+    pub fps: f64,
+    /// Simulated seconds per wall second.
+    pub realtime_factor: f64,
+}
+
+/// The dashboard's state.
+pub struct App {
+    scenario: Scenario,
+    twin: Twin,
+    live: LiveClassifier,
+    alarms: AlarmMonitor,
+    /// Plotted signals.
+    pub history: History,
+    profile: ProfileChoice,
+    cycle: u32,
+    direction: f64,
+    continuous: bool,
+    time_offset_s: f64,
+    position_offset_m: f64,
+    paused: bool,
+    pace: Pace,
+    last_pace: usize,
+    help: bool,
+    quit: bool,
+    events: VecDeque<String>,
+    alarm_last_s: [f64; 4],
+    alarm_was_up: AlarmFlags,
+    class_history: Ring<Option<HealthClass>>,
+    next_class_s: f64,
+    last: Sample,
+    last_family: Option<FaultClass>,
+    step_debt: f64,
+    /// Loop measurements, shown in the status bar.
+    pub stats: Stats,
+    /// Recording state for the status bar.
+    pub recording: Option<String>,
+}
+
+impl App {
+    /// A dashboard on `scenario`, classifying with a model trained on `training`.
+    pub fn new(scenario: Scenario, training: &[Row]) -> Self {
+        let twin = Twin::new(scenario.config.clone());
+        let p = twin.params();
+        let inertia = total_inertia_kg_m2(&p.motor, &p.ballscrew);
+        let live = LiveClassifier::new(
+            training,
+            LIVE_K,
+            TieRule::Smallest,
+            twin.sample_time_s(),
+            p.motor.torque_constant_nm_per_a(),
+            inertia,
+        );
+        let alarms = AlarmMonitor::new(twin.sample_time_s());
+        let mut app = Self {
+            scenario,
+            twin,
+            live,
+            alarms,
+            history: History::default(),
+            profile: ProfileChoice::Scenario,
+            cycle: 1,
+            direction: 1.0,
+            continuous: false,
+            time_offset_s: 0.0,
+            position_offset_m: 0.0,
+            paused: false,
+            pace: Pace::Times(REAL_TIME),
+            last_pace: REAL_TIME,
+            help: false,
+            quit: false,
+            events: VecDeque::with_capacity(EVENTS),
+            alarm_last_s: [f64::NEG_INFINITY; 4],
+            alarm_was_up: [false; 4],
+            class_history: Ring::new(CLASS_HISTORY),
+            next_class_s: 0.0,
+            last: Sample::default(),
+            last_family: None,
+            step_debt: 0.0,
+            stats: Stats::default(),
+            recording: None,
+        };
+        let name = app.scenario.name.clone();
+        app.log(format!("scenario {name}, cycle 1 (extend)"));
+        app
+    }
+
+    /// Simulated time since the dashboard started, s (cycles added up).
+    pub fn sim_time_s(&self) -> f64 {
+        self.time_offset_s + self.twin.time_s()
+    }
+    /// Time within the current cycle, s.
+    pub fn cycle_time_s(&self) -> f64 {
+        self.twin.time_s()
+    }
+    /// Cycle number, from 1.
+    pub fn cycle(&self) -> u32 {
+        self.cycle
+    }
+    /// Extending (true) or retracting.
+    pub fn extending(&self) -> bool {
+        self.direction > 0.0
+    }
+    /// Cycles run back to back.
+    pub fn continuous(&self) -> bool {
+        self.continuous
+    }
+    /// Paused.
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+    /// Speed setting.
+    pub fn pace(&self) -> Pace {
+        self.pace
+    }
+    /// The profile in use.
+    pub fn profile(&self) -> ProfileChoice {
+        self.profile
+    }
+    /// Help overlay shown.
+    pub fn help(&self) -> bool {
+        self.help
+    }
+    /// The operator asked to leave.
+    pub fn quitting(&self) -> bool {
+        self.quit
+    }
+    /// The newest sample.
+    pub fn last(&self) -> &Sample {
+        &self.last
+    }
+    /// The live classifier's state.
+    pub fn health(&self) -> &LiveState {
+        self.live.state()
+    }
+    /// Class history, oldest first.
+    pub fn class_history(&self) -> impl Iterator<Item = &Option<HealthClass>> {
+        self.class_history.iter()
+    }
+    /// Event log, oldest first.
+    pub fn events(&self) -> impl DoubleEndedIterator<Item = &String> {
+        self.events.iter()
+    }
+    /// Scenario name.
+    pub fn scenario_name(&self) -> &str {
+        &self.scenario.name
+    }
+    /// The twin (read-only).
+    pub fn twin(&self) -> &Twin {
+        &self.twin
+    }
+    /// Whether alarm `k` is shown (up now or within the hold time).
+    pub fn alarm(&self, k: AlarmKind) -> bool {
+        self.sim_time_s() - self.alarm_last_s[k as usize] <= ALARM_HOLD_S
+    }
+    /// The simulated-time step a frame should advance for `wall` of wall time, s (0 paused).
+    pub fn sim_step_for(&self, wall: Duration) -> f64 {
+        match (self.paused, self.pace) {
+            (true, _) => 0.0,
+            (false, Pace::Times(i)) => SPEEDS[i] * wall.as_secs_f64(),
+            (false, Pace::Max) => f64::INFINITY,
+        }
+    }
+
+    fn log(&mut self, text: String) {
+        if self.events.len() == EVENTS {
+            self.events.pop_front();
+        }
+        let t = self.sim_time_s();
+        self.events.push_back(format!("{t:8.3} s  {text}"));
+    }
+
+    /// Applies an operator command.
+    pub fn handle(&mut self, cmd: Command) {
+        match cmd {
+            Command::TogglePause => {
+                self.paused = !self.paused;
+                let what = if self.paused { "paused" } else { "resumed" };
+                self.log(what.to_string());
+            }
+            Command::Step => {
+                self.paused = true;
+                self.advance(SINGLE_STEP_S);
+            }
+            Command::Faster | Command::Slower => {
+                let i = match self.pace {
+                    Pace::Times(i) => i,
+                    Pace::Max => self.last_pace,
+                };
+                let i =
+                    if cmd == Command::Faster { (i + 1).min(SPEEDS.len() - 1) } else { i.saturating_sub(1) };
+                self.pace = Pace::Times(i);
+                self.last_pace = i;
+            }
+            Command::ToggleMax => {
+                self.pace = match self.pace {
+                    Pace::Max => Pace::Times(self.last_pace),
+                    Pace::Times(i) => {
+                        self.last_pace = i;
+                        Pace::Max
+                    }
+                };
+            }
+            Command::Restart => self.restart(true),
+            Command::Profile(p) => {
+                self.profile = p;
+                self.direction = 1.0;
+                self.restart(true);
+            }
+            Command::ToggleContinuous => {
+                self.continuous = !self.continuous;
+                let what = if self.continuous { "on" } else { "off" };
+                self.log(format!("continuous extend/retract cycles {what}"));
+            }
+            Command::Act(action) => self.act(&action),
+            Command::ClearLast => match self.last_family {
+                Some(f) => self.act(&Action::Clear(Some(f))),
+                None => self.log("nothing to clear".to_string()),
+            },
+            Command::ToggleHelp => self.help = !self.help,
+            Command::Quit => self.quit = true,
+        }
+    }
+
+    fn act(&mut self, action: &Action) {
+        let n = self.twin.apply(action);
+        if let Action::Inject { kind, .. } = action {
+            self.last_family = Some(FaultClass::of(kind));
+        }
+        let note = if matches!(action, Action::Clear(_)) { format!(" ({n} removed)") } else { String::new() };
+        self.log(format!("{}{note}", action.describe()));
+    }
+
+    fn profile_for_cycle(&self) -> (SpeedProfile, f64) {
+        let base = match self.profile {
+            ProfileChoice::Scenario => self.scenario.config.profile.clone(),
+            ProfileChoice::Paper(rpm) => {
+                let rad = std::f64::consts::PI / 30.0;
+                SpeedProfile::trapezoid(
+                    rpm * rad,
+                    paper_cycle::START_S,
+                    paper_cycle::ACCEL_RPM_PER_S * rad,
+                    paper_cycle::DECEL_START_S,
+                    paper_cycle::DURATION_S,
+                )
+                .expect("the paper cycle is valid")
+            }
+        };
+        let end = match self.profile {
+            ProfileChoice::Scenario => self.scenario.duration_s,
+            ProfileChoice::Paper(_) => paper_cycle::DURATION_S,
+        };
+        if self.direction > 0.0 {
+            return (base, end);
+        }
+        let reversed = base.points().iter().map(|&(t, w)| (t, -w)).collect();
+        (SpeedProfile::new(reversed).expect("a negated profile is valid"), end)
+    }
+
+    /// Starts the cycle again: `fresh` restarts with the scenario's own faults and actions, else
+    /// the next cycle of a continuous run carries the faults active now.
+    fn restart(&mut self, fresh: bool) {
+        let (profile, _) = self.profile_for_cycle();
+        let now = self.twin.time_s();
+        let carried: Vec<Fault> = self
+            .twin
+            .faults()
+            .iter()
+            .filter(|f| f.weight(now) > 0.0)
+            .map(|f| Fault { at_s: 0.0, ramp_s: 0.0, until_s: None, ..*f })
+            .collect();
+        let cfg = if fresh {
+            TwinConfig { profile, ..self.scenario.config.clone() }
+        } else {
+            TwinConfig { profile, faults: carried, actions: Vec::new(), ..self.scenario.config.clone() }
+        };
+        self.time_offset_s += now;
+        self.position_offset_m += self.last.position_m;
+        self.twin = Twin::new(cfg);
+        self.step_debt = 0.0;
+        let dir = if self.extending() { "extend" } else { "retract" };
+        let what = if fresh { "restart" } else { "next cycle" };
+        self.log(format!("{what}: cycle {} ({dir}), {}", self.cycle, self.profile_label()));
+    }
+
+    /// The profile in words.
+    pub fn profile_label(&self) -> String {
+        match self.profile {
+            ProfileChoice::Scenario => "scenario profile".to_string(),
+            ProfileChoice::Paper(rpm) => format!("paper cycle {rpm} rpm"),
+        }
+    }
+
+    fn end_of_cycle(&mut self) {
+        if self.continuous {
+            self.cycle += 1;
+            self.direction = -self.direction;
+            self.restart(false);
+        } else {
+            self.paused = true;
+            self.log("end of cycle: paused (r restarts, l runs cycles continuously)".to_string());
+        }
+    }
+
+    /// One control period: step the twin and feed every consumer.
+    #[inline]
+    fn step_once(&mut self) {
+        let s = self.twin.step();
+        self.live.push(s.speed_ref_rad_s, s.speed_rad_s, s.i_dq_meas.y);
+        let t = self.time_offset_s + s.t_s;
+        let flags = self.alarms.push(&s);
+        for (k, up) in flags.into_iter().enumerate() {
+            if up {
+                self.alarm_last_s[k] = t;
+                if !self.alarm_was_up[k] {
+                    self.log(format!("ALARM {}", AlarmKind::ALL[k].label()));
+                }
+            }
+            self.alarm_was_up[k] = up;
+        }
+        self.history.record(t, &s, self.position_offset_m);
+        if t >= self.next_class_s {
+            self.next_class_s = t + CLASS_PERIOD_S;
+            self.class_history.push(self.live.state().class());
+        }
+        self.last = s;
+    }
+
+    /// Advances `sim_s` of simulated time (whole control periods; the remainder is carried).
+    /// Returns the control periods stepped.
+    pub fn advance(&mut self, sim_s: f64) -> u64 {
+        let ts = self.twin.sample_time_s();
+        self.step_debt += sim_s / ts;
+        let n = self.step_debt.floor().max(0.0) as u64;
+        self.step_debt -= n as f64;
+        for _ in 0..n {
+            if self.twin.time_s() >= self.cycle_end_s() {
+                self.end_of_cycle();
+                if self.paused {
+                    self.step_debt = 0.0;
+                    return 0;
+                }
+            }
+            self.step_once();
+        }
+        n
+    }
+
+    /// Steps as fast as possible until `budget` of wall time has passed; returns the periods.
+    pub fn advance_for(&mut self, budget: Duration) -> u64 {
+        let t0 = Instant::now();
+        let chunk = 1000.0 * self.twin.sample_time_s();
+        let mut n = 0;
+        while t0.elapsed() < budget && !self.paused {
+            n += self.advance(chunk);
+        }
+        n
+    }
+
+    /// Length of the current cycle, s.
+    pub fn cycle_end_s(&self) -> f64 {
+        match self.profile {
+            ProfileChoice::Scenario => self.scenario.duration_s,
+            ProfileChoice::Paper(_) => paper_cycle::DURATION_S,
+        }
+    }
+}
+
+/// The operator's fault keys as actions: one step of each fault.
+pub mod faults {
+    use super::*;
+
+    /// Contact-angle step, deg.
+    pub const ANGLE_STEP_DEG: f64 = 1.0;
+    /// Efficiency step, percentage points.
+    pub const EFFICIENCY_STEP_PCT: f64 = 5.0;
+    /// Jam severity step.
+    pub const JAM_STEP: f64 = 0.2;
+    /// The paper's gust load factor.
+    pub const GUST_FACTOR: f64 = 1.2;
+    /// Axial-force gust: force (N), ramp (s), length (s).
+    pub const AXIAL_GUST: (f64, f64, f64) = (3000.0, 0.2, 2.0);
+    /// Raised Stribeck friction factor.
+    pub const STRIBECK_FACTOR: f64 = 1.5;
+
+    /// Contact-angle shift of `sign` x one step at `contact`.
+    pub fn angle(contact: Contact, sign: f64) -> Action {
+        Action::step(FaultKind::ContactAngle { contact, shift_rad: (sign * ANGLE_STEP_DEG).to_radians() })
+    }
+    /// One efficiency step down.
+    pub fn efficiency() -> Action {
+        Action::step(FaultKind::EfficiencyDrop { drop: EFFICIENCY_STEP_PCT / 100.0 })
+    }
+    /// One jam-severity step at `contact`.
+    pub fn jam(contact: Contact) -> Action {
+        Action::step(FaultKind::Jam { contact, severity: JAM_STEP })
+    }
+    /// The paper's x1.2 gust.
+    pub fn gust() -> Action {
+        Action::step(FaultKind::LoadFactor { factor: GUST_FACTOR })
+    }
+    /// A physical gust: axial force ramped in and out.
+    pub fn axial_gust() -> Action {
+        let (force_n, ramp_s, d) = AXIAL_GUST;
+        Action::Inject { kind: FaultKind::AxialForce { force_n }, ramp_s, duration_s: Some(d) }
+    }
+    /// Raised Stribeck friction.
+    pub fn stribeck() -> Action {
+        Action::step(FaultKind::Stribeck { factor: STRIBECK_FACTOR })
+    }
+}

@@ -1,0 +1,102 @@
+//! Key bindings: one table for the input mapping, the help overlay and the footer.
+
+use super::app::{Command, ProfileChoice, faults};
+use crate::twin::actions::Action;
+use crate::twin::faults::Contact;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// (key, what it does) for the help overlay, in groups.
+pub const HELP: &[(&str, &[(&str, &str)])] = &[
+    (
+        "Time",
+        &[
+            ("space", "pause / resume"),
+            (".", "single step (10 ms, pauses)"),
+            ("+ / -", "speed x0.1 ... x100"),
+            ("m", "as fast as possible / back"),
+            ("r", "restart the cycle"),
+            ("1 2 3", "paper cycle 500 / 1500 / 3000 rpm"),
+            ("0", "the scenario's own profile"),
+            ("l", "continuous cycles, extend then retract"),
+        ],
+    ),
+    (
+        "Faults (at the current time)",
+        &[
+            ("n / N", "ball-nut contact angle -1 / +1 deg"),
+            ("s / S", "ball-screw contact angle -1 / +1 deg"),
+            ("e", "efficiency -5 points"),
+            ("j / k / b", "jam ball-nut / ball-screw / both +0.2"),
+            ("g", "gust: load factor x1.2"),
+            ("a", "axial-force gust 3 kN for 2 s"),
+            ("f", "raised Stribeck friction x1.5"),
+            ("c / C", "clear the last fault's kind / all faults"),
+        ],
+    ),
+    ("Screen", &[("?", "this help"), ("q / Esc / Ctrl-C", "quit")]),
+];
+
+/// The footer: the keys an operator needs most.
+pub const FOOTER: &str = " space pause  +/- speed  r restart  1/2/3 rpm  n/s angle  e eff  j/k/b jam  g gust  c/C clear  ? help  q quit";
+
+/// The command a key press asks for, if any.
+pub fn command(key: KeyEvent) -> Option<Command> {
+    if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
+        return Some(Command::Quit);
+    }
+    let act = |a: Action| Some(Command::Act(a));
+    match key.code {
+        KeyCode::Char(' ') => Some(Command::TogglePause),
+        KeyCode::Char('.') => Some(Command::Step),
+        KeyCode::Char('+') | KeyCode::Char('=') => Some(Command::Faster),
+        KeyCode::Char('-') => Some(Command::Slower),
+        KeyCode::Char('m') => Some(Command::ToggleMax),
+        KeyCode::Char('r') => Some(Command::Restart),
+        KeyCode::Char('1') => Some(Command::Profile(ProfileChoice::Paper(500.0))),
+        KeyCode::Char('2') => Some(Command::Profile(ProfileChoice::Paper(1500.0))),
+        KeyCode::Char('3') => Some(Command::Profile(ProfileChoice::Paper(3000.0))),
+        KeyCode::Char('0') => Some(Command::Profile(ProfileChoice::Scenario)),
+        KeyCode::Char('l') => Some(Command::ToggleContinuous),
+        KeyCode::Char('n') => act(faults::angle(Contact::Nut, -1.0)),
+        KeyCode::Char('N') => act(faults::angle(Contact::Nut, 1.0)),
+        KeyCode::Char('s') => act(faults::angle(Contact::Screw, -1.0)),
+        KeyCode::Char('S') => act(faults::angle(Contact::Screw, 1.0)),
+        KeyCode::Char('e') => act(faults::efficiency()),
+        KeyCode::Char('j') => act(faults::jam(Contact::Nut)),
+        KeyCode::Char('k') => act(faults::jam(Contact::Screw)),
+        KeyCode::Char('b') => act(faults::jam(Contact::Both)),
+        KeyCode::Char('g') => act(faults::gust()),
+        KeyCode::Char('a') => act(faults::axial_gust()),
+        KeyCode::Char('f') => act(faults::stribeck()),
+        KeyCode::Char('c') => Some(Command::ClearLast),
+        KeyCode::Char('C') => act(Action::Clear(None)),
+        KeyCode::Char('?') => Some(Command::ToggleHelp),
+        KeyCode::Char('q') | KeyCode::Esc => Some(Command::Quit),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_help_entry_has_a_binding() {
+        // Each single-character key named in the help maps to a command.
+        for (_, keys) in HELP {
+            for (k, _) in *keys {
+                for part in k.split([' ', '/']).filter(|p| p.chars().count() == 1) {
+                    let c = part.chars().next().unwrap();
+                    let ev = KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE);
+                    assert!(command(ev).is_some() || c == ' ', "key {c:?} in the help does nothing");
+                }
+            }
+        }
+        let ctrl_c = KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL);
+        assert_eq!(command(ctrl_c), Some(Command::Quit));
+        assert_eq!(
+            command(KeyEvent::new(KeyCode::Char(' '), KeyModifiers::NONE)),
+            Some(Command::TogglePause)
+        );
+    }
+}

@@ -1,0 +1,126 @@
+//! The operator's dashboard: a real-time terminal UI over the twin (ratatui + crossterm).
+//!
+//! State and update live in [`app`] and are tested without a terminal; [`view`] draws them;
+//! this module owns the terminal, the clock and the signals. The twin advances in batches
+//! between frames, paced by the wall clock with a bounded catch-up, so drawing never slows it.
+
+pub mod app;
+pub mod history;
+pub mod keys;
+pub mod view;
+
+use app::{App, Stats};
+use ratatui::crossterm::event::{self, Event, KeyEventKind};
+use std::io;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Target frame period (30 frames per second).
+pub const FRAME: Duration = Duration::from_micros(33_333);
+/// At most this much wall time is caught up after a stall, s.
+const MAX_CATCH_UP_S: f64 = 0.25;
+/// As fast as possible, the twin gets this share of each frame.
+const MAX_PACE_BUDGET: f64 = 0.8;
+
+/// Frame and step rates of a `--bench-frames` run.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FrameReport {
+    /// Frames drawn.
+    pub frames: u64,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Frames per second.
+    pub fps: f64,
+    /// Simulated seconds per wall second.
+    pub realtime_factor: f64,
+    /// Share of one core the loop kept busy (not waiting for input or the next frame), 0-1.
+    pub busy_fraction: f64,
+}
+
+/// Runs the dashboard until the operator quits, SIGINT/SIGTERM arrives or `frames` frames have
+/// been drawn; the terminal is restored on every exit path, panics included.
+pub fn run(mut app: App, frames: Option<u64>) -> io::Result<FrameReport> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT, signal_hook::consts::SIGHUP] {
+        signal_hook::flag::register(sig, Arc::clone(&stop))?;
+    }
+    // try_init installs a panic hook that restores the terminal before the panic message.
+    let mut terminal = ratatui::try_init()?;
+    let result = event_loop(&mut terminal, &mut app, &stop, frames);
+    ratatui::try_restore()?;
+    result
+}
+
+fn event_loop(
+    terminal: &mut ratatui::DefaultTerminal,
+    app: &mut App,
+    stop: &AtomicBool,
+    frames: Option<u64>,
+) -> io::Result<FrameReport> {
+    let start = Instant::now();
+    let sim_start = app.sim_time_s();
+    let mut last = Instant::now();
+    // Frames fall due on a fixed cadence, so that time spent drawing does not slow the rate.
+    let mut next_frame = Instant::now();
+    let mut drawn = 0u64;
+    let mut idle = Duration::ZERO;
+    let (mut window_t, mut window_frames, mut window_sim) = (Instant::now(), 0u32, app.sim_time_s());
+    while !app.quitting() && !stop.load(Ordering::Relaxed) && frames.is_none_or(|n| drawn < n) {
+        let now = Instant::now();
+        let wall = (now - last).min(Duration::from_secs_f64(MAX_CATCH_UP_S));
+        last = now;
+        let sim = app.sim_step_for(wall);
+        if sim.is_infinite() {
+            app.advance_for(FRAME.mul_f64(MAX_PACE_BUDGET));
+        } else if sim > 0.0 {
+            app.advance(sim);
+        }
+        terminal.draw(|f| view::draw(f, app))?;
+        drawn += 1;
+        window_frames += 1;
+        if window_t.elapsed() >= Duration::from_secs(1) {
+            let dt = window_t.elapsed().as_secs_f64();
+            app.stats = Stats {
+                fps: f64::from(window_frames) / dt,
+                realtime_factor: (app.sim_time_s() - window_sim) / dt,
+            };
+            (window_t, window_frames, window_sim) = (Instant::now(), 0, app.sim_time_s());
+        }
+        // Wait for input until the next frame is due; after a stall, start the cadence afresh.
+        next_frame += FRAME;
+        if next_frame < Instant::now() {
+            next_frame = Instant::now();
+        }
+        let deadline = next_frame;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let t0 = Instant::now();
+            if !event::poll(left)? {
+                idle += t0.elapsed();
+                break;
+            }
+            idle += t0.elapsed();
+            match event::read()? {
+                Event::Key(k) if k.kind != KeyEventKind::Release => {
+                    if let Some(cmd) = keys::command(k) {
+                        app.handle(cmd);
+                    }
+                }
+                // Resizes are picked up by the next draw.
+                _ => {}
+            }
+            if app.quitting() {
+                break;
+            }
+        }
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+    Ok(FrameReport {
+        frames: drawn,
+        wall_s,
+        fps: drawn as f64 / wall_s,
+        realtime_factor: (app.sim_time_s() - sim_start) / wall_s,
+        busy_fraction: 1.0 - idle.as_secs_f64() / wall_s,
+    })
+}

@@ -1,0 +1,276 @@
+//! Drawing the dashboard from its state; nothing here changes the state.
+
+use super::app::{App, CLASS_HISTORY, Pace, ProfileChoice, SPEEDS};
+use super::history::{Point, Ring};
+use super::keys::{FOOTER, HELP};
+use crate::analysis::alarms::AlarmKind;
+use crate::analysis::health::HealthClass;
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Sparkline, Wrap};
+
+/// Smallest terminal the layout fits.
+pub const MIN_SIZE: (u16, u16) = (80, 24);
+
+fn class_colour(c: Option<HealthClass>) -> Color {
+    match c {
+        Some(HealthClass::Healthy) => Color::Green,
+        Some(HealthClass::Degrading) => Color::Yellow,
+        Some(HealthClass::Faulty) => Color::Red,
+        None => Color::DarkGray,
+    }
+}
+
+/// Draws the whole screen.
+pub fn draw(frame: &mut Frame, app: &App) {
+    let area = frame.area();
+    if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
+        let msg = format!(
+            "Terminal too small: {}x{}, the dashboard needs {}x{}.\nEnlarge the window, or press q to quit.",
+            area.width, area.height, MIN_SIZE.0, MIN_SIZE.1
+        );
+        frame.render_widget(Paragraph::new(msg).wrap(Wrap { trim: true }), area);
+        return;
+    }
+    let [main, status, footer] =
+        Layout::vertical([Constraint::Min(10), Constraint::Length(1), Constraint::Length(1)]).areas(area);
+    let [left, right] =
+        Layout::horizontal([Constraint::Percentage(64), Constraint::Percentage(36)]).areas(main);
+    let [currents, phases, speed, mech] = Layout::vertical([
+        Constraint::Length(7),
+        Constraint::Percentage(50),
+        Constraint::Percentage(50),
+        Constraint::Length(3),
+    ])
+    .areas(left);
+    let [health, alarms, log] =
+        Layout::vertical([Constraint::Length(10), Constraint::Length(6), Constraint::Min(3)]).areas(right);
+
+    draw_currents(frame, app, currents);
+    draw_chart(
+        frame,
+        phases,
+        " Phase currents (A) ",
+        &[
+            ("ia", Color::Cyan, app.history.phases.iter().map(|p| (p.0, p.1)).collect()),
+            ("ib", Color::Magenta, app.history.phases.iter().map(|p| (p.0, p.2)).collect()),
+            ("ic", Color::Yellow, app.history.phases.iter().map(|p| (p.0, p.3)).collect()),
+        ],
+    );
+    draw_chart(
+        frame,
+        speed,
+        " Speed: demand and actual (rpm) ",
+        &[
+            ("demand", Color::Gray, collect(&app.history.speed_ref)),
+            ("actual", Color::Green, collect(&app.history.speed)),
+        ],
+    );
+    draw_mechanics(frame, app, mech);
+    draw_health(frame, app, health);
+    draw_alarms(frame, app, alarms);
+    draw_log(frame, app, log);
+    frame.render_widget(
+        Paragraph::new(status_line(app)).style(Style::new().bg(Color::Blue).fg(Color::White)),
+        status,
+    );
+    frame.render_widget(Paragraph::new(FOOTER).style(Style::new().fg(Color::Gray)), footer);
+    if app.help() {
+        draw_help(frame, area);
+    }
+}
+
+fn collect(r: &Ring<Point>) -> Vec<Point> {
+    r.iter().copied().collect()
+}
+
+fn draw_currents(frame: &mut Frame, app: &App, area: Rect) {
+    let iq = app.history.iq.last().map_or(0.0, |p| p.1);
+    let id = app.history.id.last().map_or(0.0, |p| p.1);
+    let (lo, hi) =
+        app.history.iq.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let range = if lo.is_finite() { format!("{lo:.2}..{hi:.2}") } else { "-".to_string() };
+    let title = format!(" Iq {iq:7.3} A (6 s: {range})   Id {id:6.3} A ");
+    let block = Block::bordered().title(title);
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let [q, d] = Layout::vertical([Constraint::Min(1), Constraint::Length(1)]).areas(inner);
+    // Sparklines take whole numbers: centi-amps, the 6 s window squeezed to the width by taking
+    // each bucket's largest value, on a common scale so that the start-up spike stays visible.
+    let buckets = |r: &Ring<Point>, width: u16, f: fn(f64) -> f64| -> Vec<u64> {
+        let v: Vec<f64> = r.iter().map(|p| f(p.1)).collect();
+        let per = v.len().div_ceil(width.max(1) as usize).max(1);
+        v.chunks(per).map(|c| (c.iter().copied().fold(0.0, f64::max) * 100.0).round() as u64).collect()
+    };
+    let iq_bars = buckets(&app.history.iq, q.width, |x| x.max(0.0));
+    let id_bars = buckets(&app.history.id, d.width, f64::abs);
+    let top = iq_bars.iter().chain(&id_bars).copied().max().unwrap_or(1).max(1);
+    frame.render_widget(Sparkline::default().data(iq_bars).max(top).style(Style::new().fg(Color::Cyan)), q);
+    frame.render_widget(Sparkline::default().data(id_bars).max(top).style(Style::new().fg(Color::Blue)), d);
+}
+
+fn draw_chart(frame: &mut Frame, area: Rect, title: &str, series: &[(&str, Color, Vec<Point>)]) {
+    let all = series.iter().flat_map(|s| s.2.iter());
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in all {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if !x0.is_finite() {
+        (x0, x1, y0, y1) = (0.0, 1.0, -1.0, 1.0);
+    }
+    let pad = ((y1 - y0) * 0.05).max(0.5);
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let x1 = x1.max(x0 + 1e-3);
+    let datasets = series
+        .iter()
+        .map(|(name, c, pts)| {
+            Dataset::default()
+                .name(*name)
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(Style::new().fg(*c))
+                .data(pts)
+        })
+        .collect();
+    let axis_labels = |a: f64, b: f64, digits: usize| {
+        vec![Span::raw(format!("{a:.digits$}")), Span::raw(format!("{b:.digits$}"))]
+    };
+    let chart = Chart::new(datasets)
+        .block(Block::bordered().title(title.to_string()))
+        .x_axis(Axis::default().bounds([x0, x1]).labels(axis_labels(x0, x1, 2)))
+        .y_axis(Axis::default().bounds([y0, y1]).labels(axis_labels(y0, y1, 1)));
+    frame.render_widget(chart, area);
+}
+
+fn draw_mechanics(frame: &mut Frame, app: &App, area: Rect) {
+    let s = app.last();
+    let c = app.twin().condition();
+    let text = format!(
+        "friction {:6.2} N m  load {:6.2} N m  nut {:8.1} mm  eta {:3.0} %  angles {:.1}/{:.1} deg  jam {:.2}/{:.2}",
+        s.friction_torque_nm,
+        s.load_torque_nm,
+        app.history.position.last().map_or(0.0, |p| p.1),
+        c.efficiency * 100.0,
+        c.contact_angle_nut_rad.to_degrees(),
+        c.contact_angle_screw_rad.to_degrees(),
+        c.jam_nut,
+        c.jam_screw,
+    );
+    frame.render_widget(Paragraph::new(text).block(Block::bordered().title(" Mechanics ")), area);
+}
+
+fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
+    let h = app.health();
+    let class = h.class();
+    let mut lines = Vec::new();
+    let name = class.map_or("- (not steady)".to_string(), |c| c.to_string().to_uppercase());
+    let mut head = vec![Span::styled(
+        format!(" {name} "),
+        Style::new().fg(Color::Black).bg(class_colour(class)).add_modifier(Modifier::BOLD),
+    )];
+    if h.outside_training {
+        head.push(Span::styled(
+            "  OUTSIDE TRAINING DATA",
+            Style::new().fg(Color::Red).add_modifier(Modifier::BOLD),
+        ));
+    }
+    lines.push(Line::from(head));
+    let shares = h.prediction.map(|p| p.shares()).unwrap_or_default();
+    for c in HealthClass::ALL {
+        let share = shares[c.index()];
+        let bar = "#".repeat((share * 20.0).round() as usize);
+        lines.push(Line::from(vec![
+            Span::raw(format!(" {:<9} {:>4.0} % ", c.to_string(), share * 100.0)),
+            Span::styled(bar, Style::new().fg(class_colour(Some(c)))),
+        ]));
+    }
+    lines.push(Line::raw(format!(
+        " {:.0} rpm, peak Iq {:.2} A, nearest {:.2} sd",
+        h.rpm, h.peak_iq_a, h.nearest_std
+    )));
+    let friction = match (h.friction, h.efficiency_est_pct) {
+        (Some(f), Some(eta)) => {
+            format!(" b {:.4} N m s/rad  Fc {:.2} N m  eta~{eta:.0} %", f.viscous_nm_s_per_rad, f.coulomb_nm)
+        }
+        _ => " friction: identifying...".to_string(),
+    };
+    lines.push(Line::raw(friction));
+    let strip: Vec<Span> = app
+        .class_history()
+        .map(|c| Span::styled(c.map_or("·", |_| "█"), Style::new().fg(class_colour(*c))))
+        .collect();
+    let mut strip_line = vec![Span::raw(" ")];
+    strip_line.extend(strip);
+    lines.push(Line::from(strip_line));
+    let title = format!(" Health (k-NN, last {} s) ", CLASS_HISTORY / 2);
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
+}
+
+fn draw_alarms(frame: &mut Frame, app: &App, area: Rect) {
+    let lines: Vec<Line> = AlarmKind::ALL
+        .iter()
+        .map(|&k| {
+            if app.alarm(k) {
+                Line::styled(
+                    format!(" ■ {}", k.label().to_uppercase()),
+                    Style::new().fg(Color::Red).add_modifier(Modifier::BOLD),
+                )
+            } else {
+                Line::styled(format!(" · {}", k.label()), Style::new().fg(Color::DarkGray))
+            }
+        })
+        .collect();
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Alarms ")), area);
+}
+
+fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
+    let rows = area.height.saturating_sub(2) as usize;
+    let mut lines: Vec<Line> = app.events().rev().take(rows).map(|e| Line::raw(e.clone())).collect();
+    lines.reverse();
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Events ")), area);
+}
+
+fn status_line(app: &App) -> String {
+    let pace = match app.pace() {
+        Pace::Times(i) => format!("x{}", SPEEDS[i]),
+        Pace::Max => "max".to_string(),
+    };
+    let state = if app.paused() { "PAUSED" } else { "running" };
+    let dir = if app.extending() { "extend" } else { "retract" };
+    let cont = if app.continuous() { ", continuous" } else { "" };
+    let profile = match app.profile() {
+        ProfileChoice::Scenario => app.scenario_name().to_string(),
+        ProfileChoice::Paper(rpm) => format!("paper {rpm} rpm"),
+    };
+    let rec = app.recording.as_deref().unwrap_or("off");
+    format!(
+        " t {:9.3} s | cycle {} {dir}{cont} {:6.2}/{:.0} s | {profile} | {state} {pace} (achieved {:.1}x) | {:.0} fps | rec {rec}",
+        app.sim_time_s(),
+        app.cycle(),
+        app.cycle_time_s(),
+        app.cycle_end_s(),
+        app.stats.realtime_factor,
+        app.stats.fps,
+    )
+}
+
+fn draw_help(frame: &mut Frame, area: Rect) {
+    let mut lines = Vec::new();
+    for (group, keys) in HELP {
+        lines.push(Line::styled(format!(" {group}"), Style::new().add_modifier(Modifier::BOLD)));
+        for (k, what) in *keys {
+            lines.push(Line::raw(format!("   {k:<18} {what}")));
+        }
+    }
+    lines.push(Line::raw(""));
+    lines.push(Line::styled(" ? closes this help", Style::new().fg(Color::Gray)));
+    let h = (lines.len() as u16 + 2).min(area.height);
+    let w = 64.min(area.width);
+    let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
+    frame.render_widget(Clear, r);
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Keys ")), r);
+}

@@ -1,0 +1,164 @@
+//! The dashboard without a terminal: update logic, rendering on ratatui's TestBackend
+//! (snapshots), and an operator session end to end through the key path.
+
+use ema_twin::analysis::alarms::AlarmKind;
+use ema_twin::analysis::dataset::envelope_dataset;
+use ema_twin::analysis::health::HealthClass;
+use ema_twin::dashboard::app::{App, Command, Pace, ProfileChoice, SPEEDS};
+use ema_twin::dashboard::{keys, view};
+use ema_twin::scenario::Scenario;
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use std::time::Duration;
+
+fn app() -> App {
+    App::new(Scenario::builtin_default(), &envelope_dataset())
+}
+
+fn press(app: &mut App, c: char) {
+    let cmd = keys::command(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)).expect("bound key");
+    app.handle(cmd);
+}
+
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| view::draw(f, app)).unwrap();
+    let buf = t.backend().buffer().clone();
+    (0..h).map(|y| (0..w).map(|x| buf[(x, y)].symbol().to_string()).collect::<String>() + "\n").collect()
+}
+
+#[test]
+fn pacing_follows_the_multiplier_and_pause() {
+    let mut a = app();
+    assert_eq!(a.pace(), Pace::Times(3));
+    assert_eq!(a.sim_step_for(Duration::from_millis(100)), 0.1);
+    for _ in 0..20 {
+        a.handle(Command::Faster);
+    }
+    assert_eq!(a.pace(), Pace::Times(SPEEDS.len() - 1));
+    assert!((a.sim_step_for(Duration::from_millis(100)) - 10.0).abs() < 1e-12);
+    for _ in 0..20 {
+        a.handle(Command::Slower);
+    }
+    assert!((a.sim_step_for(Duration::from_secs(1)) - 0.1).abs() < 1e-12);
+    a.handle(Command::ToggleMax);
+    assert!(a.sim_step_for(Duration::from_millis(1)).is_infinite());
+    a.handle(Command::ToggleMax);
+    assert_eq!(a.pace(), Pace::Times(0));
+    press(&mut a, ' ');
+    assert!(a.paused() && a.sim_step_for(Duration::from_secs(1)) == 0.0);
+    // Single steps advance 10 ms at a time, exactly.
+    press(&mut a, '.');
+    press(&mut a, '.');
+    assert!((a.sim_time_s() - 0.02).abs() < 1e-9, "{}", a.sim_time_s());
+}
+
+#[test]
+fn advancing_in_frames_equals_one_batch() {
+    let (mut a, mut b) = (app(), app());
+    for _ in 0..90 {
+        a.advance(1.0 / 30.0);
+    }
+    b.advance(3.0);
+    // Frames of 1/30 s are 333.33 control periods: the fractions are carried, so the two agree to
+    // the period.
+    assert!((a.sim_time_s() - b.sim_time_s()).abs() <= 1e-4 + 1e-9, "{} {}", a.sim_time_s(), b.sim_time_s());
+    let ta = a.twin().time_s();
+    let mut c = app();
+    c.advance(ta);
+    assert_eq!(a.last(), c.last(), "frame batching does not change the physics");
+}
+
+#[test]
+fn cycles_end_restart_and_run_continuously() {
+    let mut a = app();
+    a.handle(Command::Profile(ProfileChoice::Paper(500.0)));
+    a.advance(25.0);
+    assert!(a.paused(), "a single cycle pauses at its end");
+    assert!((a.cycle_time_s() - 20.0).abs() < 1e-9);
+    press(&mut a, 'l');
+    press(&mut a, ' ');
+    a.advance(12.0);
+    assert_eq!(a.cycle(), 2);
+    assert!(!a.extending(), "the second cycle retracts");
+    assert!(a.last().speed_rad_s < -0.9 * 500.0 * std::f64::consts::PI / 30.0, "{}", a.last().speed_rad_s);
+    assert!((a.sim_time_s() - 32.0).abs() < 1e-6);
+    press(&mut a, 'r');
+    assert!(a.cycle_time_s() == 0.0 && a.cycle() == 2);
+}
+
+#[test]
+fn every_fault_key_injects_and_logs_and_clear_removes() {
+    let mut a = app();
+    a.advance(3.0);
+    let before = *a.twin().condition();
+    for c in ['n', 'S', 'e', 'j', 'k', 'b', 'g', 'a', 'f'] {
+        press(&mut a, c);
+    }
+    a.advance(0.5);
+    let c = a.twin().condition();
+    assert!((c.contact_angle_nut_rad - before.contact_angle_nut_rad + 1f64.to_radians()).abs() < 1e-12);
+    assert!((c.contact_angle_screw_rad - before.contact_angle_screw_rad - 1f64.to_radians()).abs() < 1e-12);
+    assert!((c.efficiency - (before.efficiency - 0.05)).abs() < 1e-12);
+    assert!((c.jam_nut - 0.4).abs() < 1e-12 && (c.jam_screw - 0.4).abs() < 1e-12);
+    assert!((c.load_factor - 1.2).abs() < 1e-12 && c.external_force_n > 2999.0 && c.stribeck_factor == 1.5);
+    let log: Vec<&String> = a.events().collect();
+    assert!(log.iter().any(|e| e.contains("inject jam both contacts severity 0.20")), "{log:?}");
+    assert!(log.iter().any(|e| e.contains("   3.000 s  inject contact angle ball-nut -1.0 deg")), "{log:?}");
+    press(&mut a, 'c'); // the last family injected was Stribeck friction
+    a.advance(0.01);
+    assert_eq!(a.twin().condition().stribeck_factor, 1.0);
+    assert_eq!(a.twin().condition().load_factor, 1.2);
+    press(&mut a, 'C');
+    a.advance(0.3); // the axial-force gust ramps out over 0.2 s
+    assert_eq!(*a.twin().condition(), before);
+    assert!(a.events().last().unwrap().contains("clear all faults"));
+}
+
+#[test]
+fn a_jam_mid_cycle_turns_the_health_panel_faulty_and_raises_the_current_alarm() {
+    let mut a = app();
+    a.advance(6.0);
+    assert!(matches!(a.health().class(), Some(HealthClass::Healthy | HealthClass::Degrading)));
+    assert!(!a.alarm(AlarmKind::CurrentLimit));
+    // The operator wears the screw down and jams it, by key, at 6 s.
+    for c in "eeeeeeeebbbb".chars() {
+        press(&mut a, c);
+    }
+    a.advance(4.0);
+    assert_eq!(a.health().class(), Some(HealthClass::Faulty), "{:?}", a.health());
+    assert!(a.alarm(AlarmKind::CurrentLimit));
+    assert!(a.events().any(|e| e.contains("ALARM current limit")));
+    let s = screen(&a, 120, 40);
+    assert!(s.contains("FAULTY") && s.contains("CURRENT LIMIT"), "{s}");
+}
+
+#[test]
+fn main_layout_snapshot() {
+    let mut a = app();
+    a.advance(3.0);
+    insta::assert_snapshot!("main_layout", screen(&a, 120, 40));
+}
+
+#[test]
+fn help_overlay_snapshot() {
+    let mut a = app();
+    a.advance(1.0);
+    press(&mut a, '?');
+    let s = screen(&a, 120, 40);
+    for (_, keys) in keys::HELP {
+        for (k, what) in *keys {
+            assert!(s.contains(k) && s.contains(what), "help lacks {k}: {what}");
+        }
+    }
+    insta::assert_snapshot!("help_overlay", s);
+}
+
+#[test]
+fn small_terminal_snapshot() {
+    let a = app();
+    let s = screen(&a, 60, 15);
+    assert!(s.contains("Terminal too small: 60x15"));
+    insta::assert_snapshot!("small_terminal", s);
+}
