@@ -142,7 +142,7 @@ fn r2(x: f64) -> f64 {
 }
 
 /// Which demand speeds a dataset covers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Speeds {
     /// The paper's 500, 1500 and 3000 rpm, in turn.
     Paper,

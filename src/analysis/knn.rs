@@ -5,7 +5,7 @@ use super::health::HealthClass;
 use serde::{Deserialize, Serialize};
 
 /// How a tie in the vote is broken.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum TieRule {
     /// MATLAB's default ('smallest'): the tied class whose name sorts first

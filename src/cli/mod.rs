@@ -74,8 +74,8 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         jobs: usize,
         /// Demand speeds: the paper's three, or drawn over the 250-3000 rpm envelope.
-        #[arg(long, value_enum, default_value_t = crate::analysis::dataset::Speeds::Paper)]
-        speeds: crate::analysis::dataset::Speeds,
+        #[arg(long, value_enum, default_value_t = SpeedsArg::Paper)]
+        speeds: SpeedsArg,
     },
     /// Cross-validate k-NN on a dataset (paper protocol and improved), or classify the paper's queries.
     Classify {
@@ -95,8 +95,8 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// How a tied vote is broken.
-        #[arg(long, value_enum, default_value_t = crate::analysis::knn::TieRule::Smallest)]
-        tie: crate::analysis::knn::TieRule,
+        #[arg(long, value_enum, default_value_t = TieArg::Smallest)]
+        tie: TieArg,
         /// Classify the paper's Table 11 queries for k = 1, 2, 3, 5, 10 instead.
         #[arg(long)]
         queries: bool,
@@ -123,6 +123,42 @@ enum Command {
     },
 }
 
+/// `--speeds` of `dataset`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SpeedsArg {
+    /// The paper's 500, 1500 and 3000 rpm.
+    Paper,
+    /// Drawn over the 250-3000 rpm envelope.
+    Envelope,
+}
+
+impl From<SpeedsArg> for crate::analysis::dataset::Speeds {
+    fn from(a: SpeedsArg) -> Self {
+        match a {
+            SpeedsArg::Paper => Self::Paper,
+            SpeedsArg::Envelope => Self::Envelope,
+        }
+    }
+}
+
+/// `--tie` of `classify`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum TieArg {
+    /// MATLAB's default: the tied class whose name sorts first.
+    Smallest,
+    /// The tied class of the nearest neighbour.
+    Nearest,
+}
+
+impl From<TieArg> for crate::analysis::knn::TieRule {
+    fn from(a: TieArg) -> Self {
+        match a {
+            TieArg::Smallest => Self::Smallest,
+            TieArg::Nearest => Self::Nearest,
+        }
+    }
+}
+
 /// Runs the command line; the binary's `main`.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -136,7 +172,7 @@ pub fn main() -> ExitCode {
         Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
         Some(Command::Figures { dir }) => classify::cmd_figures(&dir),
         Some(Command::Dataset { out, runs, seed, jobs, speeds }) => {
-            classify::cmd_dataset(&out, runs, seed, speeds, jobs)
+            classify::cmd_dataset(&out, runs, seed, speeds.into(), jobs)
         }
         Some(Command::Classify { data, k, k_improved, folds, seed, tie, queries, plots, json }) => {
             classify::cmd_classify(&classify::ClassifyArgs {
@@ -145,7 +181,7 @@ pub fn main() -> ExitCode {
                 k_improved,
                 folds,
                 seed,
-                tie,
+                tie: tie.into(),
                 queries,
                 plots,
                 json,
