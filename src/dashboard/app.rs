@@ -11,7 +11,7 @@ use crate::model::mechanics::total_inertia_kg_m2;
 use crate::model::profile::{SpeedProfile, paper_cycle};
 use crate::scenario::Scenario;
 use crate::twin::actions::{Action, FaultClass};
-use crate::twin::faults::{Contact, Fault, FaultKind};
+use crate::twin::faults::Fault;
 use crate::twin::{Sample, Twin, TwinConfig};
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -448,49 +448,5 @@ impl App {
             ProfileChoice::Scenario => self.scenario.duration_s,
             ProfileChoice::Paper(_) => paper_cycle::DURATION_S,
         }
-    }
-}
-
-/// The operator's fault keys as actions: one step of each fault.
-pub mod faults {
-    use super::*;
-
-    /// Contact-angle step, deg.
-    pub const ANGLE_STEP_DEG: f64 = 1.0;
-    /// Efficiency step, percentage points.
-    pub const EFFICIENCY_STEP_PCT: f64 = 5.0;
-    /// Jam severity step.
-    pub const JAM_STEP: f64 = 0.2;
-    /// The paper's gust load factor.
-    pub const GUST_FACTOR: f64 = 1.2;
-    /// Axial-force gust: force (N), ramp (s), length (s).
-    pub const AXIAL_GUST: (f64, f64, f64) = (3000.0, 0.2, 2.0);
-    /// Raised Stribeck friction factor.
-    pub const STRIBECK_FACTOR: f64 = 1.5;
-
-    /// Contact-angle shift of `sign` x one step at `contact`.
-    pub fn angle(contact: Contact, sign: f64) -> Action {
-        Action::step(FaultKind::ContactAngle { contact, shift_rad: (sign * ANGLE_STEP_DEG).to_radians() })
-    }
-    /// One efficiency step down.
-    pub fn efficiency() -> Action {
-        Action::step(FaultKind::EfficiencyDrop { drop: EFFICIENCY_STEP_PCT / 100.0 })
-    }
-    /// One jam-severity step at `contact`.
-    pub fn jam(contact: Contact) -> Action {
-        Action::step(FaultKind::Jam { contact, severity: JAM_STEP })
-    }
-    /// The paper's x1.2 gust.
-    pub fn gust() -> Action {
-        Action::step(FaultKind::LoadFactor { factor: GUST_FACTOR })
-    }
-    /// A physical gust: axial force ramped in and out.
-    pub fn axial_gust() -> Action {
-        let (force_n, ramp_s, d) = AXIAL_GUST;
-        Action::Inject { kind: FaultKind::AxialForce { force_n }, ramp_s, duration_s: Some(d) }
-    }
-    /// Raised Stribeck friction.
-    pub fn stribeck() -> Action {
-        Action::step(FaultKind::Stribeck { factor: STRIBECK_FACTOR })
     }
 }

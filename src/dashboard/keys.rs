@@ -1,6 +1,6 @@
 //! Key bindings: one table for the input mapping, the help overlay and the footer.
 
-use super::app::{Command, ProfileChoice, faults};
+use super::app::{Command, ProfileChoice};
 use crate::twin::actions::Action;
 use crate::twin::faults::Contact;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
@@ -38,6 +38,51 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
 
 /// The footer: the keys an operator needs most.
 pub const FOOTER: &str = " space pause  +/- speed  r restart  1/2/3 rpm  n/s angle  e eff  j/k/b jam  g gust  c/C clear  ? help  q quit";
+
+/// The operator's fault keys as actions: one step of each fault.
+pub mod faults {
+    use crate::twin::actions::Action;
+    use crate::twin::faults::{Contact, FaultKind};
+
+    /// Contact-angle step, deg.
+    pub const ANGLE_STEP_DEG: f64 = 1.0;
+    /// Efficiency step, percentage points.
+    pub const EFFICIENCY_STEP_PCT: f64 = 5.0;
+    /// Jam severity step.
+    pub const JAM_STEP: f64 = 0.2;
+    /// The paper's gust load factor.
+    pub const GUST_FACTOR: f64 = 1.2;
+    /// Axial-force gust: force (N), ramp (s), length (s).
+    pub const AXIAL_GUST: (f64, f64, f64) = (3000.0, 0.2, 2.0);
+    /// Raised Stribeck friction factor.
+    pub const STRIBECK_FACTOR: f64 = 1.5;
+
+    /// Contact-angle shift of `sign` x one step at `contact`.
+    pub fn angle(contact: Contact, sign: f64) -> Action {
+        Action::step(FaultKind::ContactAngle { contact, shift_rad: (sign * ANGLE_STEP_DEG).to_radians() })
+    }
+    /// One efficiency step down.
+    pub fn efficiency() -> Action {
+        Action::step(FaultKind::EfficiencyDrop { drop: EFFICIENCY_STEP_PCT / 100.0 })
+    }
+    /// One jam-severity step at `contact`.
+    pub fn jam(contact: Contact) -> Action {
+        Action::step(FaultKind::Jam { contact, severity: JAM_STEP })
+    }
+    /// The paper's x1.2 gust.
+    pub fn gust() -> Action {
+        Action::step(FaultKind::LoadFactor { factor: GUST_FACTOR })
+    }
+    /// A physical gust: axial force ramped in and out.
+    pub fn axial_gust() -> Action {
+        let (force_n, ramp_s, d) = AXIAL_GUST;
+        Action::Inject { kind: FaultKind::AxialForce { force_n }, ramp_s, duration_s: Some(d) }
+    }
+    /// Raised Stribeck friction.
+    pub fn stribeck() -> Action {
+        Action::step(FaultKind::Stribeck { factor: STRIBECK_FACTOR })
+    }
+}
 
 /// The command a key press asks for, if any.
 pub fn command(key: KeyEvent) -> Option<Command> {
