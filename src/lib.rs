@@ -8,5 +8,6 @@ pub mod analysis;
 pub mod cli;
 pub mod dashboard;
 pub mod model;
+pub mod recording;
 pub mod scenario;
 pub mod twin;

@@ -150,3 +150,31 @@ fn figures_are_written_with_their_data() {
     let ratio = at("viscous x3", "3000") / at("viscous x1", "3000");
     assert!(ratio > 2.9 && ratio < 3.0, "{ratio}");
 }
+
+#[test]
+fn sigterm_mid_run_leaves_a_complete_recording_and_no_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = dir.path().join("long.toml");
+    std::fs::write(&sc, "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\nduration_s = 600.0\n").unwrap();
+    let rrd = dir.path().join("long.rrd");
+    let csv = dir.path().join("long.csv");
+    let mut child =
+        bin().arg("run").arg(&sc).arg("--record").arg(&rrd).arg("--csv").arg(&csv).spawn().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let pid = child.id().to_string();
+    assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "interrupted runs exit 130");
+    assert!(!csv.exists(), "no partial CSV");
+    // The recording is closed: it decodes to its end (the footer is there) with rows in it.
+    let bytes = std::fs::read(&rrd).unwrap();
+    assert!(bytes.len() > 10_000);
+    let mut n = 0;
+    for msg in re_log_encoding::DecoderApp::decode_eager(bytes.as_slice()).unwrap() {
+        let _msg = msg.expect("every message decodes");
+        n += 1;
+    }
+    assert!(n > 3);
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 2, "scenario and recording only: {names:?}");
+}

@@ -153,12 +153,27 @@ pub fn run(
     twin: &mut crate::twin::Twin,
     end_s: f64,
     windows: Windows,
+    observe: impl FnMut(&Sample),
+) -> Summary {
+    run_until(twin, end_s, windows, &std::sync::atomic::AtomicBool::new(false), observe)
+}
+
+/// [`run`], ending early (at a control period's end) once `stop` is set, e.g. by a signal.
+pub fn run_until(
+    twin: &mut crate::twin::Twin,
+    end_s: f64,
+    windows: Windows,
+    stop: &std::sync::atomic::AtomicBool,
     mut observe: impl FnMut(&Sample),
 ) -> Summary {
     let ts = twin.sample_time_s();
     let steps = (end_s / ts).round() as u64;
     let mut b = SummaryBuilder::new(windows, ts);
-    for _ in 0..steps {
+    for k in 0..steps {
+        // One relaxed load every 1024 periods keeps the check off the hot path.
+        if k % 1024 == 0 && stop.load(std::sync::atomic::Ordering::Relaxed) {
+            break;
+        }
         let s = twin.step();
         b.push(&s);
         observe(&s);

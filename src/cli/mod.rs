@@ -6,7 +6,7 @@ mod plots;
 mod trace;
 
 use crate::analysis::reproduce::{Reproduction, paper_cycle, reproduce};
-use crate::analysis::summary::{Summary, run};
+use crate::analysis::summary::{Summary, run, run_until};
 use crate::scenario::Scenario;
 use crate::twin::Twin;
 use clap::{Parser, Subcommand};
@@ -38,6 +38,8 @@ enum Command {
         /// Start with cycles running back to back (extend, retract, ...).
         #[arg(long)]
         continuous: bool,
+        #[command(flatten)]
+        rec: RecordArgs,
     },
     /// Run a scenario headless, as fast as the machine allows, and print its summary.
     Run {
@@ -52,6 +54,8 @@ enum Command {
         /// Print the summary as one JSON object.
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        rec: RecordArgs,
     },
     /// Run every cell of the paper's Tables 4-10 and compare with the published values.
     Reproduce {
@@ -163,11 +167,11 @@ impl From<TieArg> for crate::analysis::knn::TieRule {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => cmd_tui(None, None, false, false),
-        Some(Command::Tui { scenario, bench_frames, max, continuous }) => {
-            cmd_tui(scenario, bench_frames, max, continuous)
+        None => cmd_tui(None, None, false, false, &RecordArgs::none()),
+        Some(Command::Tui { scenario, bench_frames, max, continuous, rec }) => {
+            cmd_tui(scenario, bench_frames, max, continuous, &rec)
         }
-        Some(Command::Run { scenario, csv, every, json }) => cmd_run(scenario, csv, every, json),
+        Some(Command::Run { scenario, csv, every, json, rec }) => cmd_run(scenario, csv, every, json, &rec),
         Some(Command::Reproduce { json }) => cmd_reproduce(json),
         Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
         Some(Command::Figures { dir }) => classify::cmd_figures(&dir),
@@ -199,22 +203,117 @@ pub fn main() -> ExitCode {
 
 type CmdResult = Result<ExitCode, Box<dyn std::error::Error>>;
 
-fn cmd_run(path: Option<PathBuf>, csv_path: Option<PathBuf>, every: Option<u64>, json: bool) -> CmdResult {
+/// `--record` / `--connect` / `--record-every`, shared by `run` and `tui`.
+#[derive(Debug, Clone, clap::Args)]
+struct RecordArgs {
+    /// Record the run to this Rerun .rrd file (open it with `rerun FILE.rrd`).
+    #[arg(long, value_name = "FILE.rrd")]
+    record: Option<PathBuf>,
+    /// Stream to a running Rerun viewer (default rerun+http://127.0.0.1:9876/proxy), instead of
+    /// or as well as --record.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+    connect: Option<String>,
+    /// Record the signals every N control periods (default 10: 1 kHz at 10 kHz).
+    #[arg(long, value_name = "N", default_value_t = crate::recording::DEFAULT_EVERY, value_parser = clap::value_parser!(u64).range(1..))]
+    record_every: u64,
+}
+
+impl RecordArgs {
+    fn none() -> Self {
+        Self { record: None, connect: None, record_every: crate::recording::DEFAULT_EVERY }
+    }
+
+    fn options(&self) -> crate::recording::RecordOptions {
+        crate::recording::RecordOptions {
+            file: self.record.clone(),
+            connect: self.connect.clone(),
+            every: self.record_every,
+        }
+    }
+
+    fn start(
+        &self,
+        sc: &Scenario,
+    ) -> Result<Option<crate::recording::Recorder>, crate::recording::RecordError> {
+        let opts = self.options();
+        if !opts.enabled() {
+            return Ok(None);
+        }
+        crate::recording::Recorder::start(&opts, &sc.name, &sc.config.faults, &sc.config.actions).map(Some)
+    }
+}
+
+/// A flag set by SIGINT or SIGTERM, so that long runs end cleanly and close their outputs.
+fn stop_flag() -> std::io::Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, std::sync::Arc::clone(&stop))?;
+    }
+    Ok(stop)
+}
+
+fn cmd_run(
+    path: Option<PathBuf>,
+    csv_path: Option<PathBuf>,
+    every: Option<u64>,
+    json: bool,
+    rec: &RecordArgs,
+) -> CmdResult {
+    use crate::analysis::alarms::AlarmMonitor;
+    use crate::analysis::stream::LiveClassifier;
+    use std::sync::atomic::Ordering;
     let scenario = match &path {
         Some(p) => Scenario::load(p)?,
         None => Scenario::builtin_default(),
     };
     let every = every.unwrap_or(scenario.output.csv_every);
     let mut twin = Twin::new(scenario.config.clone());
-    let summary = match &csv_path {
-        Some(out) => {
-            let mut writer = trace::TraceCsv::create(out)?;
-            let summary = run(&mut twin, scenario.duration_s, scenario.windows, |s| writer.row(s, every));
-            writer.commit()?;
-            summary
+    let mut writer = csv_path.as_deref().map(trace::TraceCsv::create).transpose()?;
+    let mut recorder = rec.start(&scenario)?;
+    // The recording carries the live health class and alarms, as the dashboard shows them.
+    let mut health = recorder.as_ref().map(|_| {
+        let p = twin.params();
+        let inertia = crate::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew);
+        let rows = crate::analysis::dataset::envelope_dataset();
+        let live = LiveClassifier::new(
+            &rows,
+            5,
+            crate::analysis::knn::TieRule::Smallest,
+            twin.sample_time_s(),
+            p.motor.torque_constant_nm_per_a(),
+            inertia,
+        );
+        (live, AlarmMonitor::new(twin.sample_time_s()))
+    });
+    let stop = stop_flag()?;
+    let summary = run_until(&mut twin, scenario.duration_s, scenario.windows, &stop, |s| {
+        if let Some(w) = &mut writer {
+            w.row(s, every);
         }
-        None => run(&mut twin, scenario.duration_s, scenario.windows, |_| {}),
-    };
+        if let (Some(r), Some((live, alarms))) = (&mut recorder, &mut health) {
+            live.push(s.speed_ref_rad_s, s.speed_rad_s, s.i_dq_meas.y);
+            let flags = alarms.push(s);
+            r.sample(s.t_s, s, &flags, Some(live.state()));
+        }
+    });
+    let interrupted = stop.load(Ordering::Relaxed);
+    if let Some(r) = recorder {
+        // Closed even when interrupted: the file holds every row logged up to here.
+        if let Some(p) = r.finish()? {
+            eprintln!("recorded {} s to {}", summary.duration_s, p.display());
+        }
+    }
+    if interrupted {
+        // A partial run is not the scenario's time series: the CSV is not written.
+        eprintln!(
+            "interrupted at {:.3} s of {:.3} s; no CSV written",
+            summary.duration_s, scenario.duration_s
+        );
+        return Ok(ExitCode::from(130));
+    }
+    if let Some(w) = writer {
+        w.commit()?;
+    }
     let mut out = std::io::stdout().lock();
     if json {
         let mut v = serde_json::to_value(&summary)?;
@@ -343,7 +442,13 @@ fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-fn cmd_tui(path: Option<PathBuf>, bench_frames: Option<u64>, max: bool, continuous: bool) -> CmdResult {
+fn cmd_tui(
+    path: Option<PathBuf>,
+    bench_frames: Option<u64>,
+    max: bool,
+    continuous: bool,
+    rec: &RecordArgs,
+) -> CmdResult {
     use std::io::IsTerminal;
     let scenario = match &path {
         Some(p) => Scenario::load(p)?,
@@ -354,18 +459,29 @@ fn cmd_tui(path: Option<PathBuf>, bench_frames: Option<u64>, max: bool, continuo
             eprintln!(
                 "ema-twin: not a terminal, so no dashboard; running the default scenario headless instead"
             );
-            return cmd_run(None, None, None, false);
+            return cmd_run(None, None, None, false, rec);
         }
         return Err("the dashboard needs a terminal (use `ema-twin run SCENARIO` for a headless run)".into());
     }
+    let recorder = rec.start(&scenario)?;
     let mut app = crate::dashboard::app::App::new(scenario, &crate::analysis::dataset::envelope_dataset());
+    if let Some(r) = recorder {
+        let label = rec.record.as_ref().map_or("viewer".to_string(), |p| p.display().to_string());
+        app.set_recorder(r, label);
+    }
     if max {
         app.handle(crate::dashboard::app::Command::ToggleMax);
     }
     if continuous {
         app.handle(crate::dashboard::app::Command::ToggleContinuous);
     }
-    let report = crate::dashboard::run(app, bench_frames)?;
+    let report = crate::dashboard::run(&mut app, bench_frames);
+    // The recording is closed whatever ended the loop, before any error is reported.
+    let recorded = app.finish_recording();
+    let report = report?;
+    if let Some(p) = recorded? {
+        eprintln!("recorded {:.3} s to {}", app.sim_time_s(), p.display());
+    }
     if bench_frames.is_some() {
         println!(
             "{} frames in {:.2} s: {:.1} fps, {:.1}x real time, loop busy {:.1} % of one core",

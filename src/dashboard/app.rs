@@ -9,6 +9,7 @@ use crate::analysis::knn::TieRule;
 use crate::analysis::stream::{LiveClassifier, LiveState};
 use crate::model::mechanics::total_inertia_kg_m2;
 use crate::model::profile::{SpeedProfile, paper_cycle};
+use crate::recording::{RecordError, Recorder};
 use crate::scenario::Scenario;
 use crate::twin::actions::{Action, FaultClass};
 use crate::twin::faults::Fault;
@@ -120,6 +121,7 @@ pub struct App {
     pub stats: Stats,
     /// Recording state for the status bar.
     pub recording: Option<String>,
+    recorder: Option<Recorder>,
 }
 
 impl App {
@@ -164,6 +166,7 @@ impl App {
             step_debt: 0.0,
             stats: Stats::default(),
             recording: None,
+            recorder: None,
         };
         let name = app.scenario.name.clone();
         app.log(format!("scenario {name}, cycle 1 (extend)"));
@@ -247,6 +250,21 @@ impl App {
         }
     }
 
+    /// Records the session from now on with `recorder`, shown as `label` in the status bar.
+    pub fn set_recorder(&mut self, recorder: Recorder, label: String) {
+        self.recorder = Some(recorder);
+        self.recording = Some(label);
+    }
+
+    /// Closes the recording, if any, and returns where it went.
+    pub fn finish_recording(&mut self) -> Result<Option<std::path::PathBuf>, RecordError> {
+        self.recording = None;
+        match self.recorder.take() {
+            Some(r) => r.finish(),
+            None => Ok(None),
+        }
+    }
+
     fn log(&mut self, text: String) {
         if self.events.len() == EVENTS {
             self.events.pop_front();
@@ -313,7 +331,12 @@ impl App {
             self.last_family = Some(FaultClass::of(kind));
         }
         let note = if matches!(action, Action::Clear(_)) { format!(" ({n} removed)") } else { String::new() };
-        self.log(format!("{}{note}", action.describe()));
+        let text = format!("{}{note}", action.describe());
+        let t = self.sim_time_s();
+        if let Some(r) = &mut self.recorder {
+            r.event(t, &text);
+        }
+        self.log(text);
     }
 
     fn profile_for_cycle(&self) -> (SpeedProfile, f64) {
@@ -404,6 +427,9 @@ impl App {
             self.alarm_was_up[k] = up;
         }
         self.history.record(t, &s, self.position_offset_m);
+        if let Some(r) = &mut self.recorder {
+            r.sample(t, &s, &flags, Some(self.live.state()));
+        }
         if t >= self.next_class_s {
             self.next_class_s = t + CLASS_PERIOD_S;
             self.class_history.push(self.live.state().class());

@@ -40,14 +40,14 @@ pub struct FrameReport {
 
 /// Runs the dashboard until the operator quits, SIGINT/SIGTERM arrives or `frames` frames have
 /// been drawn; the terminal is restored on every exit path, panics included.
-pub fn run(mut app: App, frames: Option<u64>) -> io::Result<FrameReport> {
+pub fn run(app: &mut App, frames: Option<u64>) -> io::Result<FrameReport> {
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT, signal_hook::consts::SIGHUP] {
         signal_hook::flag::register(sig, Arc::clone(&stop))?;
     }
     // try_init installs a panic hook that restores the terminal before the panic message.
     let mut terminal = ratatui::try_init()?;
-    let result = event_loop(&mut terminal, &mut app, &stop, frames);
+    let result = event_loop(&mut terminal, app, &stop, frames);
     ratatui::try_restore()?;
     result
 }
