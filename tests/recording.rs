@@ -180,3 +180,25 @@ fn the_dashboard_records_its_session() {
     assert_eq!(rows(&chunks, "motor/current/iq").len(), 600, "6 s at every 100th period");
     assert!(!rows(&chunks, "health/votes").is_empty());
 }
+
+#[test]
+fn a_panic_still_closes_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("panic.rrd");
+    let p = path.clone();
+    let worker = std::thread::spawn(move || {
+        let sc = Scenario::parse(SCENARIO, Path::new("rec.toml")).unwrap();
+        let opts = RecordOptions { file: Some(p), connect: None, every: 10 };
+        let mut rec = Recorder::start(&opts, "panic", &[], &[]).unwrap();
+        let mut twin = Twin::new(sc.config);
+        for _ in 0..5_000 {
+            let s = twin.step();
+            rec.sample(s.t_s, &s, &[false; 4], None);
+        }
+        panic!("simulated failure with the recording open");
+    });
+    assert!(worker.join().is_err());
+    // Unwinding dropped the recorder: the file is complete and holds every logged row.
+    let chunks = read(&path);
+    assert_eq!(rows(&chunks, "motor/current/iq").len(), 500);
+}
