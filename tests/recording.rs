@@ -202,3 +202,13 @@ fn a_panic_still_closes_the_recording() {
     let chunks = read(&path);
     assert_eq!(rows(&chunks, "motor/current/iq").len(), 500);
 }
+
+#[test]
+fn a_missing_viewer_is_a_clear_error_not_a_hang() {
+    // Port 1 on loopback: nothing listens there.
+    let opts =
+        RecordOptions { file: None, connect: Some("rerun+http://127.0.0.1:1/proxy".into()), every: 10 };
+    let e = Recorder::start(&opts, "x", &[], &[]).err().expect("no viewer");
+    let text = e.to_string();
+    assert!(text.contains("127.0.0.1:1") && text.contains("no Rerun viewer is listening"), "{text}");
+}

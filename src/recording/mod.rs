@@ -19,6 +19,10 @@ use std::path::{Path, PathBuf};
 
 /// Timeline of every entity, simulated seconds.
 pub const TIMELINE: &str = "sim_time";
+/// How long closing waits for pending data to reach its sinks.
+const FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
+/// Where `--connect` without an address streams to.
+pub const DEFAULT_VIEWER: &str = "rerun+http://127.0.0.1:9876/proxy";
 /// Default decimation: one row of the signals every this many control periods (1 kHz at 10 kHz).
 pub const DEFAULT_EVERY: u64 = 10;
 /// Vote shares are logged every this many control periods (10 Hz at 10 kHz), as the live
@@ -102,6 +106,22 @@ pub fn blueprint() -> Blueprint {
     ]))
 }
 
+/// Checks that something listens at the viewer address `url` (`rerun+http://HOST:PORT/...`):
+/// the SDK would otherwise buffer, then block logging, for a viewer that is not there.
+fn probe_viewer(url: &str) -> Result<(), String> {
+    use std::net::ToSocketAddrs;
+    let rest = url.split_once("://").map_or(url, |(_, r)| r);
+    let host_port = rest.split('/').next().unwrap_or(rest);
+    let addrs: Vec<_> =
+        host_port.to_socket_addrs().map_err(|e| format!("not a host:port address ({e})"))?.collect();
+    for a in &addrs {
+        if std::net::TcpStream::connect_timeout(a, std::time::Duration::from_secs(1)).is_ok() {
+            return Ok(());
+        }
+    }
+    Err("no Rerun viewer is listening there (start one with `rerun`)".to_string())
+}
+
 fn temp_path(target: &Path) -> PathBuf {
     let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     target.with_file_name(format!(".{name}.part-{}", std::process::id()))
@@ -126,30 +146,26 @@ impl Recorder {
             // The content depends on the scenario only: no wall-clock start time.
             .send_properties(false);
         let files = opts.file.as_ref().map(|f| (temp_path(f), f.clone()));
+        let viewer = |url: &String| if url.is_empty() { DEFAULT_VIEWER.to_string() } else { url.clone() };
+        if let Some(url) = &opts.connect {
+            let url = viewer(url);
+            probe_viewer(&url).map_err(|e| start_err(&url, &e))?;
+        }
+        let file_err = |e: &dyn std::fmt::Display| match &opts.file {
+            Some(f) => start_err(&f.display().to_string(), e),
+            None => start_err("nowhere", e),
+        };
         let rec = match (&files, &opts.connect) {
-            (Some((tmp, final_path)), None) => {
-                builder.save(tmp).map_err(|e| start_err(&final_path.display().to_string(), &e))?
-            }
+            (Some((tmp, _)), None) => builder.save(tmp).map_err(|e| file_err(&e))?,
             (None, Some(url)) => {
-                let url = if url.is_empty() {
-                    "rerun+http://127.0.0.1:9876/proxy".to_string()
-                } else {
-                    url.clone()
-                };
+                let url = viewer(url);
                 builder.connect_grpc_opts(url.clone()).map_err(|e| start_err(&url, &e))?
             }
-            (Some((tmp, final_path)), Some(url)) => {
-                let url = if url.is_empty() {
-                    "rerun+http://127.0.0.1:9876/proxy".to_string()
-                } else {
-                    url.clone()
-                };
-                let rec = builder.save(tmp).map_err(|e| start_err(&final_path.display().to_string(), &e))?;
-                let file = rerun::sink::FileSink::new(tmp)
-                    .map_err(|e| start_err(&final_path.display().to_string(), &e))?;
+            (Some((tmp, _)), Some(url)) => {
+                let url = viewer(url);
+                let file = rerun::sink::FileSink::new(tmp).map_err(|e| file_err(&e))?;
                 let grpc = rerun::sink::GrpcSink::new(url.parse().map_err(|e| start_err(&url, &e))?);
-                rec.set_sinks((file, grpc));
-                rec
+                builder.set_sinks((file, grpc)).map_err(|e| start_err(&url, &e))?
             }
             (None, None) => return Err(start_err("nowhere", &"neither --record nor --connect given")),
         };
@@ -275,7 +291,8 @@ impl Recorder {
 
     fn close(&mut self) -> Result<Option<PathBuf>, RecordError> {
         let Some(rec) = self.rec.take() else { return Ok(None) };
-        let flushed = rec.flush_blocking();
+        // Bounded: an unreachable viewer must not hang the end of a run.
+        let flushed = rec.flush_with_timeout(FLUSH_TIMEOUT);
         // Dropping the last handle ends the stream and writes the footer.
         drop(rec);
         let Some((tmp, path)) = self.files.take() else { return Ok(None) };
