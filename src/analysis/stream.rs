@@ -103,6 +103,21 @@ impl LiveClassifier {
         }
     }
 
+    /// A classifier for `twin`'s drive (its sample time, torque constant and inertia), trained
+    /// on `rows` with the dashboard's settings (5 neighbours, MATLAB's tie rule).
+    pub fn for_twin(rows: &[Row], twin: &crate::twin::Twin) -> Self {
+        let p = twin.params();
+        let inertia = crate::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew);
+        Self::new(
+            rows,
+            5,
+            TieRule::Smallest,
+            twin.sample_time_s(),
+            p.motor.torque_constant_nm_per_a(),
+            inertia,
+        )
+    }
+
     /// The latest state.
     pub fn state(&self) -> &LiveState {
         &self.state

@@ -243,6 +243,11 @@ impl RecordArgs {
     }
 }
 
+/// The scenario at `path`, or the built-in default.
+fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, crate::scenario::ScenarioError> {
+    path.map_or_else(|| Ok(Scenario::builtin_default()), Scenario::load)
+}
+
 /// A flag set by SIGINT or SIGTERM, so that long runs end cleanly and close their outputs.
 fn stop_flag() -> std::io::Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
@@ -262,28 +267,15 @@ fn cmd_run(
     use crate::analysis::alarms::AlarmMonitor;
     use crate::analysis::stream::LiveClassifier;
     use std::sync::atomic::Ordering;
-    let scenario = match &path {
-        Some(p) => Scenario::load(p)?,
-        None => Scenario::builtin_default(),
-    };
+    let scenario = load_scenario(path.as_deref())?;
     let every = every.unwrap_or(scenario.output.csv_every);
     let mut twin = Twin::new(scenario.config.clone());
     let mut writer = csv_path.as_deref().map(trace::TraceCsv::create).transpose()?;
     let mut recorder = rec.start(&scenario)?;
     // The recording carries the live health class and alarms, as the dashboard shows them.
     let mut health = recorder.as_ref().map(|_| {
-        let p = twin.params();
-        let inertia = crate::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew);
         let rows = crate::analysis::dataset::envelope_dataset();
-        let live = LiveClassifier::new(
-            &rows,
-            5,
-            crate::analysis::knn::TieRule::Smallest,
-            twin.sample_time_s(),
-            p.motor.torque_constant_nm_per_a(),
-            inertia,
-        );
-        (live, AlarmMonitor::new(twin.sample_time_s()))
+        (LiveClassifier::for_twin(&rows, &twin), AlarmMonitor::new(twin.sample_time_s()))
     });
     let stop = stop_flag()?;
     let summary = run_until(&mut twin, scenario.duration_s, scenario.windows, &stop, |s| {
@@ -450,10 +442,7 @@ fn cmd_tui(
     rec: &RecordArgs,
 ) -> CmdResult {
     use std::io::IsTerminal;
-    let scenario = match &path {
-        Some(p) => Scenario::load(p)?,
-        None => Scenario::builtin_default(),
-    };
+    let scenario = load_scenario(path.as_deref())?;
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
         if path.is_none() && bench_frames.is_none() {
             eprintln!(

@@ -5,9 +5,7 @@ use super::history::{History, Ring};
 use crate::analysis::alarms::{AlarmFlags, AlarmKind, AlarmMonitor};
 use crate::analysis::dataset::Row;
 use crate::analysis::health::HealthClass;
-use crate::analysis::knn::TieRule;
 use crate::analysis::stream::{LiveClassifier, LiveState};
-use crate::model::mechanics::total_inertia_kg_m2;
 use crate::model::profile::{SpeedProfile, paper_cycle};
 use crate::recording::{RecordError, Recorder};
 use crate::scenario::Scenario;
@@ -21,8 +19,6 @@ use std::time::{Duration, Instant};
 pub const SPEEDS: [f64; 10] = [0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0];
 /// Index of 1x in [`SPEEDS`].
 const REAL_TIME: usize = 3;
-/// Neighbours of the live classifier.
-const LIVE_K: usize = 5;
 /// An alarm stays shown this long after it last fired, s (simulated).
 const ALARM_HOLD_S: f64 = 0.2;
 /// The class history strip takes one entry this often, s (simulated) ...
@@ -128,16 +124,7 @@ impl App {
     /// A dashboard on `scenario`, classifying with a model trained on `training`.
     pub fn new(scenario: Scenario, training: &[Row]) -> Self {
         let twin = Twin::new(scenario.config.clone());
-        let p = twin.params();
-        let inertia = total_inertia_kg_m2(&p.motor, &p.ballscrew);
-        let live = LiveClassifier::new(
-            training,
-            LIVE_K,
-            TieRule::Smallest,
-            twin.sample_time_s(),
-            p.motor.torque_constant_nm_per_a(),
-            inertia,
-        );
+        let live = LiveClassifier::for_twin(training, &twin);
         let alarms = AlarmMonitor::new(twin.sample_time_s());
         let mut app = Self {
             scenario,
