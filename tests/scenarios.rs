@@ -5,16 +5,7 @@ use ema_twin::scenario::Scenario;
 use std::path::Path;
 
 #[test]
-fn shipped_scenarios_are_valid_and_the_default_is_the_paper_cycle() {
-    let mut n = 0;
-    for e in std::fs::read_dir("scenarios").unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "toml") {
-            Scenario::load(&p).unwrap_or_else(|e| panic!("{e}"));
-            n += 1;
-        }
-    }
-    assert!(n >= 10, "paper cases and one scenario per fault type: {n}");
+fn the_default_scenario_is_the_paper_cycle() {
     let d = Scenario::builtin_default();
     let (cfg, duration, windows) = paper_cycle(3000.0);
     assert_eq!(d.config.params, cfg.params);
@@ -42,13 +33,47 @@ const CATALOGUE: &[(&str, Option<usize>, &[&str])] = &[
     ),
     ("jam_severity.toml", Some(7), &["faults[0].severity", "1.5 is outside the allowed range 0 to 1"]),
     ("unknown_param.toml", Some(2), &["params.motor.winding", "unknown field `winding`"]),
-    ("missing_contact.toml", None, &["faults[0].contact", "missing; one of \"nut\", \"screw\", \"both\""]),
+    ("missing_contact.toml", Some(4), &["faults[0].contact", "missing; one of \"nut\", \"screw\", \"both\""]),
     ("syntax.toml", Some(1), &["unclosed table"]),
     (
         "points_not_increasing.toml",
         Some(3),
         &["profile.points", "point 2: time 1 s is not after the previous point's"],
     ),
+    (
+        "noise_out_of_range.toml",
+        Some(6),
+        &["noise.current_a", "-0.1 is outside the allowed range 0 to 10 A rms"],
+    ),
+    (
+        "repeat_open_cycle.toml",
+        Some(4),
+        &["profile.repeat", "a repeated cycle must start at 0 s and end at its starting speed"],
+    ),
+    ("not_utf8.toml", None, &["cannot read the file: it is not UTF-8 text"]),
+    (
+        "expect_unknown_signal.toml",
+        Some(6),
+        &["expect[0].signal", "unknown signal \"iq_amps\"; one of \"iq_a\", \"id_a\""],
+    ),
+    (
+        "expect_outside_run.toml",
+        Some(7),
+        &["expect[0].at_s", "30 is outside the allowed range 0 to 20 s (within the run)"],
+    ),
+    ("expect_min_above_max.toml", Some(9), &["expect[0].max", "1400 is below min 1600"]),
+    (
+        "expect_unknown_class.toml",
+        Some(6),
+        &["expect[0].health", "unknown class \"broken\"; one of \"healthy\", \"degrading\", \"faulty\""],
+    ),
+    (
+        "expect_no_bounds.toml",
+        Some(5),
+        &["expect[0].min", "missing; a signal expectation needs min, max, or value with a tolerance"],
+    ),
+    ("clear_without_family.toml", Some(5), &["actions[0].fault", "missing; the fault family to clear"]),
+    ("expect_unknown_key.toml", Some(8), &["unknown field `maximum`, expected one of `signal`"]),
 ];
 
 #[test]
@@ -66,43 +91,79 @@ fn malformed_scenarios_give_their_errors() {
 }
 
 #[test]
-fn missing_file_is_named() {
+fn missing_and_unreadable_files_are_named() {
     let e = Scenario::load(Path::new("scenarios/nope.toml")).unwrap_err();
-    assert!(e.to_string().starts_with("scenarios/nope.toml: cannot read the file"), "{e}");
+    assert_eq!(
+        e.to_string(),
+        "scenarios/nope.toml: cannot read the file: No such file or directory (os error 2)"
+    );
+    let e = Scenario::load(Path::new("tests/bad_scenarios")).unwrap_err();
+    assert_eq!(e.to_string(), "tests/bad_scenarios: cannot read the file: Is a directory (os error 21)");
 }
 
-/// Shipped scenarios of the paper's cases: (file, table, case).
-const PAPER_SCENARIOS: &[(&str, u32, usize)] = &[
-    ("paper_3000rpm.toml", 4, 1),
-    ("paper_1500rpm.toml", 4, 4),
-    ("paper_500rpm.toml", 4, 7),
-    ("table5_70pct_3000rpm.toml", 5, 1),
-    ("table6_degrading_35_43.toml", 6, 1),
-    ("table7_degrading_35pct.toml", 7, 1),
-    ("table8_faulty_25pct.toml", 8, 3),
-    ("table9_jam_both.toml", 9, 1),
-    ("table9_jam_screw.toml", 9, 2),
-    ("table9_jam_nut.toml", 9, 3),
-    ("table10_gust_masks_degradation.toml", 10, 1),
-    ("table10_degrading_65pct.toml", 10, 2),
-];
+#[test]
+fn every_catalogued_file_is_tested() {
+    let on_disk = std::fs::read_dir("tests/bad_scenarios").unwrap().count();
+    assert_eq!(on_disk, CATALOGUE.len(), "tests/bad_scenarios and CATALOGUE list the same files");
+}
+
+/// Every shipped scenario file, folders included.
+fn shipped() -> Vec<std::path::PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(Path::new("scenarios"), &mut out);
+    out.sort();
+    out
+}
 
 #[test]
-fn paper_scenarios_give_the_paper_values() {
+fn every_shipped_scenario_states_expectations() {
+    let files = shipped();
+    assert!(files.len() >= 47 + 10, "{} files", files.len());
+    for p in files {
+        let sc = Scenario::load(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert!(sc.expectations.len() >= 3, "{}: {} expectations", p.display(), sc.expectations.len());
+    }
+}
+
+/// scenarios/paper/ holds one file per published cell, kept in step with assets/paper_tables.toml:
+/// the same configuration as the reproduction runs, and the published value as its first
+/// expectation (peak steady Iq within the reproduction's tolerance). `ema-twin check` runs them.
+#[test]
+fn paper_library_matches_the_published_tables() {
+    use ema_twin::analysis::expect::{Check, Signal, Stat, When};
     use ema_twin::analysis::reproduce::{JAM_TOLERANCE_PCT, TOLERANCE_PCT, cases};
-    use ema_twin::analysis::summary::run;
     let all = cases();
-    for &(file, table, case) in PAPER_SCENARIOS {
-        let sc = Scenario::load(&Path::new("scenarios").join(file)).unwrap();
-        let paper = all.iter().find(|c| c.0 == table && c.1 == case).unwrap().3;
-        let mut twin = ema_twin::twin::Twin::new(sc.config.clone());
-        let got = run(&mut twin, sc.duration_s, sc.windows, |_| {}).peak_iq_steady_a;
-        let tol = if table == 9 { JAM_TOLERANCE_PCT } else { TOLERANCE_PCT };
-        let err = (got - paper) / paper * 100.0;
-        assert!(
-            err.abs() <= tol,
-            "{file}: paper {paper} A (table {table} case {case}), twin {got:.3} A ({err:+.2} %)"
+    let files = std::fs::read_dir("scenarios/paper").unwrap().count();
+    assert_eq!(files, all.len(), "one file per published cell");
+    for (table, case, c, paper, _) in all {
+        let path = format!("scenarios/paper/table{table}_case{case}.toml");
+        let sc = Scenario::load(Path::new(&path)).unwrap_or_else(|e| panic!("{e}"));
+        let (config, duration, windows) = c.config();
+        assert_eq!(sc.config.params, config.params, "{path}");
+        assert_eq!(sc.config.faults, config.faults, "{path}");
+        assert_eq!(
+            (sc.config.profile.clone(), sc.duration_s, sc.windows),
+            (config.profile, duration, windows)
         );
+        let tol = paper * if table == 9 { JAM_TOLERANCE_PCT } else { TOLERANCE_PCT } / 100.0;
+        let first = &sc.expectations[0];
+        assert_eq!(first.when, When::Window(windows.steady_s.0, windows.steady_s.1), "{path}");
+        match first.check {
+            Check::Bounds { signal: Signal::Iq, stat: Stat::Max, min: Some(lo), max: Some(hi) } => {
+                assert!((lo - (paper - tol)).abs() < 1e-9 && (hi - (paper + tol)).abs() < 1e-9, "{path}");
+            }
+            ref other => panic!("{path}: first expectation is {other:?}"),
+        }
     }
 }
 

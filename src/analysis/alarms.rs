@@ -29,6 +29,11 @@ impl AlarmKind {
     pub const ALL: [AlarmKind; 4] =
         [AlarmKind::CurrentLimit, AlarmKind::VoltageSaturation, AlarmKind::SpeedTracking, AlarmKind::Jam];
 
+    /// Position in [`AlarmKind::ALL`] and in [`AlarmFlags`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
     /// Short label for displays.
     pub fn label(self) -> &'static str {
         match self {

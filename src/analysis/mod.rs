@@ -3,6 +3,7 @@
 pub mod alarms;
 pub mod crossval;
 pub mod dataset;
+pub mod expect;
 pub mod figures;
 pub mod health;
 pub mod identify;

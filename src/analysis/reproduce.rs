@@ -97,9 +97,9 @@ pub struct Case {
 }
 
 impl Case {
-    /// Runs the case on the paper's 20 s cycle with the current limit off (the paper's drive
-    /// had none) and returns the summary.
-    pub fn run(&self) -> Summary {
+    /// The case on the paper's 20 s cycle with the current limit off (the paper's drive had
+    /// none): configuration, run length (s) and windows.
+    pub fn config(&self) -> (TwinConfig, f64, Windows) {
         let (mut config, duration_s, windows) = paper_cycle(self.rpm);
         let p: &mut Params = &mut config.params;
         p.drive.current_limit_enabled = false;
@@ -115,6 +115,12 @@ impl Case {
                 until_s: None,
             });
         }
+        (config, duration_s, windows)
+    }
+
+    /// Runs the case and returns the summary.
+    pub fn run(&self) -> Summary {
+        let (config, duration_s, windows) = self.config();
         let mut twin = Twin::new(config);
         run(&mut twin, duration_s, windows, |_| {})
     }

@@ -1,6 +1,7 @@
 //! The command line. With no command, the dashboard on the built-in default scenario.
 
 mod atomic;
+mod check;
 mod classify;
 mod plots;
 mod trace;
@@ -56,6 +57,21 @@ enum Command {
         json: bool,
         #[command(flatten)]
         rec: RecordArgs,
+    },
+    /// Run every scenario that states expectations (folders recursively, in parallel) and report
+    /// which held; exits 1 if any failed.
+    Check {
+        /// Scenario files or folders (default: scenarios/).
+        paths: Vec<PathBuf>,
+        /// Also write the results as JUnit XML to this file (atomically).
+        #[arg(long, value_name = "FILE")]
+        junit: Option<PathBuf>,
+        /// Worker threads (0 = one per core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// List every expectation, not only the failed ones.
+        #[arg(long, short)]
+        verbose: bool,
     },
     /// Run every cell of the paper's Tables 4-10 and compare with the published values.
     Reproduce {
@@ -172,6 +188,9 @@ pub fn main() -> ExitCode {
             cmd_tui(scenario, bench_frames, max, continuous, &rec)
         }
         Some(Command::Run { scenario, csv, every, json, rec }) => cmd_run(scenario, csv, every, json, &rec),
+        Some(Command::Check { paths, junit, jobs, verbose }) => {
+            check::cmd_check(&paths, junit.as_deref(), jobs, verbose)
+        }
         Some(Command::Reproduce { json }) => cmd_reproduce(json),
         Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
         Some(Command::Figures { dir }) => classify::cmd_figures(&dir),

@@ -3,10 +3,12 @@
 //! degrees and percent; everything past this module is SI.
 
 pub mod error;
+mod expect;
 mod validate;
 
 pub use error::ScenarioError;
 
+use crate::analysis::expect::Expectation;
 use crate::analysis::summary::Windows;
 use crate::model::params::Params;
 use crate::model::profile::{SpeedProfile, paper_cycle};
@@ -45,6 +47,8 @@ struct File {
     actions: Vec<ActionFile>,
     #[serde(default)]
     output: OutputOptions,
+    #[serde(default)]
+    expect: Vec<expect::ExpectFile>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -65,6 +69,9 @@ enum ProfileFile {
     Points {
         /// [time s, speed rpm] pairs.
         points: Vec<[f64; 2]>,
+        /// Run the points this many times back to back (soaks, duty cycles).
+        #[serde(default = "d_repeat")]
+        repeat: u32,
     },
 }
 
@@ -73,6 +80,9 @@ fn d_start() -> f64 {
 }
 fn d_accel() -> f64 {
     paper_cycle::ACCEL_RPM_PER_S
+}
+fn d_repeat() -> u32 {
+    1
 }
 fn d_duration() -> f64 {
     paper_cycle::DURATION_S
@@ -213,6 +223,8 @@ pub struct Scenario {
     pub windows: Windows,
     /// Output options.
     pub output: OutputOptions,
+    /// What must happen in the run (`ema-twin check`).
+    pub expectations: Vec<Expectation>,
 }
 
 impl Scenario {
@@ -222,7 +234,12 @@ impl Scenario {
             file: path.to_path_buf(),
             field: None,
             line: None,
-            message: format!("cannot read the file: {e}"),
+            message: match e.kind() {
+                std::io::ErrorKind::InvalidData => {
+                    "cannot read the file: it is not UTF-8 text (scenario files are UTF-8 TOML)".to_string()
+                }
+                _ => format!("cannot read the file: {e}"),
+            },
         })?;
         Self::parse(&src, path)
     }
@@ -236,7 +253,16 @@ impl Scenario {
     /// Parses and validates scenario text `src`; `file` names it in errors.
     pub fn parse(src: &str, file: &Path) -> Result<Self, ScenarioError> {
         let err = |field: Option<String>, message: String| {
-            let line = field.as_deref().and_then(|f| error::line_of(src, f));
+            // A missing field has no line: point at the nearest enclosing table that has one.
+            let line = field.as_deref().and_then(|f| {
+                let mut path = f;
+                loop {
+                    if let Some(l) = error::line_of(src, path) {
+                        return Some(l);
+                    }
+                    path = &path[..path.rfind(['.', '['])?];
+                }
+            });
             ScenarioError { file: file.to_path_buf(), field, line, message }
         };
         let raw: File = toml::from_str(src).map_err(|e| {
@@ -301,6 +327,15 @@ impl Scenario {
                     .map_err(|(field, m)| err(Some(format!("actions[{i}].{field}")), m))
             })
             .collect::<Result<Vec<_>, _>>()?;
+        let expectations = raw
+            .expect
+            .iter()
+            .enumerate()
+            .map(|(i, e)| {
+                expect::build(e, duration_s, &windows)
+                    .map_err(|(field, m)| err(Some(format!("expect[{i}].{field}")), m))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         if raw.output.csv_every == 0 {
             return Err(err(
                 Some("output.csv_every".into()),
@@ -318,6 +353,7 @@ impl Scenario {
             duration_s,
             windows,
             output: raw.output,
+            expectations,
         })
     }
 }
@@ -357,13 +393,16 @@ fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldE
             let w = Windows::for_trapezoid(start_s, ramp, decel_start_s);
             Ok((prof, duration_s, w))
         }
-        ProfileFile::Points { ref points } => {
+        ProfileFile::Points { ref points, repeat } => {
             for (i, pt) in points.iter().enumerate() {
                 range(&format!("profile.points[{i}]"), pt[0], 0.0, 86_400.0, "s (time)")?;
                 range(&format!("profile.points[{i}]"), pt[1], -10_000.0, 10_000.0, "rpm (speed)")?;
             }
-            let prof = SpeedProfile::new(points.iter().map(|p| (p[0], p[1] * RPM)).collect())
-                .map_err(|e| ("profile.points".to_string(), e.to_string()))?;
+            let mut pts: Vec<(f64, f64)> = points.iter().map(|p| (p[0], p[1] * RPM)).collect();
+            if repeat != 1 {
+                repeat_points(&mut pts, repeat)?;
+            }
+            let prof = SpeedProfile::new(pts).map_err(|e| ("profile.points".to_string(), e.to_string()))?;
             let end = prof.end_s();
             let start = points.iter().find(|p| p[1] != 0.0).map_or(0.0, |p| p[0]);
             let settle = (start + paper_cycle::SETTLE_S).min(end);
@@ -371,6 +410,34 @@ fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldE
             Ok((prof, end, w))
         }
     }
+}
+
+/// Appends `repeat - 1` copies of one cycle of `pts` (SI), each shifted by the cycle's length.
+fn repeat_points(pts: &mut Vec<(f64, f64)>, repeat: u32) -> Result<(), FieldError> {
+    let field = "profile.repeat";
+    validate::range(field, f64::from(repeat), 1.0, 100_000.0, "cycles")?;
+    let (Some(&(t0, w0)), Some(&(period, w_end))) = (pts.first(), pts.last()) else {
+        return Err((field.into(), "needs at least two points".into()));
+    };
+    if t0 != 0.0 || w0 != w_end || period <= 0.0 {
+        return Err((
+            field.into(),
+            "a repeated cycle must start at 0 s and end at its starting speed, after 0 s".into(),
+        ));
+    }
+    validate::range(
+        field,
+        period * f64::from(repeat),
+        0.0,
+        86_400.0,
+        "s of run in all (cycles x cycle length)",
+    )?;
+    let cycle: Vec<(f64, f64)> = pts[1..].to_vec();
+    for k in 1..repeat {
+        let shift = period * f64::from(k);
+        pts.extend(cycle.iter().map(|&(t, w)| (t + shift, w)));
+    }
+    Ok(())
 }
 
 fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {

@@ -1,0 +1,624 @@
+//! Expectations about a run, checked sample by sample as the twin runs: a signal within bounds
+//! at a time or over a window, the live health class, an alarm raised or not. Scenario files
+//! state them (`[[expect]]`); `ema-twin check` runs them. Values are SI here; reports give
+//! them back in the units a scenario file uses (rpm, percent).
+
+use super::alarms::{AlarmFlags, AlarmKind};
+use super::health::HealthClass;
+use super::stream::LiveState;
+use crate::twin::Sample;
+use serde::Serialize;
+
+const RAD_S_PER_RPM: f64 = std::f64::consts::PI / 30.0;
+
+/// A signal an expectation bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Signal {
+    /// Measured q current, A.
+    Iq,
+    /// Measured d current, A.
+    Id,
+    /// Measured phase-current amplitude, A.
+    PhaseCurrent,
+    /// Actual speed, rad/s (rpm in files).
+    Speed,
+    /// |speed demand - speed|, rad/s (rpm in files).
+    TrackingError,
+    /// Friction torque at the motor, N m.
+    FrictionTorque,
+    /// External-load torque at the motor, N m.
+    LoadTorque,
+    /// Nut position, m.
+    Position,
+    /// Friction torque the live identification predicts at the present speed, N m.
+    FrictionEstimate,
+    /// Identified Coulomb friction, N m.
+    CoulombEstimate,
+    /// Identified viscous coefficient, N m s/rad.
+    ViscousEstimate,
+    /// Efficiency implied by the identified friction, fraction (percent in files).
+    EfficiencyEstimate,
+}
+
+impl Signal {
+    /// Every signal, in the order the docs list them.
+    pub const ALL: [Signal; 12] = [
+        Signal::Iq,
+        Signal::Id,
+        Signal::PhaseCurrent,
+        Signal::Speed,
+        Signal::TrackingError,
+        Signal::FrictionTorque,
+        Signal::LoadTorque,
+        Signal::Position,
+        Signal::FrictionEstimate,
+        Signal::CoulombEstimate,
+        Signal::ViscousEstimate,
+        Signal::EfficiencyEstimate,
+    ];
+
+    /// Its name in scenario files, unit included.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Signal::Iq => "iq_a",
+            Signal::Id => "id_a",
+            Signal::PhaseCurrent => "phase_current_a",
+            Signal::Speed => "speed_rpm",
+            Signal::TrackingError => "tracking_error_rpm",
+            Signal::FrictionTorque => "friction_torque_nm",
+            Signal::LoadTorque => "load_torque_nm",
+            Signal::Position => "position_m",
+            Signal::FrictionEstimate => "friction_estimate_nm",
+            Signal::CoulombEstimate => "coulomb_estimate_nm",
+            Signal::ViscousEstimate => "viscous_estimate_nm_s_per_rad",
+            Signal::EfficiencyEstimate => "efficiency_estimate_pct",
+        }
+    }
+
+    /// The signal a scenario file names `name`.
+    pub fn from_file_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.file_name() == name)
+    }
+
+    /// Unit label in files and reports.
+    pub fn file_unit(self) -> &'static str {
+        match self {
+            Signal::Iq | Signal::Id | Signal::PhaseCurrent => "A",
+            Signal::Speed | Signal::TrackingError => "rpm",
+            Signal::FrictionTorque
+            | Signal::LoadTorque
+            | Signal::FrictionEstimate
+            | Signal::CoulombEstimate => "N m",
+            Signal::Position => "m",
+            Signal::ViscousEstimate => "N m s/rad",
+            Signal::EfficiencyEstimate => "%",
+        }
+    }
+
+    /// File units per SI unit.
+    pub fn file_scale(self) -> f64 {
+        match self {
+            Signal::Speed | Signal::TrackingError => 1.0 / RAD_S_PER_RPM,
+            Signal::EfficiencyEstimate => 100.0,
+            _ => 1.0,
+        }
+    }
+
+    /// Whether the live classifier must run to give this signal.
+    pub fn needs_live(self) -> bool {
+        matches!(
+            self,
+            Signal::FrictionEstimate
+                | Signal::CoulombEstimate
+                | Signal::ViscousEstimate
+                | Signal::EfficiencyEstimate
+        )
+    }
+
+    /// Its SI value at sample `s`, or `None` when the live identification has no estimate yet.
+    #[inline]
+    pub fn value(self, s: &Sample, live: Option<&LiveState>) -> Option<f64> {
+        let estimate = || live.and_then(|l| l.friction);
+        match self {
+            Signal::Iq => Some(s.i_dq_meas.y),
+            Signal::Id => Some(s.i_dq_meas.x),
+            Signal::PhaseCurrent => Some(s.i_dq_meas.norm()),
+            Signal::Speed => Some(s.speed_rad_s),
+            Signal::TrackingError => Some((s.speed_ref_rad_s - s.speed_rad_s).abs()),
+            Signal::FrictionTorque => Some(s.friction_torque_nm),
+            Signal::LoadTorque => Some(s.load_torque_nm),
+            Signal::Position => Some(s.position_m),
+            Signal::FrictionEstimate => estimate().map(|f| f.torque_nm(s.speed_rad_s.abs())),
+            Signal::CoulombEstimate => estimate().map(|f| f.coulomb_nm),
+            Signal::ViscousEstimate => estimate().map(|f| f.viscous_nm_s_per_rad),
+            Signal::EfficiencyEstimate => live.and_then(|l| l.efficiency_est_pct).map(|p| p / 100.0),
+        }
+    }
+}
+
+/// When an expectation applies.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum When {
+    /// At the sample nearest this time, s.
+    At(f64),
+    /// Over every sample from the first time to the second, s (both included).
+    Window(f64, f64),
+}
+
+/// What a window reduces a signal to before the bounds apply.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stat {
+    /// Every sample within the bounds.
+    All,
+    /// The largest value.
+    Max,
+    /// The smallest value.
+    Min,
+    /// The mean value.
+    Mean,
+}
+
+/// What must hold.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Check {
+    /// A signal (or its window statistic) between `min` and `max` (SI; either may be open).
+    Bounds {
+        /// The signal.
+        signal: Signal,
+        /// The window statistic (`All` at a single time).
+        stat: Stat,
+        /// Lower bound, SI.
+        min: Option<f64>,
+        /// Upper bound, SI.
+        max: Option<f64>,
+    },
+    /// The live class is one of these, at the time or at every classified sample of the window.
+    Health {
+        /// The allowed classes.
+        any_of: Vec<HealthClass>,
+    },
+    /// An alarm is (or is not) up at the time, or at some (no) sample of the window.
+    Alarm {
+        /// The alarm.
+        kind: AlarmKind,
+        /// Whether it must be raised (`true`) or must stay down.
+        raised: bool,
+    },
+}
+
+/// One expectation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Expectation {
+    /// Where it applies.
+    pub when: When,
+    /// What must hold.
+    pub check: Check,
+}
+
+impl Expectation {
+    /// Whether checking it needs the live classifier.
+    pub fn needs_live(&self) -> bool {
+        match &self.check {
+            Check::Bounds { signal, .. } => signal.needs_live(),
+            Check::Health { .. } => true,
+            Check::Alarm { .. } => false,
+        }
+    }
+
+    /// One line in file units: `iq_a max over 2-19 s in [9.4, 9.8] A`.
+    pub fn describe(&self) -> String {
+        let when = match self.when {
+            When::At(t) => format!("at {t} s"),
+            When::Window(a, b) => format!("over {a}-{b} s"),
+        };
+        match &self.check {
+            Check::Bounds { signal, stat, min, max } => {
+                let k = signal.file_scale();
+                let bound = |b: Option<f64>| b.map_or(String::new(), |v| fmt_num(v * k));
+                let stat = match (self.when, stat) {
+                    (When::At(_), _) | (_, Stat::All) => "",
+                    (_, Stat::Max) => " max",
+                    (_, Stat::Min) => " min",
+                    (_, Stat::Mean) => " mean",
+                };
+                let range = match (min, max) {
+                    (Some(_), Some(_)) => format!("in [{}, {}]", bound(*min), bound(*max)),
+                    (Some(_), None) => format!(">= {}", bound(*min)),
+                    (None, _) => format!("<= {}", bound(*max)),
+                };
+                format!("{}{stat} {when} {range} {}", signal.file_name(), signal.file_unit())
+            }
+            Check::Health { any_of } => {
+                let names: Vec<String> = any_of.iter().map(|c| format!("{c:?}")).collect();
+                format!("health {when} {}", names.join(" or "))
+            }
+            Check::Alarm { kind, raised } => {
+                let verb = match (self.when, raised) {
+                    (When::At(_), true) => "up",
+                    (When::At(_), false) => "down",
+                    (_, true) => "raised",
+                    (_, false) => "never raised",
+                };
+                format!("alarm {} {verb} {when}", alarm_name(*kind))
+            }
+        }
+    }
+}
+
+/// An alarm's name in scenario files.
+pub fn alarm_name(kind: AlarmKind) -> &'static str {
+    match kind {
+        AlarmKind::CurrentLimit => "current_limit",
+        AlarmKind::VoltageSaturation => "voltage_saturation",
+        AlarmKind::SpeedTracking => "speed_tracking",
+        AlarmKind::Jam => "jam",
+    }
+}
+
+/// Numbers in reports: five significant digits, no float noise.
+fn fmt_num(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    if v.abs() < 1e-3 {
+        return format!("{v:.3e}");
+    }
+    let decimals = (4.0 - v.abs().log10().floor()).clamp(0.0, 6.0) as usize;
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.') } else { &s };
+    s.to_string()
+}
+
+/// The result of one expectation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outcome {
+    /// The expectation, described in file units.
+    pub expectation: String,
+    /// Whether it held.
+    pub pass: bool,
+    /// What was measured, in file units.
+    pub measured: String,
+}
+
+/// Running state of one expectation.
+#[derive(Debug, Clone, Copy)]
+struct Acc {
+    /// Samples that gave a value (or were classified).
+    n: u64,
+    sum: f64,
+    lo: f64,
+    lo_t: f64,
+    hi: f64,
+    hi_t: f64,
+    /// First sample that broke the expectation: (time s, value or class index).
+    first_bad: Option<(f64, f64)>,
+    /// Samples that broke it.
+    bad: u64,
+    /// Whether an `At` expectation has seen its sample.
+    done: bool,
+}
+
+impl Default for Acc {
+    fn default() -> Self {
+        Self {
+            n: 0,
+            sum: 0.0,
+            lo: f64::INFINITY,
+            lo_t: f64::NAN,
+            hi: f64::NEG_INFINITY,
+            hi_t: f64::NAN,
+            first_bad: None,
+            bad: 0,
+            done: false,
+        }
+    }
+}
+
+/// Checks a set of expectations sample by sample, allocation-free per sample.
+#[derive(Debug, Clone)]
+pub struct Checker {
+    expectations: Vec<Expectation>,
+    /// The expectations as written (before an end time is moved onto the last sample).
+    labels: Vec<String>,
+    acc: Vec<Acc>,
+    ts: f64,
+    half_ts: f64,
+}
+
+impl Checker {
+    /// A checker for `expectations` on samples `ts` (s) apart of a run lasting `end_s` (s).
+    pub fn new(expectations: &[Expectation], ts: f64, end_s: f64) -> Self {
+        // Samples are taken at the start of each period, so the run's end time has none: an
+        // expectation at the end means the last sample.
+        let last_s = ((end_s / ts).round() - 1.0).max(0.0) * ts;
+        let clamp = |e: &Expectation| match e.when {
+            When::At(t) => Expectation { when: When::At(t.min(last_s)), ..e.clone() },
+            When::Window(..) => e.clone(),
+        };
+        Self {
+            expectations: expectations.iter().map(clamp).collect(),
+            labels: expectations.iter().map(Expectation::describe).collect(),
+            acc: vec![Acc::default(); expectations.len()],
+            ts,
+            half_ts: 0.5 * ts,
+        }
+    }
+
+    /// Whether any expectation needs the live classifier's state.
+    pub fn needs_live(&self) -> bool {
+        self.expectations.iter().any(Expectation::needs_live)
+    }
+
+    /// Takes one sample with the alarms up at it and, if running, the live classifier's state.
+    #[inline]
+    pub fn push(&mut self, s: &Sample, alarms: &AlarmFlags, live: Option<&LiveState>) {
+        let t = s.t_s;
+        for (e, acc) in self.expectations.iter().zip(self.acc.iter_mut()) {
+            let inside = match e.when {
+                When::At(at) => !acc.done && t >= at - self.half_ts,
+                When::Window(a, b) => t >= a - self.half_ts && t <= b + self.half_ts,
+            };
+            if !inside {
+                continue;
+            }
+            if let When::At(_) = e.when {
+                acc.done = true;
+            }
+            match &e.check {
+                Check::Bounds { signal, min, max, .. } => {
+                    let Some(v) = signal.value(s, live) else { continue };
+                    acc.n += 1;
+                    acc.sum += v;
+                    if v < acc.lo || acc.n == 1 {
+                        (acc.lo, acc.lo_t) = (v, t);
+                    }
+                    if v > acc.hi || acc.n == 1 {
+                        (acc.hi, acc.hi_t) = (v, t);
+                    }
+                    // NaN breaks every bound.
+                    let ok = min.is_none_or(|m| v >= m) && max.is_none_or(|m| v <= m) && v.is_finite();
+                    if !ok {
+                        acc.bad += 1;
+                        acc.first_bad.get_or_insert((t, v));
+                    }
+                }
+                Check::Health { any_of } => {
+                    let Some(class) = live.and_then(LiveState::class) else { continue };
+                    acc.n += 1;
+                    if !any_of.contains(&class) {
+                        acc.bad += 1;
+                        acc.first_bad.get_or_insert((t, class.index() as f64));
+                    }
+                }
+                Check::Alarm { kind, .. } => {
+                    acc.n += 1;
+                    let up = alarms[kind.index()];
+                    if up {
+                        acc.bad += 1;
+                        acc.first_bad.get_or_insert((t, 1.0));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The outcomes, in the order of the expectations.
+    pub fn finish(&self) -> Vec<Outcome> {
+        let each = self.expectations.iter().zip(&self.acc).zip(&self.labels);
+        each.map(|((e, a), label)| outcome(e, a, label, self.ts)).collect()
+    }
+}
+
+fn outcome(e: &Expectation, a: &Acc, label: &str, ts: f64) -> Outcome {
+    let (pass, measured) = match &e.check {
+        Check::Bounds { signal, stat, min, max } => bounds_outcome(e.when, *signal, *stat, *min, *max, a),
+        Check::Health { any_of } => {
+            if a.n == 0 {
+                (false, "no health class (the demand was not on a steady plateau)".to_string())
+            } else if let Some((t, idx)) = a.first_bad {
+                let class = HealthClass::ALL[idx as usize];
+                let share = 100.0 * a.bad as f64 / a.n as f64;
+                match e.when {
+                    When::At(_) => (false, format!("{class:?}")),
+                    When::Window(..) => {
+                        (false, format!("{class:?} from {t:.3} s ({share:.1} % of classified samples)"))
+                    }
+                }
+            } else {
+                let names: Vec<String> = any_of.iter().map(|c| format!("{c:?}")).collect();
+                (true, names.join(" or "))
+            }
+        }
+        Check::Alarm { raised, .. } => {
+            if a.n == 0 {
+                (false, "no sample in the run at that time".to_string())
+            } else {
+                let up_s = a.bad as f64 * ts;
+                let text = match (e.when, a.first_bad) {
+                    (When::At(_), Some(_)) => "up".to_string(),
+                    (When::At(_), None) => "down".to_string(),
+                    (_, Some((t, _))) => format!("up {up_s:.4} s, first at {t:.4} s"),
+                    (_, None) => "never up".to_string(),
+                };
+                (a.first_bad.is_some() == *raised, text)
+            }
+        }
+    };
+    Outcome { expectation: label.to_string(), pass, measured }
+}
+
+fn bounds_outcome(
+    when: When,
+    signal: Signal,
+    stat: Stat,
+    min: Option<f64>,
+    max: Option<f64>,
+    a: &Acc,
+) -> (bool, String) {
+    let (k, unit) = (signal.file_scale(), signal.file_unit());
+    if a.n == 0 {
+        let why = if signal.needs_live() {
+            "no estimate (the identification had too little data)"
+        } else {
+            "no sample"
+        };
+        return (false, why.to_string());
+    }
+    let within = |v: f64| min.is_none_or(|m| v >= m) && max.is_none_or(|m| v <= m) && v.is_finite();
+    let at = |v: f64, t: f64| format!("{} {unit} at {t:.4} s", fmt_num(v * k));
+    match (when, stat) {
+        (When::At(_), _) => (within(a.hi), at(a.hi, a.hi_t)),
+        (_, Stat::All) => {
+            let range = format!("{} to {} {unit}", fmt_num(a.lo * k), fmt_num(a.hi * k));
+            match a.first_bad {
+                None => (true, range),
+                Some((t, v)) => {
+                    (false, format!("{range}; first outside {}, {} samples outside", at(v, t), a.bad))
+                }
+            }
+        }
+        (_, Stat::Max) => (within(a.hi), format!("max {}", at(a.hi, a.hi_t))),
+        (_, Stat::Min) => (within(a.lo), format!("min {}", at(a.lo, a.lo_t))),
+        (_, Stat::Mean) => {
+            let m = a.sum / a.n as f64;
+            (within(m), format!("mean {} {unit}", fmt_num(m * k)))
+        }
+    }
+}
+
+/// Runs `twin` to `end_s` (s) checking `expectations`, with the live classifier trained on
+/// `training` when an expectation needs it; ends early once `stop` is set.
+pub fn run_checked(
+    twin: &mut crate::twin::Twin,
+    end_s: f64,
+    windows: super::summary::Windows,
+    expectations: &[Expectation],
+    training: &[super::dataset::Row],
+    stop: &std::sync::atomic::AtomicBool,
+) -> (super::summary::Summary, Vec<Outcome>) {
+    let ts = twin.sample_time_s();
+    let mut checker = Checker::new(expectations, ts, end_s);
+    let mut live = checker.needs_live().then(|| super::stream::LiveClassifier::for_twin(training, twin));
+    let mut alarms = super::alarms::AlarmMonitor::new(ts);
+    let summary = super::summary::run_until(twin, end_s, windows, stop, |s| {
+        let flags = alarms.push(s);
+        if let Some(l) = &mut live {
+            l.push(s.speed_ref_rad_s, s.speed_rad_s, s.i_dq_meas.y);
+        }
+        checker.push(s, &flags, live.as_ref().map(|l| l.state()));
+    });
+    (summary, checker.finish())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::knn::Prediction;
+
+    const TS: f64 = 0.1;
+
+    /// Ten samples 0.1 s apart with Iq = 10 t (A) and the jam alarm up from 0.5 s.
+    fn feed(expectations: &[Expectation], live: Option<&LiveState>) -> Vec<Outcome> {
+        let mut c = Checker::new(expectations, TS, 1.0);
+        for k in 0..10 {
+            let t = k as f64 * TS;
+            let mut s = Sample { t_s: t, ..Sample::default() };
+            s.i_dq_meas.y = 10.0 * t;
+            let alarms = [false, false, false, t >= 0.45];
+            c.push(&s, &alarms, live);
+        }
+        c.finish()
+    }
+
+    fn iq(when: When, stat: Stat, min: Option<f64>, max: Option<f64>) -> Expectation {
+        Expectation { when, check: Check::Bounds { signal: Signal::Iq, stat, min, max } }
+    }
+
+    #[test]
+    fn a_time_takes_the_nearest_sample_and_the_end_takes_the_last() {
+        let o = feed(
+            &[
+                iq(When::At(0.32), Stat::All, Some(2.9), Some(3.1)),
+                iq(When::At(1.0), Stat::All, Some(9.0), None),
+            ],
+            None,
+        );
+        assert!(o[0].pass && o[0].measured == "3 A at 0.3000 s", "{o:?}");
+        assert!(o[1].pass && o[1].measured == "9 A at 0.9000 s", "{o:?}");
+        assert_eq!(o[1].expectation, "iq_a at 1 s >= 9 A");
+    }
+
+    #[test]
+    fn windows_reduce_then_bound() {
+        let w = When::Window(0.2, 0.6);
+        let o = feed(
+            &[
+                iq(w, Stat::All, None, Some(5.0)),
+                iq(w, Stat::Max, Some(5.99), Some(6.01)),
+                iq(w, Stat::Min, Some(1.99), Some(2.01)),
+                iq(w, Stat::Mean, Some(3.99), Some(4.01)),
+            ],
+            None,
+        );
+        assert!(!o[0].pass);
+        assert_eq!(o[0].measured, "2 to 6 A; first outside 6 A at 0.6000 s, 1 samples outside");
+        assert!(o[1].pass && o[2].pass && o[3].pass, "{o:?}");
+        assert_eq!(o[3].measured, "mean 4 A");
+    }
+
+    #[test]
+    fn nan_breaks_every_bound() {
+        let mut c = Checker::new(&[iq(When::Window(0.0, 1.0), Stat::All, None, Some(1.0))], TS, 1.0);
+        let mut s = Sample::default();
+        s.i_dq_meas.y = f64::NAN;
+        c.push(&s, &[false; 4], None);
+        assert!(!c.finish()[0].pass);
+    }
+
+    #[test]
+    fn alarms_raised_or_not() {
+        let alarm = |when, raised| Expectation { when, check: Check::Alarm { kind: AlarmKind::Jam, raised } };
+        let o = feed(
+            &[
+                alarm(When::Window(0.0, 0.4), false),
+                alarm(When::Window(0.0, 1.0), true),
+                alarm(When::Window(0.0, 1.0), false),
+                alarm(When::At(0.7), true),
+            ],
+            None,
+        );
+        assert_eq!(o.iter().map(|o| o.pass).collect::<Vec<_>>(), [true, true, false, true]);
+        assert_eq!(o[2].measured, "up 0.5000 s, first at 0.5000 s");
+    }
+
+    #[test]
+    fn health_needs_a_class_and_the_right_one() {
+        let health = |when, any_of: &[HealthClass]| Expectation {
+            when,
+            check: Check::Health { any_of: any_of.to_vec() },
+        };
+        let e = [
+            health(When::At(0.5), &[HealthClass::Healthy]),
+            health(When::Window(0.0, 1.0), &[HealthClass::Faulty]),
+        ];
+        let o = feed(&e, Some(&LiveState::default()));
+        assert!(!o[0].pass && o[0].measured.starts_with("no health class"), "{o:?}");
+        let degrading = LiveState {
+            prediction: Some(Prediction {
+                class: HealthClass::Degrading,
+                votes: [0, 5, 0],
+                nearest_distance: 0.0,
+            }),
+            ..LiveState::default()
+        };
+        let o = feed(&e, Some(&degrading));
+        assert!(!o[0].pass && o[0].measured == "Degrading", "{o:?}");
+        assert_eq!(o[1].measured, "Degrading from 0.000 s (100.0 % of classified samples)");
+        let e = [health(When::At(0.5), &[HealthClass::Faulty, HealthClass::Degrading])];
+        assert!(feed(&e, Some(&degrading))[0].pass);
+    }
+}
