@@ -93,7 +93,9 @@ fn draw_currents(frame: &mut Frame, app: &App, area: Rect) {
     let (lo, hi) =
         app.history.iq.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
     let range = if lo.is_finite() { format!("{lo:.2}..{hi:.2}") } else { "-".to_string() };
-    let title = format!(" Iq {iq:7.3} A (6 s: {range})   Id {id:6.3} A ");
+    // A value that rounds to zero is shown as 0.000, not flickering between signs.
+    let shown = |x: f64| if x.abs() < 5e-4 { 0.0 } else { x };
+    let title = format!(" Iq {:7.3} A (6 s: {range})   Id {:6.3} A ", shown(iq), shown(id));
     let block = Block::bordered().title(title);
     let inner = block.inner(area);
     frame.render_widget(block, area);

@@ -42,6 +42,42 @@ impl Pmsm {
         )
     }
 
+    /// The currents `h` (s) after `i` (A) with dq voltages `v` (V) held and the electrical
+    /// speed `omega_e` (rad/s) frozen: the exact solution of the linear equations (4)-(7),
+    /// i(h) = i* + exp(A h) (i - i*). Unlike an explicit Runge-Kutta step it stays stable for
+    /// any step, however small the electrical time constant L/R or large omega_e h.
+    #[inline]
+    pub fn step_currents(&self, i: &Vector2<f64>, v: &Vector2<f64>, omega_e: f64, h: f64) -> Vector2<f64> {
+        let (ld, lq, r) = (self.ld_h, self.lq_h, self.rs_ohm);
+        let (a11, a12, a21, a22) = (-r / ld, omega_e * lq / ld, -omega_e * ld / lq, -r / lq);
+        let c = Vector2::new(v.x / ld, (v.y - omega_e * self.flux_wb) / lq);
+        // Steady state i* = -A^-1 c; det A = R^2 / (Ld Lq) + omega_e^2 > 0 since R > 0.
+        let det = a11 * a22 - a12 * a21;
+        let star = Vector2::new(-(a22 * c.x - a12 * c.y) / det, -(-a21 * c.x + a11 * c.y) / det);
+        // exp(A h) = e^(s h) (C I + S N) with s = tr A / 2, N = A - s I, N^2 = delta I.
+        let s = 0.5 * (a11 + a22);
+        let half_diff = 0.5 * (a11 - a22);
+        let delta = half_diff * half_diff + a12 * a21;
+        let q = delta.abs().sqrt();
+        let (ec, es) = if q * h < 1e-6 {
+            // Series: C = 1 + (q h)^2 / 2, S = h (1 + (q h)^2 / 6), to rounding.
+            let e = (s * h).exp();
+            (e, e * h)
+        } else if delta < 0.0 {
+            let e = (s * h).exp();
+            let (sin, cos) = (q * h).sin_cos();
+            (e * cos, e * sin / q)
+        } else {
+            // Real eigenvalues s +- q, both negative: combine exponentials so that neither
+            // e^(s h) underflows nor cosh(q h) overflows on its own.
+            let (ep, em) = (((s + q) * h).exp(), ((s - q) * h).exp());
+            (0.5 * (ep + em), 0.5 * (ep - em) / q)
+        };
+        let d = i - star;
+        let n_d = Vector2::new(half_diff * d.x + a12 * d.y, a21 * d.x - half_diff * d.y);
+        star + d * ec + n_d * es
+    }
+
     /// Electromagnetic torque, N m (equation 8 with 3p/4 = 1.5 x pole pairs).
     #[inline]
     pub fn torque_nm(&self, i: &Vector2<f64>) -> f64 {
@@ -61,6 +97,60 @@ impl Pmsm {
 mod tests {
     use super::*;
     use crate::model::params::Params;
+
+    /// Against the classical RK4 step it replaces, where RK4 is accurate (1 us steps), for a
+    /// salient motor (Ld != Lq: real eigenvalues at standstill, complex at speed) and a round one.
+    #[test]
+    fn exact_current_step_matches_rk4_where_rk4_is_accurate() {
+        let rk4 = |m: &Pmsm, i: Vector2<f64>, v: &Vector2<f64>, we: f64, h: f64, n: usize| {
+            let mut i = i;
+            let h = h / n as f64;
+            for _ in 0..n {
+                let k1 = m.current_derivative(&i, v, we);
+                let k2 = m.current_derivative(&(i + k1 * (0.5 * h)), v, we);
+                let k3 = m.current_derivative(&(i + k2 * (0.5 * h)), v, we);
+                let k4 = m.current_derivative(&(i + k3 * h), v, we);
+                i += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+            }
+            i
+        };
+        let mut p = Params::default().motor;
+        for lq in [p.lq_h, 3.0 * p.ld_h] {
+            p.lq_h = lq;
+            let m = Pmsm::new(&p);
+            for we in [0.0, 1e-9, 5.0, 942.0, -3000.0] {
+                let (i0, v) = (Vector2::new(-2.0, 7.0), Vector2::new(40.0, -250.0));
+                let exact = m.step_currents(&i0, &v, we, 1e-3);
+                let reference = rk4(&m, i0, &v, we, 1e-3, 1000);
+                assert!(
+                    (exact - reference).norm() < 1e-9 * reference.norm().max(1.0),
+                    "{we}: {exact} {reference}"
+                );
+            }
+        }
+    }
+
+    /// Where RK4 at the control period diverges (L/R far below the step, fast rotation), the
+    /// exact step decays onto the steady state.
+    #[test]
+    fn exact_current_step_is_stable_for_stiff_and_fast_motors() {
+        let mut p = Params::default().motor;
+        p.ld_h = 1e-6;
+        p.lq_h = 2e-6;
+        p.resistance_ohm = 3.0;
+        let m = Pmsm::new(&p);
+        let v = Vector2::new(1.0, 2.0);
+        for we in [0.0, 50_000.0] {
+            let mut i = Vector2::new(100.0, -100.0);
+            for _ in 0..10 {
+                i = m.step_currents(&i, &v, we, 1e-3);
+            }
+            // Settled: the voltage held is the steady-state voltage of the currents reached.
+            assert!((m.steady_voltage(&i, we) - v).norm() < 1e-9, "{we}: {i}");
+            let settled = m.step_currents(&i, &v, we, 1e-3);
+            assert!((settled - i).norm() < 1e-12 * i.norm().max(1.0), "{we}: {i} {settled}");
+        }
+    }
 
     #[test]
     fn torque_is_kt_times_iq() {

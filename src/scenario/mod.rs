@@ -6,6 +6,8 @@ pub mod error;
 mod expect;
 mod validate;
 
+pub use validate::{ParamRange, param_ranges};
+
 pub use error::ScenarioError;
 
 use crate::analysis::expect::Expectation;

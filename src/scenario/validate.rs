@@ -1,7 +1,7 @@
 //! Physical ranges of every parameter, checked in file units (rpm, degrees, percent).
 
 use crate::analysis::summary::Windows;
-use crate::model::params::{ContactFriction, Params};
+use crate::model::params::Params;
 
 type R = Result<(), (String, String)>;
 
@@ -14,91 +14,100 @@ pub fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> R {
     }
 }
 
-fn contact(prefix: &str, c: &ContactFriction) -> R {
-    let f = |n: &str| format!("params.friction.{prefix}.{n}");
-    range(&f("breakaway_n"), c.breakaway_n, 0.0, 1e6, "N")?;
-    range(&f("stribeck_n"), c.stribeck_n, 0.0, c.breakaway_n, "N (0 to breakaway_n)")?;
-    range(&f("viscous_n_s_per_m"), c.viscous_n_s_per_m, 0.0, 1e7, "N s/m")?;
-    range(&f("stribeck_velocity_m_s"), c.stribeck_velocity_m_s, 1e-6, 10.0, "m/s")?;
-    range(&f("design_angle_deg"), c.design_angle_rad.to_degrees(), 20.0, 60.0, "deg")?;
-    range(&f("conformity_per_deg"), c.conformity_per_rad.to_radians(), 0.0, 1.0, "per deg")
+/// The allowed range of one model parameter, in file units, given the other parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamRange {
+    /// Dotted path in a scenario file (`params.ballscrew.efficiency_pct`).
+    pub field: String,
+    /// Its present value, file units.
+    pub value: f64,
+    /// Smallest allowed value, file units.
+    pub lo: f64,
+    /// Largest allowed value, file units.
+    pub hi: f64,
+    /// Unit and any dependence on other fields, as error messages give it.
+    pub unit: &'static str,
+    /// Whether the file holds an integer.
+    pub integer: bool,
 }
 
-/// Checks every model parameter.
-pub fn params(p: &Params) -> R {
+/// Every ranged model parameter of `p` with its allowed range, in the order they are checked;
+/// a range that depends on other fields (the Stribeck fall on breakaway, the loop bandwidths on
+/// the sample rate) comes after them.
+pub fn param_ranges(p: &Params) -> Vec<ParamRange> {
+    let mut out = Vec::with_capacity(48);
+    let mut add = |field: &str, value: f64, lo: f64, hi: f64, unit: &'static str| {
+        out.push(ParamRange { field: format!("params.{field}"), value, lo, hi, unit, integer: false });
+    };
     let m = &p.motor;
-    range("params.motor.resistance_ohm", m.resistance_ohm, 1e-4, 100.0, "ohm")?;
-    range("params.motor.inductance_d_h", m.ld_h, 1e-6, 1.0, "H")?;
-    range("params.motor.inductance_q_h", m.lq_h, 1e-6, 1.0, "H")?;
-    range("params.motor.pole_pairs", f64::from(m.pole_pairs), 1.0, 50.0, "pole pairs")?;
-    range("params.motor.flux_linkage_wb", m.flux_linkage_wb, 1e-4, 10.0, "Wb")?;
-    range("params.motor.inertia_kg_m2", m.inertia_kg_m2, 1e-7, 100.0, "kg m^2")?;
-    range("params.motor.viscous_nm_s_per_rad", m.viscous_nm_s_per_rad, 0.0, 10.0, "N m s/rad")?;
+    add("motor.resistance_ohm", m.resistance_ohm, 1e-4, 100.0, "ohm");
+    add("motor.inductance_d_h", m.ld_h, 1e-6, 1.0, "H");
+    add("motor.inductance_q_h", m.lq_h, 1e-6, 1.0, "H");
+    add("motor.pole_pairs", f64::from(m.pole_pairs), 1.0, 50.0, "pole pairs");
+    add("motor.flux_linkage_wb", m.flux_linkage_wb, 1e-4, 10.0, "Wb");
+    add("motor.inertia_kg_m2", m.inertia_kg_m2, 1e-7, 100.0, "kg m^2");
+    add("motor.viscous_nm_s_per_rad", m.viscous_nm_s_per_rad, 0.0, 10.0, "N m s/rad");
     let d = &p.drive;
-    range("params.drive.sample_rate_hz", d.sample_rate_hz, 1000.0, 1e6, "Hz")?;
-    range("params.drive.substeps", f64::from(d.substeps), 1.0, 100.0, "steps per period")?;
-    range("params.drive.dc_link_v", d.dc_link_v, 10.0, 10_000.0, "V")?;
-    range("params.drive.current_limit_a", d.current_limit_a, 0.1, 1000.0, "A")?;
+    add("drive.sample_rate_hz", d.sample_rate_hz, 1000.0, 1e6, "Hz");
+    add("drive.substeps", f64::from(d.substeps), 1.0, 100.0, "steps per period");
+    add("drive.dc_link_v", d.dc_link_v, 10.0, 10_000.0, "V");
+    add("drive.current_limit_a", d.current_limit_a, 0.1, 1000.0, "A");
     // The current loop must stay well inside the sampling rate to be stable when discretised.
     let wc_max = 0.5 * d.sample_rate_hz;
-    range(
-        "params.drive.current_bandwidth_rad_s",
+    add(
+        "drive.current_bandwidth_rad_s",
         d.current_bandwidth_rad_s,
         10.0,
         wc_max,
         "rad/s (up to 0.5 x sample rate)",
-    )?;
+    );
     let ws_max = d.current_bandwidth_rad_s / 4.0;
-    range(
-        "params.drive.speed_bandwidth_rad_s",
+    add(
+        "drive.speed_bandwidth_rad_s",
         d.speed_bandwidth_rad_s,
         0.1,
         ws_max,
         "rad/s (up to current bandwidth / 4)",
-    )?;
-    range(
-        "params.drive.speed_pi_zero_ratio",
-        d.speed_pi_zero_ratio,
-        0.01,
-        1.0,
-        "(fraction of the speed bandwidth)",
-    )?;
+    );
+    add("drive.speed_pi_zero_ratio", d.speed_pi_zero_ratio, 0.01, 1.0, "(fraction of the speed bandwidth)");
     let b = &p.ballscrew;
-    range("params.ballscrew.lead_m", b.lead_m, 1e-4, 0.1, "m")?;
-    range("params.ballscrew.length_m", b.length_m, 0.01, 10.0, "m")?;
-    range("params.ballscrew.screw_diameter_m", b.screw_diameter_m, 1e-3, 0.5, "m")?;
-    range(
-        "params.ballscrew.ball_diameter_m",
-        b.ball_diameter_m,
-        1e-4,
-        b.screw_diameter_m / 2.0,
-        "m (up to half the screw diameter)",
-    )?;
-    range("params.ballscrew.lead_angle_deg", b.lead_angle_rad.to_degrees(), 0.5, 45.0, "deg")?;
-    range("params.ballscrew.density_kg_m3", b.density_kg_m3, 100.0, 30_000.0, "kg/m^3")?;
-    range("params.ballscrew.preload_friction_coefficient", b.preload_friction_coefficient, 0.0, 1.0, "")?;
-    range("params.ballscrew.preload_n", b.preload_n, 0.0, 1e6, "N")?;
-    range("params.ballscrew.load_mass_kg", b.load_mass_kg, 0.0, 1e6, "kg")?;
-    range("params.ballscrew.contact_angle_nut_deg", b.contact_angle_nut_rad.to_degrees(), 20.0, 60.0, "deg")?;
-    range(
-        "params.ballscrew.contact_angle_screw_deg",
-        b.contact_angle_screw_rad.to_degrees(),
-        20.0,
-        60.0,
-        "deg",
-    )?;
-    range("params.ballscrew.efficiency_pct", b.efficiency * 100.0, 1.0, 100.0, "%")?;
-    range("params.ballscrew.external_force_n", b.external_force_n, -1e6, 1e6, "N")?;
-    range("params.ballscrew.load_factor", b.load_factor, 0.0, 10.0, "")?;
-    range(
-        "params.friction.regularisation_speed_rad_s",
-        p.friction.regularisation_speed_rad_s,
-        1e-4,
-        10.0,
-        "rad/s",
-    )?;
-    contact("nut", &p.friction.nut)?;
-    contact("screw", &p.friction.screw)
+    add("ballscrew.lead_m", b.lead_m, 1e-4, 0.1, "m");
+    add("ballscrew.length_m", b.length_m, 0.01, 10.0, "m");
+    add("ballscrew.screw_diameter_m", b.screw_diameter_m, 1e-3, 0.5, "m");
+    let ball_max = b.screw_diameter_m / 2.0;
+    add("ballscrew.ball_diameter_m", b.ball_diameter_m, 1e-4, ball_max, "m (up to half the screw diameter)");
+    add("ballscrew.lead_angle_deg", b.lead_angle_rad.to_degrees(), 0.5, 45.0, "deg");
+    add("ballscrew.density_kg_m3", b.density_kg_m3, 100.0, 30_000.0, "kg/m^3");
+    add("ballscrew.preload_friction_coefficient", b.preload_friction_coefficient, 0.0, 1.0, "");
+    add("ballscrew.preload_n", b.preload_n, 0.0, 1e6, "N");
+    add("ballscrew.load_mass_kg", b.load_mass_kg, 0.0, 1e6, "kg");
+    add("ballscrew.contact_angle_nut_deg", b.contact_angle_nut_rad.to_degrees(), 20.0, 60.0, "deg");
+    add("ballscrew.contact_angle_screw_deg", b.contact_angle_screw_rad.to_degrees(), 20.0, 60.0, "deg");
+    add("ballscrew.efficiency_pct", b.efficiency * 100.0, 1.0, 100.0, "%");
+    add("ballscrew.external_force_n", b.external_force_n, -1e6, 1e6, "N");
+    add("ballscrew.load_factor", b.load_factor, 0.0, 10.0, "");
+    add("friction.regularisation_speed_rad_s", p.friction.regularisation_speed_rad_s, 1e-4, 10.0, "rad/s");
+    for (name, c) in [("nut", &p.friction.nut), ("screw", &p.friction.screw)] {
+        let f = |n: &str| format!("friction.{name}.{n}");
+        add(&f("breakaway_n"), c.breakaway_n, 0.0, 1e6, "N");
+        add(&f("stribeck_n"), c.stribeck_n, 0.0, c.breakaway_n, "N (0 to breakaway_n)");
+        add(&f("viscous_n_s_per_m"), c.viscous_n_s_per_m, 0.0, 1e7, "N s/m");
+        add(&f("stribeck_velocity_m_s"), c.stribeck_velocity_m_s, 1e-6, 10.0, "m/s");
+        add(&f("design_angle_deg"), c.design_angle_rad.to_degrees(), 20.0, 60.0, "deg");
+        add(&f("conformity_per_deg"), c.conformity_per_rad.to_radians(), 0.0, 1.0, "per deg");
+    }
+    for r in &mut out {
+        r.integer = r.field.ends_with("pole_pairs") || r.field.ends_with("substeps");
+    }
+    out
+}
+
+/// Checks every model parameter.
+pub fn params(p: &Params) -> R {
+    for r in param_ranges(p) {
+        range(&r.field, r.value, r.lo, r.hi, r.unit)?;
+    }
+    Ok(())
 }
 
 /// Checks the feature windows against the run's length.

@@ -236,19 +236,15 @@ impl Twin {
         sample
     }
 
-    /// One integration step of length `h` (s) with the voltage held (zero-order hold):
-    /// classical RK4 for the currents at frozen speed, then a linearly implicit Euler step for
+    /// One integration step of length `h` (s) with the voltage held (zero-order hold): the
+    /// exact solution for the currents at frozen speed, then a linearly implicit Euler step for
     /// the speed, which stays stable however steep friction is around standstill.
     #[inline]
     fn advance(&mut self, v: &Vector2<f64>, load: &crate::model::ballscrew::LoadTorque, h: f64) {
         let m = &self.motor;
         let we = m.pole_pairs * self.omega;
         let i0 = self.i;
-        let k1 = m.current_derivative(&i0, v, we);
-        let k2 = m.current_derivative(&(i0 + k1 * (0.5 * h)), v, we);
-        let k3 = m.current_derivative(&(i0 + k2 * (0.5 * h)), v, we);
-        let k4 = m.current_derivative(&(i0 + k3 * h), v, we);
-        let i1 = i0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        let i1 = m.step_currents(&i0, v, we, h);
 
         let te = m.torque_nm(&((i0 + i1) * 0.5));
         let b = self.viscous_nm_s_per_rad;
