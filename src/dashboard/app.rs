@@ -26,7 +26,7 @@ const CLASS_PERIOD_S: f64 = 0.5;
 /// ... and keeps this many.
 pub const CLASS_HISTORY: usize = 60;
 /// Event-log length.
-const EVENTS: usize = 200;
+pub const EVENTS: usize = 200;
 /// A single step advances this much simulated time, s.
 pub const SINGLE_STEP_S: f64 = 0.01;
 
