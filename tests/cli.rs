@@ -178,3 +178,85 @@ fn sigterm_mid_run_leaves_a_complete_recording_and_no_csv() {
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 2, "scenario and recording only: {names:?}");
 }
+
+/// Sends SIGTERM to `child` after `ms` milliseconds and waits for it.
+fn terminate_after(child: std::process::Child, ms: u64) -> std::process::Output {
+    std::thread::sleep(std::time::Duration::from_millis(ms));
+    let pid = child.id().to_string();
+    assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+    child.wait_with_output().unwrap()
+}
+
+fn listing(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Interrupted commands leave no half-written output: no JUnit file from `check`, no dataset,
+/// no JSON summary on stdout from `run`, and no temporary files beside the targets.
+#[test]
+fn interrupted_commands_write_no_partial_output() {
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    let long = "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\nduration_s = 3000.0\n\n\
+                [[expect]]\nsignal = \"iq_a\"\nwindow_s = \"steady\"\nstat = \"max\"\nmax = 10.0\n";
+    std::fs::write(dir.path().join("long.toml"), long).unwrap();
+    let xml = dir.path().join("check.xml");
+    let child = bin()
+        .arg("check")
+        .arg(dir.path().join("long.toml"))
+        .arg("--junit")
+        .arg(&xml)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = terminate_after(child, 800);
+    assert_eq!(out.status.code(), Some(130));
+    assert!(out.stdout.is_empty(), "no table from an interrupted check");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no JUnit file written"));
+    assert_eq!(listing(dir.path()), ["long.toml"]);
+
+    let child = bin()
+        .args(["run", "--json"])
+        .arg(dir.path().join("long.toml"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = terminate_after(child, 800);
+    assert_eq!(out.status.code(), Some(130));
+    assert!(out.stdout.is_empty(), "no JSON summary of a partial run");
+
+    let csv = dir.path().join("data.csv");
+    let child = bin()
+        .args(["dataset", "--runs", "5000", "--out"])
+        .arg(&csv)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = terminate_after(child, 800);
+    assert!(!out.status.success());
+    assert_eq!(listing(dir.path()), ["long.toml"], "no dataset, no temporary file");
+}
+
+#[test]
+fn unwritable_outputs_are_errors_and_leave_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    // A folder that is a file, a dataset into a missing folder.
+    let out = bin().arg("figures").arg(&file).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    let out =
+        bin().args(["dataset", "--runs", "3", "--out"]).arg(dir.path().join("no/such.csv")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot write"), "{out:?}");
+    assert_eq!(listing(dir.path()), ["a-file"]);
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+}

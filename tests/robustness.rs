@@ -263,10 +263,10 @@ proptest! {
         let mut table = toml::Table::new();
         let n = param_ranges(&Params::default()).len();
         prop_assert!(n <= u.len());
-        for i in 0..n {
+        for (i, &ui) in u.iter().enumerate().take(n) {
             let p = Params::with_overrides(&table).unwrap();
             let r = param_ranges(&p).swap_remove(i);
-            let v = draw(r.lo, r.hi, u[i], r.integer);
+            let v = draw(r.lo, r.hi, ui, r.integer);
             set(&mut table, r.field.trim_start_matches("params."), number(v, r.integer));
         }
         let p = Params::with_overrides(&table).unwrap();
