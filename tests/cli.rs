@@ -179,8 +179,10 @@ fn sigterm_mid_run_leaves_a_complete_recording_and_no_csv() {
     assert_eq!(names.len(), 2, "scenario and recording only: {names:?}");
 }
 
-/// Sends SIGTERM to `child` after `ms` milliseconds and waits for it.
-fn terminate_after(child: std::process::Child, ms: u64) -> std::process::Output {
+/// Runs `ema-twin ARGS`, sends it SIGTERM after `ms` milliseconds and collects its output.
+fn terminate_after(args: &[&std::ffi::OsStr], ms: u64) -> std::process::Output {
+    use std::process::Stdio;
+    let child = bin().args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     std::thread::sleep(std::time::Duration::from_millis(ms));
     let pid = child.id().to_string();
     assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
@@ -200,47 +202,25 @@ fn listing(dir: &std::path::Path) -> Vec<String> {
 /// no JSON summary on stdout from `run`, and no temporary files beside the targets.
 #[test]
 fn interrupted_commands_write_no_partial_output() {
-    use std::process::Stdio;
     let dir = tempfile::tempdir().unwrap();
     let long = "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\nduration_s = 3000.0\n\n\
                 [[expect]]\nsignal = \"iq_a\"\nwindow_s = \"steady\"\nstat = \"max\"\nmax = 10.0\n";
-    std::fs::write(dir.path().join("long.toml"), long).unwrap();
+    let sc = dir.path().join("long.toml");
+    std::fs::write(&sc, long).unwrap();
+    let os = |s: &'static str| std::ffi::OsStr::new(s);
     let xml = dir.path().join("check.xml");
-    let child = bin()
-        .arg("check")
-        .arg(dir.path().join("long.toml"))
-        .arg("--junit")
-        .arg(&xml)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let out = terminate_after(child, 800);
+    let out = terminate_after(&[os("check"), sc.as_os_str(), os("--junit"), xml.as_os_str()], 800);
     assert_eq!(out.status.code(), Some(130));
     assert!(out.stdout.is_empty(), "no table from an interrupted check");
     assert!(String::from_utf8_lossy(&out.stderr).contains("no JUnit file written"));
     assert_eq!(listing(dir.path()), ["long.toml"]);
 
-    let child = bin()
-        .args(["run", "--json"])
-        .arg(dir.path().join("long.toml"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let out = terminate_after(child, 800);
+    let out = terminate_after(&[os("run"), os("--json"), sc.as_os_str()], 800);
     assert_eq!(out.status.code(), Some(130));
     assert!(out.stdout.is_empty(), "no JSON summary of a partial run");
 
     let csv = dir.path().join("data.csv");
-    let child = bin()
-        .args(["dataset", "--runs", "5000", "--out"])
-        .arg(&csv)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let out = terminate_after(child, 800);
+    let out = terminate_after(&[os("dataset"), os("--runs"), os("5000"), os("--out"), csv.as_os_str()], 800);
     assert!(!out.status.success());
     assert_eq!(listing(dir.path()), ["long.toml"], "no dataset, no temporary file");
 }
