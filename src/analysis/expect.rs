@@ -298,6 +298,8 @@ struct Acc {
     first_bad: Option<(f64, f64)>,
     /// Samples that broke it.
     bad: u64,
+    /// Samples whose value was NaN or infinite, and the first one's time, s.
+    non_finite: (u64, f64),
     /// Whether an `At` expectation has seen its sample.
     done: bool,
 }
@@ -313,6 +315,7 @@ impl Default for Acc {
             hi_t: f64::NAN,
             first_bad: None,
             bad: 0,
+            non_finite: (0, f64::NAN),
             done: false,
         }
     }
@@ -379,7 +382,12 @@ impl Checker {
                     if v > acc.hi || acc.n == 1 {
                         (acc.hi, acc.hi_t) = (v, t);
                     }
-                    // NaN breaks every bound.
+                    if !v.is_finite() {
+                        if acc.non_finite.0 == 0 {
+                            acc.non_finite.1 = t;
+                        }
+                        acc.non_finite.0 += 1;
+                    }
                     let ok = min.is_none_or(|m| v >= m) && max.is_none_or(|m| v <= m) && v.is_finite();
                     if !ok {
                         acc.bad += 1;
@@ -467,6 +475,13 @@ fn bounds_outcome(
             "no sample"
         };
         return (false, why.to_string());
+    }
+    // NaN or infinity anywhere fails every statistic, not only `all`.
+    if a.non_finite.0 > 0 {
+        return (
+            false,
+            format!("{} non-finite samples, the first at {:.4} s", a.non_finite.0, a.non_finite.1),
+        );
     }
     let within = |v: f64| min.is_none_or(|m| v >= m) && max.is_none_or(|m| v <= m) && v.is_finite();
     let at = |v: f64, t: f64| format!("{} {unit} at {t:.4} s", fmt_num(v * k));
@@ -571,12 +586,19 @@ mod tests {
     }
 
     #[test]
-    fn nan_breaks_every_bound() {
-        let mut c = Checker::new(&[iq(When::Window(0.0, 1.0), Stat::All, None, Some(1.0))], TS, 1.0);
+    fn nan_breaks_every_bound_and_statistic() {
+        let w = When::Window(0.0, 1.0);
+        let e: Vec<Expectation> =
+            [Stat::All, Stat::Max, Stat::Min, Stat::Mean].map(|st| iq(w, st, None, Some(1.0))).into();
+        let mut c = Checker::new(&e, TS, 1.0);
         let mut s = Sample::default();
+        c.push(&s, &[false; 4], None);
+        s.t_s = 0.1;
         s.i_dq_meas.y = f64::NAN;
         c.push(&s, &[false; 4], None);
-        assert!(!c.finish()[0].pass);
+        for o in c.finish() {
+            assert!(!o.pass && o.measured == "1 non-finite samples, the first at 0.1000 s", "{o:?}");
+        }
     }
 
     #[test]
