@@ -119,7 +119,9 @@ enum ActionName {
     ClearAll,
 }
 
-/// A timed operator action: the dashboard's keys, scripted.
+/// A timed operator action: the dashboard's keys, scripted. Its fault values repeat
+/// [`FaultFile`]'s because serde cannot `flatten` a shared struct under `deny_unknown_fields`;
+/// [`build_action`] hands them to [`build_fault`] so that both are checked in one place.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ActionFile {
