@@ -101,10 +101,10 @@ fn every_fault_key_injects_and_logs_and_clear_removes() {
     assert!((c.contact_angle_nut_rad - before.contact_angle_nut_rad + 1f64.to_radians()).abs() < 1e-12);
     assert!((c.contact_angle_screw_rad - before.contact_angle_screw_rad - 1f64.to_radians()).abs() < 1e-12);
     assert!((c.efficiency - (before.efficiency - 0.05)).abs() < 1e-12);
-    assert!((c.jam_nut - 0.4).abs() < 1e-12 && (c.jam_screw - 0.4).abs() < 1e-12);
+    assert!((c.jam_nut - 2.0 / 3.0).abs() < 1e-12 && (c.jam_screw - 2.0 / 3.0).abs() < 1e-12);
     assert!((c.load_factor - 1.2).abs() < 1e-12 && c.external_force_n > 2999.0 && c.stribeck_factor == 1.5);
     let log: Vec<&String> = a.events().collect();
-    assert!(log.iter().any(|e| e.contains("inject jam both contacts severity 0.20")), "{log:?}");
+    assert!(log.iter().any(|e| e.contains("inject jam onset both contacts severity 0.33")), "{log:?}");
     assert!(log.iter().any(|e| e.contains("   3.000 s  inject contact angle ball-nut -1.0 deg")), "{log:?}");
     press(&mut a, 'c'); // the last family injected was Stribeck friction
     a.advance(0.01);

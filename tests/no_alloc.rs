@@ -52,11 +52,13 @@ fn stepping_allocates_nothing() {
     let mut twin = Twin::new(cfg);
     let rows = ema_twin::health::dataset::envelope_dataset();
     let mut live = LiveClassifier::new(&rows, 5, TieRule::Smallest, twin.sample_time_s(), 1.6, 0.0138);
+    let mut monitor = ema_twin::health::monitor::HealthMonitor::new(twin.params(), twin.sample_time_s());
     let before = ALLOCATIONS.with(Cell::get);
     let mut iq = 0.0;
     for _ in 0..80_000 {
         let s = twin.step();
         live.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
+        monitor.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
         features.push(s.t_s, s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
         iq += s.i_dq.y;
     }
@@ -64,6 +66,7 @@ fn stepping_allocates_nothing() {
     assert!(live.state().friction.is_some(), "{:?}", live.state().friction_reason);
     assert!(features.finish().friction.is_ok());
     assert!(live.state().class().is_some(), "the classifier ran during the count");
+    assert!(monitor.state().residual_a.is_some(), "the monitor judged during the count");
     let after = ALLOCATIONS.with(Cell::get);
     assert!(iq.is_finite());
     assert_eq!(after - before, 0, "allocations during 8 s of stepping");

@@ -135,8 +135,8 @@ fn a_recorded_run_reads_back_with_its_own_values() {
     let at =
         |t: f64, needle: &str| faults.iter().any(|(ft, text)| (ft - t).abs() < 1e-9 && text.contains(needle));
     assert!(at(1.75, "efficiency -10 points"), "{faults:?}");
-    assert!(at(2.0, "jam ball-screw severity 0.50"), "{faults:?}");
-    assert!(at(2.5, "jam ball-nut severity 0.30"), "{faults:?}");
+    assert!(at(2.0, "jam onset ball-screw severity 0.50"), "{faults:?}");
+    assert!(at(2.5, "jam onset ball-nut severity 0.30"), "{faults:?}");
 }
 
 #[test]

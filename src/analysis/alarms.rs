@@ -1,5 +1,6 @@
 //! Alarms a drive raises from its own signals, sample by sample: current at the limit, voltage
-//! saturation, speed tracking lost, and a jam (tracking lost while at the current limit).
+//! saturation, speed tracking lost, and a jam (tracking lost while at the current limit, or a
+//! stall at the limit for [`STALL_S`]: a seizure is reported within 100 ms).
 
 use crate::twin::Sample;
 use serde::Serialize;
@@ -9,6 +10,21 @@ const TRACKING_FRACTION: f64 = 0.1;
 const TRACKING_FLOOR_RAD_S: f64 = 10.0;
 /// How long the error must last before the alarm rises, s.
 const TRACKING_DELAY_S: f64 = 0.2;
+/// A stall at the current limit this long raises the jam alarm, s.
+pub const STALL_S: f64 = 0.03;
+/// Below this fraction of the demand the motor counts as stalled ...
+pub const STALL_FRACTION: f64 = 0.5;
+/// ... for demands of at least this much, rad/s.
+pub const STALL_MIN_DEMAND_RAD_S: f64 = 5.0;
+
+/// Whether a drive at the current limit with demand `speed_ref` and speed `speed` (rad/s) is
+/// stalled.
+#[inline]
+pub fn stalled(current_limited: bool, speed_ref: f64, speed: f64) -> bool {
+    current_limited
+        && speed_ref.abs() >= STALL_MIN_DEMAND_RAD_S
+        && speed.abs() < STALL_FRACTION * speed_ref.abs()
+}
 
 /// Alarm kinds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -20,7 +36,8 @@ pub enum AlarmKind {
     VoltageSaturation,
     /// Speed far from its demand for longer than the tracking delay.
     SpeedTracking,
-    /// Tracking lost while at the current limit: the motor cannot overcome its load.
+    /// Tracking lost while at the current limit, or stalled there: the motor cannot overcome
+    /// its load.
     Jam,
 }
 
@@ -53,12 +70,13 @@ pub type AlarmFlags = [bool; 4];
 pub struct AlarmMonitor {
     ts: f64,
     tracking_run_s: f64,
+    stall_s: f64,
 }
 
 impl AlarmMonitor {
     /// A monitor for samples `ts` (s) apart.
     pub fn new(ts: f64) -> Self {
-        Self { ts, tracking_run_s: 0.0 }
+        Self { ts, tracking_run_s: 0.0, stall_s: 0.0 }
     }
 
     /// The alarms up at sample `s`.
@@ -71,6 +89,9 @@ impl AlarmMonitor {
             self.tracking_run_s = 0.0;
         }
         let tracking = self.tracking_run_s > TRACKING_DELAY_S;
-        [s.current_limited, s.voltage_saturated, tracking, tracking && s.current_limited]
+        let stall = stalled(s.current_limited, s.speed_ref_rad_s, s.speed_meas_rad_s);
+        self.stall_s = if stall { self.stall_s + self.ts } else { 0.0 };
+        let jam = (tracking && s.current_limited) || self.stall_s >= STALL_S;
+        [s.current_limited, s.voltage_saturated, tracking, jam]
     }
 }

@@ -5,6 +5,7 @@
 
 use super::alarms::{AlarmFlags, AlarmKind};
 use crate::health::class::HealthClass;
+use crate::health::monitor::{Detector, MonitorState, fuse};
 use crate::health::stream::LiveState;
 use crate::twin::Sample;
 use serde::Serialize;
@@ -181,6 +182,20 @@ pub enum Check {
         /// The allowed classes.
         any_of: Vec<HealthClass>,
     },
+    /// The fused verdict (monitor and k-NN) is judged and every class it names is one of
+    /// these, at the time or at every judged sample of the window.
+    Verdict {
+        /// The allowed classes.
+        within: Vec<HealthClass>,
+    },
+    /// A detector of the model-based monitor is (or is not) up at the time, or at some (no)
+    /// sample of the window.
+    Detector {
+        /// The detector.
+        detector: Detector,
+        /// Whether it must be raised (`true`) or must stay down.
+        raised: bool,
+    },
     /// An alarm is (or is not) up at the time, or at some (no) sample of the window.
     Alarm {
         /// The alarm.
@@ -204,9 +219,14 @@ impl Expectation {
     pub fn needs_live(&self) -> bool {
         match &self.check {
             Check::Bounds { signal, .. } => signal.needs_live(),
-            Check::Health { .. } => true,
-            Check::Alarm { .. } => false,
+            Check::Health { .. } | Check::Verdict { .. } => true,
+            Check::Alarm { .. } | Check::Detector { .. } => false,
         }
+    }
+
+    /// Whether checking it needs the model-based monitor.
+    pub fn needs_monitor(&self) -> bool {
+        matches!(self.check, Check::Verdict { .. } | Check::Detector { .. })
     }
 
     /// One line in file units: `iq_a max over 2-19 s in [9.4, 9.8] A`.
@@ -236,16 +256,26 @@ impl Expectation {
                 let names: Vec<String> = any_of.iter().map(|c| format!("{c:?}")).collect();
                 format!("health {when} {}", names.join(" or "))
             }
+            Check::Verdict { within } => {
+                let names: Vec<String> = within.iter().map(|c| format!("{c:?}")).collect();
+                format!("verdict {when} within {}", names.join(", "))
+            }
             Check::Alarm { kind, raised } => {
-                let verb = match (self.when, raised) {
-                    (When::At(_), true) => "up",
-                    (When::At(_), false) => "down",
-                    (_, true) => "raised",
-                    (_, false) => "never raised",
-                };
-                format!("alarm {} {verb} {when}", alarm_name(*kind))
+                format!("alarm {} {} {when}", alarm_name(*kind), verb(self.when, *raised))
+            }
+            Check::Detector { detector, raised } => {
+                format!("detector {} {} {when}", detector.name(), verb(self.when, *raised))
             }
         }
+    }
+}
+
+fn verb(when: When, raised: bool) -> &'static str {
+    match (when, raised) {
+        (When::At(_), true) => "up",
+        (When::At(_), false) => "down",
+        (_, true) => "raised",
+        (_, false) => "never raised",
     }
 }
 
@@ -356,9 +386,21 @@ impl Checker {
         self.expectations.iter().any(Expectation::needs_live)
     }
 
-    /// Takes one sample with the alarms up at it and, if running, the live classifier's state.
+    /// Whether any expectation needs the model-based monitor.
+    pub fn needs_monitor(&self) -> bool {
+        self.expectations.iter().any(Expectation::needs_monitor)
+    }
+
+    /// Takes one sample with the alarms up at it and, if running, the live classifier's and
+    /// the monitor's states.
     #[inline]
-    pub fn push(&mut self, s: &Sample, alarms: &AlarmFlags, live: Option<&LiveState>) {
+    pub fn push(
+        &mut self,
+        s: &Sample,
+        alarms: &AlarmFlags,
+        live: Option<&LiveState>,
+        monitor: Option<&MonitorState>,
+    ) {
         let t = s.t_s;
         for (e, acc) in self.expectations.iter().zip(self.acc.iter_mut()) {
             let inside = match e.when {
@@ -402,10 +444,31 @@ impl Checker {
                         acc.first_bad.get_or_insert((t, class.index() as f64));
                     }
                 }
+                Check::Verdict { within } => {
+                    let Some(m) = monitor else { continue };
+                    let v = fuse(m, live.and_then(|l| l.prediction));
+                    if v.classes.is_empty() {
+                        continue;
+                    }
+                    acc.n += 1;
+                    if let Some(bad) = v.classes.classes().find(|c| !within.contains(c)) {
+                        acc.bad += 1;
+                        acc.first_bad.get_or_insert((t, bad.index() as f64));
+                        acc.lo = f64::from(v.classes.bits());
+                    }
+                }
                 Check::Alarm { kind, .. } => {
                     acc.n += 1;
                     let up = alarms[kind.index()];
                     if up {
+                        acc.bad += 1;
+                        acc.first_bad.get_or_insert((t, 1.0));
+                    }
+                }
+                Check::Detector { detector, .. } => {
+                    let Some(m) = monitor else { continue };
+                    acc.n += 1;
+                    if m.detector(*detector) {
                         acc.bad += 1;
                         acc.first_bad.get_or_insert((t, 1.0));
                     }
@@ -441,7 +504,24 @@ fn outcome(e: &Expectation, a: &Acc, label: &str, ts: f64) -> Outcome {
                 (true, names.join(" or "))
             }
         }
-        Check::Alarm { raised, .. } => {
+        Check::Verdict { within } => {
+            if a.n == 0 {
+                (false, "no verdict (nothing judged: standstill all along)".to_string())
+            } else if let Some((t, _)) = a.first_bad {
+                let seen = crate::health::monitor::ClassSet::from_bits(a.lo as u8).label();
+                let share = 100.0 * a.bad as f64 / a.n as f64;
+                match e.when {
+                    When::At(_) => (false, seen),
+                    When::Window(..) => {
+                        (false, format!("{seen} from {t:.3} s ({share:.1} % of judged samples)"))
+                    }
+                }
+            } else {
+                let names: Vec<String> = within.iter().map(|c| format!("{c:?}")).collect();
+                (true, format!("within {}", names.join(", ")))
+            }
+        }
+        Check::Alarm { raised, .. } | Check::Detector { raised, .. } => {
             if a.n == 0 {
                 (false, "no sample in the run at that time".to_string())
             } else {
@@ -519,13 +599,18 @@ pub fn run_checked(
     let mut checker = Checker::new(expectations, ts, end_s);
     let mut live =
         checker.needs_live().then(|| crate::health::stream::LiveClassifier::for_twin(training, twin));
+    let mut monitor =
+        checker.needs_monitor().then(|| crate::health::monitor::HealthMonitor::new(twin.params(), ts));
     let mut alarms = super::alarms::AlarmMonitor::new(ts);
     let summary = super::summary::run_until(twin, end_s, windows, stop, |s| {
         let flags = alarms.push(s);
         if let Some(l) = &mut live {
             l.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
         }
-        checker.push(s, &flags, live.as_ref().map(|l| l.state()));
+        if let Some(m) = &mut monitor {
+            m.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
+        }
+        checker.push(s, &flags, live.as_ref().map(|l| l.state()), monitor.as_ref().map(|m| m.state()));
     });
     (summary, checker.finish())
 }
@@ -545,7 +630,7 @@ mod tests {
             let mut s = Sample { t_s: t, ..Sample::default() };
             s.i_dq_meas.y = 10.0 * t;
             let alarms = [false, false, false, t >= 0.45];
-            c.push(&s, &alarms, live);
+            c.push(&s, &alarms, live, None);
         }
         c.finish()
     }
@@ -593,10 +678,10 @@ mod tests {
             [Stat::All, Stat::Max, Stat::Min, Stat::Mean].map(|st| iq(w, st, None, Some(1.0))).into();
         let mut c = Checker::new(&e, TS, 1.0);
         let mut s = Sample::default();
-        c.push(&s, &[false; 4], None);
+        c.push(&s, &[false; 4], None, None);
         s.t_s = 0.1;
         s.i_dq_meas.y = f64::NAN;
-        c.push(&s, &[false; 4], None);
+        c.push(&s, &[false; 4], None, None);
         for o in c.finish() {
             assert!(!o.pass && o.measured == "1 non-finite samples, the first at 0.1000 s", "{o:?}");
         }

@@ -1,8 +1,10 @@
 //! The command line. With no command, the dashboard on the built-in default scenario.
 
+mod analyse;
 mod atomic;
 mod check;
 mod classify;
+mod monitor;
 mod plots;
 mod trace;
 
@@ -139,6 +141,29 @@ enum Command {
         /// Output folder (created if missing).
         dir: PathBuf,
     },
+    /// Analyse a recorded or measured trace CSV (e.g. `run --csv` output) with the health pipeline: verdict over time, detectors, residuals, identified friction.
+    Analyse {
+        /// Trace CSV: time_s, iq_a (or ia_a, ib_a with theta_e_rad), speed_meas_rpm or speed_rpm, optionally speed_demand_rpm and current_limited (docs/health.md).
+        trace: PathBuf,
+        /// Take the nominal parameters from this scenario file (default: the built-in ones).
+        #[arg(long, value_name = "FILE")]
+        scenario: Option<PathBuf>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Measure the model-based health monitor: false alarms over the realistic healthy units, detection delays and verdicts over a grid of faults (docs/health.md).
+    Monitor {
+        /// Dataset runs whose healthy units are tried (a third of them are healthy).
+        #[arg(long, default_value_t = 300, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(3..=100000))]
+        runs: usize,
+        /// Dataset seed.
+        #[arg(long, default_value_t = crate::health::dataset::DEFAULT_SEED)]
+        seed: u64,
+        /// Print one JSON object with every trial.
+        #[arg(long)]
+        json: bool,
+    },
     /// Time the paper's 3000 rpm, 20 s cycle on one core.
     Bench {
         /// Runs to time; the fastest is reported.
@@ -200,6 +225,10 @@ pub fn main() -> ExitCode {
         }
         Some(Command::Reproduce { json }) => cmd_reproduce(json),
         Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
+        Some(Command::Analyse { trace, scenario, json }) => {
+            analyse::cmd_analyse(&trace, scenario.as_deref(), json)
+        }
+        Some(Command::Monitor { runs, seed, json }) => monitor::cmd_monitor(runs, seed, json),
         Some(Command::Figures { dir }) => classify::cmd_figures(&dir),
         Some(Command::Dataset { out, runs, seed, jobs, speeds, ideal }) => {
             let m = if ideal { Measurement::Ideal } else { Measurement::Realistic };
@@ -313,9 +342,14 @@ fn cmd_run(
         p.motor.torque_constant_nm_per_a(),
         crate::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew),
     );
+    // The model-based monitor against the scenario's nominal parameters.
+    let mut monitor = crate::health::monitor::HealthMonitor::new(twin.params(), twin.sample_time_s());
+    let mut report = crate::health::monitor::MonitorReport::default();
     let stop = stop_flag()?;
     let summary = run_until(&mut twin, scenario.duration_s, scenario.windows, &stop, |s| {
         features.push(s.t_s, s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
+        monitor.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
+        report.push(s.t_s, monitor.state(), &monitor.state().verdict);
         if let Some(w) = &mut writer {
             w.row(s, every);
         }
@@ -349,12 +383,28 @@ fn cmd_run(
         let mut v = serde_json::to_value(&summary)?;
         v["scenario"] = serde_json::Value::String(scenario.name.clone());
         v["identification"] = serde_json::to_value(id)?;
+        v["health"] = report.to_json(&report.last.verdict);
         writeln!(out, "{v}")?;
     } else {
         print_summary(&mut out, &scenario, &summary)?;
         print_identification(&mut out, &id)?;
+        print_monitor(&mut out, &report)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn print_monitor(out: &mut impl Write, r: &crate::health::monitor::MonitorReport) -> std::io::Result<()> {
+    analyse::print_verdict(out, &r.last.verdict)?;
+    let dash = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".to_string(), f);
+    writeln!(
+        out,
+        "monitor             residual {} (z {}), eta~ {}, jam~ {}",
+        dash(r.last.residual_a, &|x| format!("{x:+.3} A")),
+        dash(r.last.z, &|x| format!("{x:.1}")),
+        dash(r.last.efficiency_eq_pct, &|x| format!("{x:.0} %")),
+        dash(r.last.jam_severity, &|x| format!("{x:.2}")),
+    )?;
+    analyse::print_detectors(out, r)
 }
 
 fn print_identification(
@@ -468,33 +518,55 @@ fn print_reproduction(out: &mut impl Write, r: &Reproduction) -> std::io::Result
     writeln!(out, "{passed} of {} cells pass: {}", r.cells.len(), if r.pass { "PASS" } else { "FAIL" })
 }
 
-fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
+/// Fastest of `repeat` runs of the paper's 3000 rpm cycle, optionally with the health
+/// monitor fed every sample: (wall s, control steps, simulated s).
+fn time_cycle(repeat: u32, with_monitor: bool) -> (f64, u64, f64) {
     let mut best = f64::INFINITY;
-    let mut steps = 0;
-    let mut sim_s = 0.0;
+    let (mut steps, mut sim_s) = (0, 0.0);
     for _ in 0..repeat {
         let (config, duration, windows) = paper_cycle(3000.0);
         let mut twin = Twin::new(config);
+        let mut monitor = crate::health::monitor::HealthMonitor::new(twin.params(), twin.sample_time_s());
         let t0 = Instant::now();
-        let s = run(&mut twin, duration, windows, |_| {});
+        let s = if with_monitor {
+            run(&mut twin, duration, windows, |x| {
+                monitor.push(x.speed_ref_rad_s, x.speed_meas_rad_s, x.i_dq_meas.y, x.current_limited)
+            })
+        } else {
+            run(&mut twin, duration, windows, |_| {})
+        };
         best = best.min(t0.elapsed().as_secs_f64());
-        steps = s.steps;
-        sim_s = s.duration_s;
-        std::hint::black_box(s);
+        (steps, sim_s) = (s.steps, s.duration_s);
+        std::hint::black_box((s, monitor.state()));
     }
+    (best, steps, sim_s)
+}
+
+fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
+    let (best, steps, sim_s) = time_cycle(repeat, false);
+    let (best_m, _, _) = time_cycle(repeat, true);
     let sps = steps as f64 / best;
+    let sps_m = steps as f64 / best_m;
     let rtf = sim_s / best;
     let mut out = std::io::stdout().lock();
     if json {
         let v = serde_json::json!({
             "case": "paper cycle, 3000 rpm, 20 s, 10 kHz control",
             "steps": steps, "wall_s": best, "steps_per_second": sps, "realtime_factor": rtf, "repeat": repeat,
+            "with_monitor": { "wall_s": best_m, "steps_per_second": sps_m, "realtime_factor": sim_s / best_m },
         });
         writeln!(out, "{v}")?;
     } else {
         writeln!(out, "paper cycle 3000 rpm, {sim_s} s simulated, {steps} control periods")?;
         writeln!(out, "fastest of {repeat}: {:.2} ms wall", best * 1e3)?;
         writeln!(out, "{:.2} million control steps per second, {:.0}x real time (one core)", sps / 1e6, rtf)?;
+        writeln!(
+            out,
+            "with the health monitor: {:.2} ms wall, {:.2} million steps per second, {:.0}x real time",
+            best_m * 1e3,
+            sps_m / 1e6,
+            sim_s / best_m
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

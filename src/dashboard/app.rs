@@ -5,12 +5,13 @@ use super::history::{History, Ring};
 use crate::analysis::alarms::{AlarmFlags, AlarmKind, AlarmMonitor};
 use crate::health::class::HealthClass;
 use crate::health::dataset::Row;
+use crate::health::monitor::{HealthMonitor, MonitorState, Verdict, fuse};
 use crate::health::stream::{LiveClassifier, LiveState};
 use crate::model::profile::{SpeedProfile, paper_cycle};
 use crate::recording::{RecordError, Recorder};
 use crate::scenario::Scenario;
 use crate::twin::actions::{Action, FaultClass};
-use crate::twin::faults::Fault;
+use crate::twin::faults::{Contact, Fault, FaultKind};
 use crate::twin::{Sample, Twin, TwinConfig};
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -69,6 +70,8 @@ pub enum Command {
     ToggleContinuous,
     /// An operator action on the twin (fault injection or clearing).
     Act(Action),
+    /// One more step of jam at a contact; past full severity, a seizure.
+    Jam(Contact),
     /// Clear the family of the last injected fault.
     ClearLast,
     /// Show or hide the help overlay.
@@ -91,6 +94,7 @@ pub struct App {
     scenario: Scenario,
     twin: Twin,
     live: LiveClassifier,
+    monitor: HealthMonitor,
     alarms: AlarmMonitor,
     /// Plotted signals.
     pub history: History,
@@ -126,10 +130,12 @@ impl App {
         let twin = Twin::new(scenario.config.clone());
         let live = LiveClassifier::for_twin(training, &twin);
         let alarms = AlarmMonitor::new(twin.sample_time_s());
+        let monitor = HealthMonitor::new(twin.params(), twin.sample_time_s());
         let mut app = Self {
             scenario,
             twin,
             live,
+            monitor,
             alarms,
             history: History::default(),
             profile: ProfileChoice::Scenario,
@@ -207,6 +213,14 @@ impl App {
     /// The live classifier's state.
     pub fn health(&self) -> &LiveState {
         self.live.state()
+    }
+    /// The model-based monitor's state.
+    pub fn monitor(&self) -> &MonitorState {
+        self.monitor.state()
+    }
+    /// The live verdict: the monitor fused with the k-NN.
+    pub fn verdict(&self) -> Verdict {
+        fuse(self.monitor.state(), self.live.state().prediction)
     }
     /// Class history, oldest first.
     pub fn class_history(&self) -> impl Iterator<Item = &Option<HealthClass>> {
@@ -303,6 +317,10 @@ impl App {
                 self.log(format!("continuous extend/retract cycles {what}"));
             }
             Command::Act(action) => self.act(&action),
+            Command::Jam(contact) => {
+                let action = self.jam_step(contact);
+                self.act(&action);
+            }
             Command::ClearLast => match self.last_family {
                 Some(f) => self.act(&Action::Clear(Some(f))),
                 None => self.log("nothing to clear".to_string()),
@@ -324,6 +342,27 @@ impl App {
             r.event(t, &text);
         }
         self.log(text);
+    }
+
+    /// The action one more press of a jam key asks for: a jam-onset step while the contact's
+    /// severity is below 1, a seizure once it is there.
+    fn jam_step(&self, contact: Contact) -> Action {
+        // From the schedule, not the condition: keys pressed within one step all count.
+        let t = self.twin.time_s();
+        let (mut nut, mut screw) = (0.0, 0.0);
+        for f in self.twin.faults() {
+            if let FaultKind::Jam { contact: c, severity } = f.kind {
+                let w = f.weight(t) * severity;
+                nut += if c != Contact::Screw { w } else { 0.0 };
+                screw += if c != Contact::Nut { w } else { 0.0 };
+            }
+        }
+        let now = match contact {
+            Contact::Nut => nut,
+            Contact::Screw => screw,
+            Contact::Both => f64::min(nut, screw),
+        };
+        if now >= 1.0 - 1e-9 { Action::step(FaultKind::Seizure) } else { super::keys::faults::jam(contact) }
     }
 
     fn profile_for_cycle(&self) -> (SpeedProfile, f64) {
@@ -372,6 +411,9 @@ impl App {
         self.time_offset_s += now;
         self.position_offset_m += self.last.position_m;
         self.twin = Twin::new(cfg);
+        if fresh {
+            self.monitor = HealthMonitor::new(self.twin.params(), self.twin.sample_time_s());
+        }
         self.step_debt = 0.0;
         let dir = if self.extending() { "extend" } else { "retract" };
         let what = if fresh { "restart" } else { "next cycle" };
@@ -402,6 +444,7 @@ impl App {
     fn step_once(&mut self) {
         let s = self.twin.step();
         self.live.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
+        self.monitor.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
         let t = self.time_offset_s + s.t_s;
         let flags = self.alarms.push(&s);
         for (k, up) in flags.into_iter().enumerate() {
@@ -419,7 +462,7 @@ impl App {
         }
         if t >= self.next_class_s {
             self.next_class_s = t + CLASS_PERIOD_S;
-            self.class_history.push(self.live.state().class());
+            self.class_history.push(self.verdict().classes.worst());
         }
         self.last = s;
     }

@@ -26,7 +26,8 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
             ("n / N", "ball-nut contact angle -1 / +1 deg"),
             ("s / S", "ball-screw contact angle -1 / +1 deg"),
             ("e", "efficiency -5 points"),
-            ("j / k / b", "jam ball-nut / ball-screw / both +0.2"),
+            ("j / k / b", "jam onset nut / screw / both +1/3"),
+            ("", "once at full jam: seizure, screw locked"),
             ("g", "gust: load factor x1.2"),
             ("a", "axial-force gust 3 kN for 2 s"),
             ("f", "raised Stribeck friction x1.5"),
@@ -48,8 +49,9 @@ pub mod faults {
     pub const ANGLE_STEP_DEG: f64 = 1.0;
     /// Efficiency step, percentage points.
     pub const EFFICIENCY_STEP_PCT: f64 = 5.0;
-    /// Jam severity step.
-    pub const JAM_STEP: f64 = 0.2;
+    /// Jam severity step: the first press is already a Faulty onset (0.3 or more), the third a
+    /// full jam, the fourth a seizure.
+    pub const JAM_STEP: f64 = 1.0 / 3.0;
     /// The paper's gust load factor.
     pub const GUST_FACTOR: f64 = 1.2;
     /// Axial-force gust: force (N), ramp (s), length (s).
@@ -107,9 +109,9 @@ pub fn command(key: KeyEvent) -> Option<Command> {
         KeyCode::Char('s') => act(faults::angle(Contact::Screw, -1.0)),
         KeyCode::Char('S') => act(faults::angle(Contact::Screw, 1.0)),
         KeyCode::Char('e') => act(faults::efficiency()),
-        KeyCode::Char('j') => act(faults::jam(Contact::Nut)),
-        KeyCode::Char('k') => act(faults::jam(Contact::Screw)),
-        KeyCode::Char('b') => act(faults::jam(Contact::Both)),
+        KeyCode::Char('j') => Some(Command::Jam(Contact::Nut)),
+        KeyCode::Char('k') => Some(Command::Jam(Contact::Screw)),
+        KeyCode::Char('b') => Some(Command::Jam(Contact::Both)),
         KeyCode::Char('g') => act(faults::gust()),
         KeyCode::Char('a') => act(faults::axial_gust()),
         KeyCode::Char('f') => act(faults::stribeck()),

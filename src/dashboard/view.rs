@@ -5,6 +5,7 @@ use super::history::{Point, Ring};
 use super::keys::{FOOTER, HELP};
 use crate::analysis::alarms::AlarmKind;
 use crate::health::class::HealthClass;
+use crate::health::monitor::{self, Detector};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
@@ -167,33 +168,60 @@ fn draw_mechanics(frame: &mut Frame, app: &App, area: Rect) {
 
 fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     let h = app.health();
-    let class = h.class();
+    let m = app.monitor();
+    let v = app.verdict();
+    let worst = v.classes.worst();
     let mut lines = Vec::new();
-    let name = class.map_or("- (not steady)".to_string(), |c| c.to_string().to_uppercase());
-    let mut head = vec![Span::styled(
-        format!(" {name} "),
-        Style::new().fg(Color::Black).bg(class_colour(class)).add_modifier(Modifier::BOLD),
-    )];
-    if h.outside_training {
-        head.push(Span::styled(
-            "  OUTSIDE TRAINING DATA",
-            Style::new().fg(Color::Red).add_modifier(Modifier::BOLD),
-        ));
+    let name = match v.classes.single() {
+        _ if v.classes.is_empty() => "- (not judged)".to_string(),
+        Some(c) => c.to_string().to_uppercase(),
+        // Two or three classes current cannot tell apart: in full when they fit beside the
+        // confidence, else as letters.
+        None if v.classes.label().len() + 8 <= area.width.saturating_sub(2) as usize => {
+            v.classes.label().to_uppercase()
+        }
+        None => format!("{} NOT SEPARABLE", v.classes.letters()),
+    };
+    lines.push(Line::from(vec![
+        Span::styled(
+            format!(" {name} "),
+            Style::new().fg(Color::Black).bg(class_colour(worst)).add_modifier(Modifier::BOLD),
+        ),
+        Span::raw(if v.classes.is_empty() {
+            String::new()
+        } else {
+            format!(" {:.0} %", 100.0 * v.confidence)
+        }),
+    ]));
+    lines.push(Line::styled(format!(" {}", v.reason.short()), Style::new().fg(Color::Gray)));
+    let dash = || "-".to_string();
+    let resid = m.residual_a.map_or_else(dash, |r| format!("{r:+.2} A"));
+    let z = m.z.map_or_else(dash, |z| format!("{z:.1}"));
+    lines.push(Line::raw(format!(" resid {resid}  z {z} / {:.0}", monitor::Z_EXCESS)));
+    let eta = m.efficiency_eq_pct.map_or_else(dash, |e| format!("{e:.0} %"));
+    let jam = m.jam_severity.map_or_else(dash, |j| format!("{j:.2}"));
+    lines.push(Line::raw(format!(" eta~ {eta}  jam~ {jam}")));
+    let mut det = vec![Span::raw(" ")];
+    for d in Detector::ALL {
+        let style = if m.detector(d) {
+            Style::new().fg(Color::Red).add_modifier(Modifier::BOLD)
+        } else {
+            Style::new().fg(Color::DarkGray)
+        };
+        det.push(Span::styled(d.name(), style));
+        det.push(Span::raw(" "));
     }
-    lines.push(Line::from(head));
-    let shares = h.prediction.map(|p| p.shares()).unwrap_or_default();
-    for c in HealthClass::ALL {
-        let share = shares[c.index()];
-        let bar = "#".repeat((share * 20.0).round() as usize);
-        lines.push(Line::from(vec![
-            Span::raw(format!(" {:<9} {:>4.0} % ", c.to_string(), share * 100.0)),
-            Span::styled(bar, Style::new().fg(class_colour(Some(c)))),
-        ]));
-    }
-    lines.push(Line::raw(format!(
-        " {:.0} rpm, peak Iq {:.2} A, nearest {:.2} sd",
-        h.rpm, h.peak_iq_a, h.nearest_std
-    )));
+    lines.push(Line::from(det));
+    let knn = match h.prediction {
+        Some(p) => format!(
+            " k-NN {} {:.0} %{}",
+            p.class,
+            100.0 * p.shares()[p.class.index()],
+            if h.outside_training { " (outside data)" } else { "" }
+        ),
+        None => " k-NN - (not steady)".to_string(),
+    };
+    lines.push(Line::raw(knn));
     // A value the data do not determine is shown as "-", with why, never as a number.
     let eta = h.efficiency_est_pct.map_or_else(|| "-".to_string(), |e| format!("{e:.0} %"));
     let friction = match (h.friction, h.friction_reason, h.efficiency_reason) {
@@ -218,7 +246,7 @@ fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     let mut strip_line = vec![Span::raw(" ")];
     strip_line.extend(strip);
     lines.push(Line::from(strip_line));
-    let title = format!(" Health (k-NN, last {} s) ", CLASS_HISTORY / 2);
+    let title = format!(" Health (model + k-NN, last {} s) ", CLASS_HISTORY / 2);
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 

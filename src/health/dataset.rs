@@ -13,8 +13,11 @@ use super::features::{FeatureExtractor, Features};
 use super::identify::{NotIdentified, reference_viscous_nm_s_per_rad};
 use crate::analysis::alarms::AlarmMonitor;
 use crate::analysis::reproduce::paper_cycle;
+use crate::analysis::summary::Windows;
 use crate::model::mechanics::total_inertia_kg_m2;
+use crate::model::params::Params;
 use crate::twin::Twin;
+use crate::twin::TwinConfig;
 use crate::twin::faults::{Contact, Fault, FaultKind};
 use crate::twin::sensors::SensorConfig;
 use rand_chacha::ChaCha8Rng;
@@ -353,9 +356,10 @@ fn condition_of(i: usize, cell: usize, seed: u64, speeds: Speeds, measurement: M
     }
 }
 
-/// Simulates one condition on the paper's cycle (current limit off, as the paper's drive) and
-/// extracts its features from the drive's measurements.
-pub fn simulate(c: &Condition) -> Row {
+/// A condition set up on the paper's cycle (current limit off, as the paper's drive): the
+/// twin's configuration with the unit's friction, the nominal parameters the drive believes
+/// (the condition without the unit's spread), the run length (s) and feature windows.
+pub fn setup(c: &Condition) -> (TwinConfig, Params, f64, Windows) {
     let (mut cfg, duration, windows) = paper_cycle(c.rpm);
     let p = &mut cfg.params;
     p.drive.current_limit_enabled = false;
@@ -363,6 +367,7 @@ pub fn simulate(c: &Condition) -> Row {
     p.ballscrew.contact_angle_screw_rad = c.bs_deg.to_radians();
     p.ballscrew.efficiency = c.efficiency_pct / 100.0;
     p.ballscrew.load_factor = c.load_factor;
+    let nominal = p.clone();
     let u = &c.unit;
     p.ballscrew.preload_n *= u.preload;
     for (f, viscous, breakaway) in [
@@ -388,12 +393,21 @@ pub fn simulate(c: &Condition) -> Row {
             until_s: None,
         });
     }
-    let ts = p.drive.sample_time_s();
+    let ts = cfg.params.drive.sample_time_s();
     cfg.sensors = match c.measurement {
         Measurement::Realistic => SensorConfig::realistic(ts),
         Measurement::Ideal => SensorConfig::IDEAL,
     };
     cfg.seed = c.noise_seed;
+    (cfg, nominal, duration, windows)
+}
+
+/// Simulates one condition on the paper's cycle (see [`setup`]) and extracts its features
+/// from the drive's measurements.
+pub fn simulate(c: &Condition) -> Row {
+    let (cfg, _, duration, windows) = setup(c);
+    let p = &cfg.params;
+    let ts = p.drive.sample_time_s();
     // The drive knows its motor: the nominal torque constant and inertia, not the unit's friction.
     let kt = p.motor.torque_constant_nm_per_a();
     let inertia = total_inertia_kg_m2(&p.motor, &p.ballscrew);

@@ -24,7 +24,15 @@ pub struct Condition {
     pub external_force_n: f64,
     /// Multiplier on both contacts' Stribeck fall Fs, dimensionless.
     pub stribeck_factor: f64,
+    /// Seizure: 0 free, 1 locked (a damping of [`SEIZED_DAMPING_NM_S_PER_RAD`] at the motor).
+    pub seized: f64,
 }
+
+/// A locked screw as the motor sees it, N m s/rad: a damper so stiff that the paper motor's
+/// 46 N m at its 28.7 A limit turns it at 5 mrad/s. A damper rather than a Coulomb wall
+/// because the step is implicit in it: a wall of fixed torque would make the speed chatter
+/// across zero.
+pub const SEIZED_DAMPING_NM_S_PER_RAD: f64 = 1.0e4;
 
 impl Condition {
     /// The condition the parameters describe, with no fault applied.
@@ -38,6 +46,7 @@ impl Condition {
             load_factor: p.load_factor,
             external_force_n: p.external_force_n,
             stribeck_factor: 1.0,
+            seized: 0.0,
         }
     }
 
@@ -48,6 +57,7 @@ impl Condition {
         self.jam_screw = self.jam_screw.clamp(0.0, 1.0);
         self.load_factor = self.load_factor.max(0.0);
         self.stribeck_factor = self.stribeck_factor.max(0.0);
+        self.seized = self.seized.clamp(0.0, 1.0);
         let lim = 89f64.to_radians();
         self.contact_angle_nut_rad = self.contact_angle_nut_rad.clamp(1f64.to_radians(), lim);
         self.contact_angle_screw_rad = self.contact_angle_screw_rad.clamp(1f64.to_radians(), lim);
@@ -159,6 +169,8 @@ pub struct Ballscrew {
     load_factor: f64,
     external_force_n: f64,
     regularisation_rad_s: f64,
+    /// Damping of a seizure at the motor, N m s/rad.
+    lock_nm_s_per_rad: f64,
 }
 
 impl Ballscrew {
@@ -184,6 +196,7 @@ impl Ballscrew {
             load_factor: c.load_factor,
             external_force_n: c.external_force_n,
             regularisation_rad_s: f.regularisation_speed_rad_s,
+            lock_nm_s_per_rad: c.seized * SEIZED_DAMPING_NM_S_PER_RAD,
         }
     }
 
@@ -226,9 +239,9 @@ impl Ballscrew {
         let reflect = self.load_factor * self.lead_per_rad / self.efficiency;
         let (dir, ddir) = smooth_sign(omega_m, self.regularisation_rad_s);
         let magnitude = reflect * (self.preload_drag_n + f_nut + f_screw);
-        let friction_nm = dir * magnitude;
+        let friction_nm = dir * magnitude + self.lock_nm_s_per_rad * omega_m;
         // d/dw (dir * m(|w|)) = ddir * m + |dir| * m'(|w|); the Stribeck fall makes m' negative.
-        let slope = ddir * magnitude + dir.abs() * reflect * (s_nut + s_screw);
+        let slope = ddir * magnitude + dir.abs() * reflect * (s_nut + s_screw) + self.lock_nm_s_per_rad;
         // An external force is reflected through 1/eta when the motor drives against it and
         // through eta when it back-drives the motor; blended smoothly through standstill.
         let force = self.load_factor * self.external_force_n;

@@ -6,6 +6,7 @@ use crate::analysis::alarms::AlarmKind;
 use crate::analysis::expect::{Check, Expectation, Signal, Stat, When, alarm_name};
 use crate::analysis::summary::Windows;
 use crate::health::class::HealthClass;
+use crate::health::monitor::Detector;
 use serde::Deserialize;
 
 /// One `[[expect]]` table as written.
@@ -18,6 +19,10 @@ pub(super) struct ExpectFile {
     health: Option<OneOrMany>,
     #[serde(default)]
     alarm: Option<String>,
+    #[serde(default)]
+    verdict: Option<OneOrMany>,
+    #[serde(default)]
+    detector: Option<String>,
     #[serde(default)]
     at_s: Option<f64>,
     #[serde(default)]
@@ -72,6 +77,28 @@ fn one_of(names: impl Iterator<Item = &'static str>) -> String {
     names.map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
 }
 
+/// The classes named in `field` ("healthy", "degrading", "faulty"; one or a list).
+fn classes(field: &str, names: &OneOrMany) -> Result<Vec<HealthClass>, FieldError> {
+    let names = match names {
+        OneOrMany::One(n) => std::slice::from_ref(n).to_vec(),
+        OneOrMany::Many(v) => v.clone(),
+    };
+    if names.is_empty() {
+        return err(field, "empty; one or more of \"healthy\", \"degrading\", \"faulty\"");
+    }
+    names
+        .iter()
+        .map(|n| {
+            HealthClass::ALL.into_iter().find(|c| format!("{c:?}").to_lowercase() == *n).ok_or_else(|| {
+                (
+                    field.to_string(),
+                    format!("unknown class \"{n}\"; one of \"healthy\", \"degrading\", \"faulty\""),
+                )
+            })
+        })
+        .collect()
+}
+
 /// Translates entry `e` of a run lasting `duration_s` with feature windows `windows`.
 pub(super) fn build(e: &ExpectFile, duration_s: f64, windows: &Windows) -> Result<Expectation, FieldError> {
     let when = match (e.at_s, &e.window_s) {
@@ -103,9 +130,15 @@ pub(super) fn build(e: &ExpectFile, duration_s: f64, windows: &Windows) -> Resul
         (Some(_), Some(_)) => return err("at_s", "give at_s or window_s, not both"),
         (None, None) => return err("at_s", "missing; give at_s (a time, s) or window_s ([from_s, to_s])"),
     };
-    let what = [e.signal.is_some(), e.health.is_some(), e.alarm.is_some()];
+    let what = [
+        e.signal.is_some(),
+        e.health.is_some(),
+        e.alarm.is_some(),
+        e.verdict.is_some(),
+        e.detector.is_some(),
+    ];
     if what.iter().filter(|&&b| b).count() != 1 {
-        return err("signal", "give exactly one of signal, health or alarm");
+        return err("signal", "give exactly one of signal, health, verdict, alarm or detector");
     }
     let unused = |name: &str, present: bool, kind: &str| -> Result<(), FieldError> {
         if present { err(name, format!("not used by a {kind} expectation")) } else { Ok(()) }
@@ -172,35 +205,35 @@ pub(super) fn build(e: &ExpectFile, duration_s: f64, windows: &Windows) -> Resul
         let k = signal.file_scale();
         Check::Bounds { signal, stat, min: min.map(|v| v / k), max: max.map(|v| v / k) }
     } else {
-        let kind = if e.health.is_some() { "health" } else { "alarm" };
+        let kind = if e.health.is_some() {
+            "health"
+        } else if e.verdict.is_some() {
+            "verdict"
+        } else if e.detector.is_some() {
+            "detector"
+        } else {
+            "alarm"
+        };
         unused("min", bounds_given, kind)?;
         unused("tolerance", tolerance_given, kind)?;
         unused("stat", e.stat.is_some(), kind)?;
         if let Some(h) = &e.health {
             unused("raised", e.raised.is_some(), kind)?;
-            let names = match h {
-                OneOrMany::One(n) => std::slice::from_ref(n).to_vec(),
-                OneOrMany::Many(v) => v.clone(),
+            Check::Health { any_of: classes("health", h)? }
+        } else if let Some(v) = &e.verdict {
+            unused("raised", e.raised.is_some(), kind)?;
+            Check::Verdict { within: classes("verdict", v)? }
+        } else if let Some(name) = &e.detector {
+            let Some(detector) = Detector::from_name(name) else {
+                return err(
+                    "detector",
+                    format!(
+                        "unknown detector \"{name}\"; one of {}",
+                        one_of(Detector::ALL.into_iter().map(Detector::name))
+                    ),
+                );
             };
-            if names.is_empty() {
-                return err("health", "empty; one or more of \"healthy\", \"degrading\", \"faulty\"");
-            }
-            let any_of = names
-                .iter()
-                .map(|n| {
-                    HealthClass::ALL.into_iter().find(|c| format!("{c:?}").to_lowercase() == *n).ok_or_else(
-                        || {
-                            (
-                                "health".to_string(),
-                                format!(
-                                    "unknown class \"{n}\"; one of \"healthy\", \"degrading\", \"faulty\""
-                                ),
-                            )
-                        },
-                    )
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            Check::Health { any_of }
+            Check::Detector { detector, raised: e.raised.unwrap_or(true) }
         } else {
             let name = e.alarm.as_deref().unwrap_or_default();
             let Some(kind) = AlarmKind::ALL.into_iter().find(|&k| alarm_name(k) == name) else {

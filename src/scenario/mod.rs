@@ -130,6 +130,7 @@ enum ActionName {
     Gust,
     AxialForce,
     Stribeck,
+    Seizure,
     Clear,
     ClearAll,
 }
@@ -173,6 +174,7 @@ enum FaultName {
     Gust,
     AxialForce,
     Stribeck,
+    Seizure,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -577,6 +579,7 @@ fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {
             range("factor", k, 0.0, 100.0, "(multiplier on Fs)")?;
             FaultKind::Stribeck { factor: k }
         }
+        FaultName::Seizure => FaultKind::Seizure,
     };
     Ok(Fault { kind, at_s: f.at_s, ramp_s: f.ramp_s, until_s: f.until_s })
 }
@@ -592,7 +595,7 @@ fn build_action(a: &ActionFile, duration_s: f64) -> Result<TimedAction, FieldErr
             let class = match f {
                 FaultName::ContactAngle => FaultClass::ContactAngle,
                 FaultName::EfficiencyDrop => FaultClass::EfficiencyDrop,
-                FaultName::Jam => FaultClass::Jam,
+                FaultName::Jam | FaultName::Seizure => FaultClass::Jam,
                 FaultName::Gust => FaultClass::LoadFactor,
                 FaultName::AxialForce => FaultClass::AxialForce,
                 FaultName::Stribeck => FaultClass::Stribeck,
@@ -606,6 +609,7 @@ fn build_action(a: &ActionFile, duration_s: f64) -> Result<TimedAction, FieldErr
         ActionName::Gust => FaultName::Gust,
         ActionName::AxialForce => FaultName::AxialForce,
         ActionName::Stribeck => FaultName::Stribeck,
+        ActionName::Seizure => FaultName::Seizure,
     };
     if let Some(d) = a.duration_s {
         range("duration_s", d, 0.0, duration_s, "s")?;

@@ -26,10 +26,24 @@ impl FaultClass {
         match kind {
             FaultKind::ContactAngle { .. } => FaultClass::ContactAngle,
             FaultKind::EfficiencyDrop { .. } => FaultClass::EfficiencyDrop,
-            FaultKind::Jam { .. } => FaultClass::Jam,
+            FaultKind::Jam { .. } | FaultKind::Seizure => FaultClass::Jam,
             FaultKind::LoadFactor { .. } => FaultClass::LoadFactor,
             FaultKind::AxialForce { .. } => FaultClass::AxialForce,
             FaultKind::Stribeck { .. } => FaultClass::Stribeck,
+        }
+    }
+}
+
+impl FaultClass {
+    /// The family in words, for logs.
+    pub fn label(self) -> &'static str {
+        match self {
+            FaultClass::ContactAngle => "contact-angle",
+            FaultClass::EfficiencyDrop => "efficiency",
+            FaultClass::Jam => "jam and seizure",
+            FaultClass::LoadFactor => "gust (load factor)",
+            FaultClass::AxialForce => "axial-force",
+            FaultClass::Stribeck => "Stribeck",
         }
     }
 }
@@ -71,18 +85,19 @@ impl Action {
                     }
                     FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", drop * 100.0),
                     FaultKind::Jam { contact: c, severity } => {
-                        format!("jam {} severity {severity:.2}", contact(c))
+                        format!("jam onset {} severity {severity:.2}", contact(c))
                     }
                     FaultKind::LoadFactor { factor } => format!("gust: load factor x{factor}"),
                     FaultKind::AxialForce { force_n } => format!("axial-force gust {force_n:.0} N"),
                     FaultKind::Stribeck { factor } => format!("Stribeck friction x{factor}"),
+                    FaultKind::Seizure => "seizure: screw locked".to_string(),
                 };
                 let ramp = if *ramp_s > 0.0 { format!(", ramp {ramp_s} s") } else { String::new() };
                 let dur = duration_s.map(|d| format!(", for {d} s")).unwrap_or_default();
                 format!("inject {what}{ramp}{dur}")
             }
             Action::Clear(None) => "clear all faults".to_string(),
-            Action::Clear(Some(c)) => format!("clear {c:?} faults"),
+            Action::Clear(Some(c)) => format!("clear {} faults", c.label()),
         }
     }
 }

@@ -52,6 +52,9 @@ pub enum FaultKind {
         /// Factor, dimensionless.
         factor: f64,
     },
+    /// The screw locked mechanically (balls wedged, a broken return): it holds far more torque
+    /// than the motor makes, beyond the paper's onset of jamming.
+    Seizure,
 }
 
 /// One scheduled fault.
@@ -118,6 +121,7 @@ impl Fault {
             FaultKind::LoadFactor { factor } => c.load_factor *= 1.0 + w * (factor - 1.0),
             FaultKind::AxialForce { force_n } => c.external_force_n += w * force_n,
             FaultKind::Stribeck { factor } => c.stribeck_factor *= 1.0 + w * (factor - 1.0),
+            FaultKind::Seizure => c.seized += w,
         }
     }
 

@@ -1,0 +1,113 @@
+//! `ema-twin monitor`: the health monitor's false alarms and detection delays, measured.
+
+use super::CmdResult;
+use crate::health::class::HealthClass;
+use crate::health::monitor::{Detector, MonitorState};
+use crate::health::trials::{self, Outcome};
+use std::io::Write;
+use std::process::ExitCode;
+
+fn det(first: Option<f64>) -> String {
+    first.map_or("-".to_string(), |t| format!("{:.2}", t))
+}
+
+fn f_any(s: &MonitorState, f: &dyn Fn(HealthClass) -> bool) -> bool {
+    s.verdict.classes.classes().any(f)
+}
+
+fn verdict(s: &MonitorState) -> String {
+    let v = s.verdict;
+    let jam = s.jam_severity.map_or("-".to_string(), |j| format!("{j:.2}"));
+    let eff = s.efficiency_eq_pct.map_or("-".to_string(), |e| format!("{e:.0}"));
+    format!("{} (eta~{eff} % jam~{jam})", v.classes.label())
+}
+
+/// Runs the trials and prints them.
+pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
+    eprintln!("monitor: healthy units of a {runs}-run realistic dataset (seed {seed}) ...");
+    let healthy = trials::healthy(runs, seed);
+    let grid = trials::grid();
+    eprintln!("monitor: {} fault cases ...", grid.len());
+    let faults: Vec<Outcome> = {
+        use rayon::prelude::*;
+        grid.par_iter().enumerate().map(|(i, c)| trials::fault(c, i as u64 + 1)).collect()
+    };
+    let mut out = std::io::stdout().lock();
+    if json {
+        let v = serde_json::json!({ "healthy": healthy, "faults": faults });
+        writeln!(out, "{v}")?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let false_alarms: Vec<u32> = (0..4)
+        .map(|k| healthy.iter().map(|o| o.early[k] + u32::from(o.first_s[k].is_some())).sum())
+        .collect();
+    let zmax = healthy.iter().map(|o| o.max_z).fold(0.0, f64::max);
+    let imax = healthy.iter().map(|o| o.max_innovation).fold(0.0, f64::max);
+    writeln!(out, "healthy units: {}", healthy.len())?;
+    for (k, d) in Detector::ALL.iter().enumerate() {
+        writeln!(out, "  false alarms {:8}: {}", d.name(), false_alarms[k])?;
+    }
+    writeln!(
+        out,
+        "  largest |z| of the residual: {zmax:.2} (excess threshold {})",
+        crate::health::monitor::Z_EXCESS
+    )?;
+    writeln!(
+        out,
+        "  largest |innovation|: {imax:.2} (change threshold {})",
+        crate::health::monitor::Z_CHANGE
+    )?;
+    let verdicts = |f: &dyn Fn(HealthClass) -> bool| healthy.iter().filter(|o| f_any(&o.end, f)).count();
+    writeln!(
+        out,
+        "  verdict at the end: Healthy alone {}, naming Degrading too {}, naming Faulty {}",
+        healthy.iter().filter(|o| o.end.verdict.classes.single() == Some(HealthClass::Healthy)).count(),
+        verdicts(&|c| c == HealthClass::Degrading),
+        verdicts(&|c| c == HealthClass::Faulty),
+    )?;
+    writeln!(out, "\nfaults switched in at {} s (detection delay from then, s):", trials::INJECT_S)?;
+    let mut families: Vec<String> = faults.iter().map(|o| o.case.clone()).collect();
+    families.dedup();
+    families.sort();
+    families.dedup();
+    for f in &families {
+        let of: Vec<&Outcome> = faults.iter().filter(|o| &o.case == f).collect();
+        let mut delays: Vec<f64> = of.iter().filter_map(|o| o.delay_s()).collect();
+        delays.sort_by(f64::total_cmp);
+        let median = delays.get(delays.len() / 2).copied();
+        let early: u32 = of.iter().map(|o| o.early.iter().sum::<u32>()).sum();
+        let faulty =
+            of.iter().filter(|o| o.end.verdict.classes.single() == Some(HealthClass::Faulty)).count();
+        writeln!(
+            out,
+            "  {f:24} {:3} cases, detected {:3} (within 1 s {:3}), delay median {} max {}, false alarms before {early}, Faulty at the end {faulty}",
+            of.len(),
+            delays.len(),
+            delays.iter().filter(|&&d| d <= 1.0).count(),
+            det(median),
+            det(delays.last().copied()),
+        )?;
+    }
+    let header = ["rpm", "eff", "fault", "excess", "change", "jam", "seize", "verdict on the plateau"];
+    writeln!(
+        out,
+        "\n{:>5} {:>4} {:24} {:>6} {:>6} {:>6} {:>6}  {:40} after the ramp down",
+        header[0], header[1], header[2], header[3], header[4], header[5], header[6], header[7]
+    )?;
+    for o in &faults {
+        writeln!(
+            out,
+            "{:>5} {:>4} {:24} {:>6} {:>6} {:>6} {:>6}  {:40} {}",
+            o.rpm,
+            o.efficiency_pct,
+            o.case,
+            det(o.first_s[0]),
+            det(o.first_s[1]),
+            det(o.first_s[2]),
+            det(o.first_s[3]),
+            verdict(&o.plateau),
+            verdict(&o.end)
+        )?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,766 @@
+//! The model-based health monitor: the nominal [`Reference`] beside the actuator, residuals
+//! over sliding windows, detectors with thresholds set from the realistic healthy dataset, and
+//! an identification of the excess load that says whether it is an efficiency loss (or a
+//! gust: a load scaled at every speed) or a jam (friction lifted towards breakaway, far more at
+//! low speed than at high). Allocation-free per sample. See docs/health.md.
+//!
+//! Pipeline, from what the drive measures (speed demand, measured speed, measured Iq):
+//! 1. every 1 ms the reference is evaluated at the mean measured speed;
+//! 2. every 20 ms block gives the excess load torque dT = Kt mean(Iq) - J dw/dt - expected;
+//! 3. the last [`WINDOW_BLOCKS`] valid blocks (100 ms) give the residual and its z-score
+//!    against the healthy spread, which the `excess` detector compares with its threshold;
+//! 4. the windows since the last detected change are fitted, weighted by their spread, as
+//!    dT = a T_screw + b_nut L_nut + b_screw L_screw (a free, b >= 0), the excess read as a
+//!    proportional rise a (efficiency eta0 / (1 + a), or a gust) and jam severities b; a
+//!    window the fit does not predict is a `change`, which restarts the fit;
+//! 5. a stall at the current limit is a `seizure` after [`STALL_S`].
+
+use super::class::HealthClass;
+use super::reference::{Expected, Reference};
+use crate::analysis::alarms::{STALL_S, stalled};
+use crate::model::params::Params;
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
+
+/// Reference evaluation period, s.
+const SUB_S: f64 = 0.001;
+/// Residual block, s.
+const BLOCK_S: f64 = 0.02;
+/// Blocks in the sliding residual window (100 ms).
+pub const WINDOW_BLOCKS: usize = 5;
+/// Blocks slower than this (rad/s) are not judged: the friction law's sign change at
+/// standstill makes the expected torque meaningless there.
+const MIN_SPEED_RAD_S: f64 = 15.0;
+/// Expected spread of the excess torque of a healthy unit: floor (N m) ...
+pub const SIGMA_FLOOR_NM: f64 = 0.05;
+/// ... plus this fraction of the expected screw load (unit-to-unit friction spread).
+pub const SIGMA_REL: f64 = 0.08;
+/// z-score above which the `excess` detector rises (set from the healthy dataset,
+/// docs/health.md) ...
+pub const Z_EXCESS: f64 = 3.0;
+/// ... and below which it clears.
+const Z_EXCESS_CLEAR: f64 = 2.0;
+/// Innovation, in measurement spreads, that counts as a change of condition ...
+pub const Z_CHANGE: f64 = 8.0;
+/// ... over this many consecutive windows (sliding by one block: a glitch in one block
+/// touches five windows, so three means it lasted at least three blocks).
+const CHANGE_WINDOWS: u32 = 3;
+/// Spread of a window's excess around the unit's own fit: floor (N m) plus a fraction of the
+/// expected load; what the change detector's innovations are measured in.
+pub const CHANGE_FLOOR_NM: f64 = 0.01;
+/// See [`CHANGE_FLOOR_NM`].
+pub const CHANGE_REL: f64 = 0.001;
+/// A proportional rise smaller than this after a change is read as no change.
+const SMALL_RISE: f64 = 0.01;
+/// A `change` stays shown this long, s.
+const CHANGE_HOLD_S: f64 = 2.0;
+/// Jam severity from which a jam onset is Faulty (Table 3, issue 11) ...
+pub const JAM_FAULTY: f64 = 0.3;
+/// ... and the identified severity read as one: the identification's error on the grid of
+/// docs/health.md is within 0.05.
+const JAM_FAULTY_IDENTIFIED: f64 = JAM_FAULTY - 0.05;
+/// An identified jam from this severity makes the actuator at least Degrading.
+const JAM_DEGRADING: f64 = 0.1;
+/// The fit separates proportional from jam-shaped excess only over speeds this far apart.
+const SEPARABLE_RATIO: f64 = 2.0;
+/// Weighted squared error (in squared measurement spreads) a jam term must remove to enter
+/// the fault fit.
+const MODEL_PENALTY: f64 = 25.0;
+
+/// Detectors, in index order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Detector {
+    /// The load exceeds the nominal model by more than a healthy unit's spread.
+    Excess,
+    /// The load departed from what the actuator drew before at the same speeds.
+    Change,
+    /// The identified jam severity reaches [`JAM_FAULTY`].
+    Jam,
+    /// Stalled at the current limit: the screw is locked.
+    Seizure,
+}
+
+impl Detector {
+    /// All detectors, in index order.
+    pub const ALL: [Detector; 4] = [Detector::Excess, Detector::Change, Detector::Jam, Detector::Seizure];
+
+    /// The name used in scenario files and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detector::Excess => "excess",
+            Detector::Change => "change",
+            Detector::Jam => "jam",
+            Detector::Seizure => "seizure",
+        }
+    }
+
+    /// The detector of a name.
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|d| d.name() == s)
+    }
+}
+
+/// A set of health classes: the verdict when current cannot tell them apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct ClassSet(u8);
+
+impl ClassSet {
+    /// No class (nothing judged yet).
+    pub const NONE: ClassSet = ClassSet(0);
+
+    /// The set's bits (bit i: class i of [`HealthClass::ALL`]).
+    pub fn bits(self) -> u8 {
+        self.0
+    }
+    /// The set of `bits` (see [`ClassSet::bits`]).
+    pub fn from_bits(bits: u8) -> Self {
+        ClassSet(bits & 0b111)
+    }
+    /// The set holding `c` alone.
+    pub fn of(c: HealthClass) -> Self {
+        ClassSet(1 << c.index())
+    }
+    /// This set with `c` added.
+    pub fn with(self, c: HealthClass) -> Self {
+        ClassSet(self.0 | 1 << c.index())
+    }
+    /// Whether `c` is in the set.
+    pub fn contains(self, c: HealthClass) -> bool {
+        self.0 & (1 << c.index()) != 0
+    }
+    /// The classes, healthiest first.
+    pub fn classes(self) -> impl Iterator<Item = HealthClass> {
+        HealthClass::ALL.into_iter().filter(move |&c| self.contains(c))
+    }
+    /// The one class, when the set holds exactly one.
+    pub fn single(self) -> Option<HealthClass> {
+        (self.0.count_ones() == 1).then(|| self.classes().next()).flatten()
+    }
+    /// The worst class in the set.
+    pub fn worst(self) -> Option<HealthClass> {
+        self.classes().last()
+    }
+    /// Whether no class is in the set.
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+    /// "H", "H/D", "D/F", ...; "-" when empty: for narrow displays.
+    pub fn letters(self) -> String {
+        let l: Vec<String> = self.classes().map(|c| c.letter().to_string()).collect();
+        if l.is_empty() { "-".to_string() } else { l.join("/") }
+    }
+    /// "Healthy", "Healthy or Degrading", ...; "-" when empty.
+    pub fn label(self) -> String {
+        let names: Vec<String> = self.classes().map(|c| c.to_string()).collect();
+        if names.is_empty() { "-".to_string() } else { names.join(" or ") }
+    }
+}
+
+/// Why the verdict is what it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reason {
+    /// Nothing judged yet (standstill, or no full window since the start).
+    #[default]
+    NoData,
+    /// The load is what the nominal model expects.
+    Nominal,
+    /// The load changed but stays in the healthy band: an angle offset or a small loss, which
+    /// current cannot tell from health (the paper's finding).
+    SmallChange,
+    /// The excess load is proportional to the nominal one: an efficiency loss, or a gust
+    /// (Table 10: not separable by current).
+    Proportional,
+    /// The excess load has a jam's shape.
+    Jam,
+    /// Seen at one speed only since it appeared: a jam and an efficiency loss look alike there.
+    OneSpeed,
+    /// Stalled at the current limit.
+    Seized,
+    /// The model-based monitor has judged nothing yet; the k-NN alone.
+    KnnOnly,
+}
+
+impl Reason {
+    /// At most 26 characters, for the dashboard's narrow panel.
+    pub fn short(self) -> &'static str {
+        match self {
+            Reason::NoData => "not judged yet",
+            Reason::Nominal => "as the nominal model",
+            Reason::SmallChange => "small change (angle?)",
+            Reason::Proportional => "load scaled: eff. or gust",
+            Reason::Jam => "jam shape identified",
+            Reason::OneSpeed => "one speed: jam or eff.?",
+            Reason::Seized => "seized at the limit",
+            Reason::KnnOnly => "k-NN only",
+        }
+    }
+
+    /// A few words for displays.
+    pub fn text(self) -> &'static str {
+        match self {
+            Reason::NoData => "not judged yet",
+            Reason::Nominal => "load as the nominal model",
+            Reason::SmallChange => "small change: angle offset or slight loss, not separable by current",
+            Reason::Proportional => "load scaled: efficiency loss or gust, not separable by current",
+            Reason::Jam => "friction lifted towards breakaway: jam onset",
+            Reason::OneSpeed => "seen at one speed only: jam or efficiency loss, not separable yet",
+            Reason::Seized => "stalled at the current limit: screw locked",
+            Reason::KnnOnly => "k-NN only: the model has not judged yet",
+        }
+    }
+}
+
+/// The monitor's health verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Verdict {
+    /// The classes current cannot tell apart; one class when it can.
+    pub classes: ClassSet,
+    /// Confidence in the verdict, 0-1: how far the identified condition lies inside its
+    /// class band, blended with the k-NN's vote share when the k-NN has a class.
+    pub confidence: f64,
+    /// Why.
+    pub reason: Reason,
+}
+
+/// What the monitor knows now.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct MonitorState {
+    /// Excess Iq over the nominal model in the last window, A (None: no valid window yet).
+    pub residual_a: Option<f64>,
+    /// The residual in healthy spreads.
+    pub z: Option<f64>,
+    /// Efficiency that would explain the excess as a loss, % (None: not judged).
+    pub efficiency_eq_pct: Option<f64>,
+    /// Identified jam severity (largest of the two contacts), when the fit has seen enough
+    /// speeds to tell a jam from an efficiency loss.
+    pub jam_severity: Option<f64>,
+    /// Whether the windows since the last change span enough speeds to separate the two.
+    pub separable: bool,
+    /// Proportional rise of the load identified since the last change (0.2 for a x1.2 gust).
+    pub load_rise: Option<f64>,
+    /// Latest window's departure from the unit's own fit, in measurement spreads.
+    pub innovation: f64,
+    /// Changes of condition detected so far.
+    pub changes: u32,
+    /// Detector states, in [`Detector::ALL`] order.
+    pub detectors: [bool; 4],
+    /// The verdict.
+    pub verdict: Verdict,
+}
+
+impl MonitorState {
+    /// Whether detector `d` is up.
+    pub fn detector(&self, d: Detector) -> bool {
+        self.detectors[d as usize]
+    }
+}
+
+/// Weighted least-squares sums of the fault fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Fit {
+    xtx: Matrix3<f64>,
+    xty: Vector3<f64>,
+    n: u32,
+    w_min: f64,
+    w_max: f64,
+    theta: Vector3<f64>,
+    /// Jam severity (largest contact) of the models that explain the data, 0 when none needs one.
+    jam: f64,
+}
+
+impl Fit {
+    const EMPTY: Fit = Fit {
+        xtx: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        xty: Vector3::new(0.0, 0.0, 0.0),
+        n: 0,
+        w_min: f64::INFINITY,
+        w_max: 0.0,
+        theta: Vector3::new(0.0, 0.0, 0.0),
+        jam: 0.0,
+    };
+
+    fn add(&mut self, x: &Vector3<f64>, y: f64, weight: f64, speed: f64) {
+        self.xtx += weight * x * x.transpose();
+        self.xty += weight * y * x;
+        self.n += 1;
+        self.w_min = self.w_min.min(speed);
+        self.w_max = self.w_max.max(speed);
+    }
+
+    /// Whether `speed` (rad/s) lies within the speeds fitted so far, give or take 2 %.
+    fn covers(&self, speed: f64) -> bool {
+        speed >= self.w_min / 1.02 && speed <= self.w_max * 1.02
+    }
+
+    fn separable(&self) -> bool {
+        self.n > 0 && self.w_max >= SEPARABLE_RATIO * self.w_min
+    }
+
+    /// Solves for (a, b_nut, b_screw) with a free and b >= 0, only a when not separable. The
+    /// simplest model that explains the data is kept: a jam term, and then the second one,
+    /// only when it lowers the weighted squared error by [`MODEL_PENALTY`] (overlapping
+    /// windows are correlated, so a plain F-test would take noise for a jam).
+    fn solve(&mut self) {
+        let a_only = self.xty[0] / self.xtx[(0, 0)].max(f64::MIN_POSITIVE);
+        let mut best = Vector3::new(a_only, 0.0, 0.0);
+        self.jam = 0.0;
+        if !self.separable() {
+            self.theta = best;
+            return;
+        }
+        let none = self.cost(&best);
+        let mut best_cost = none;
+        let mut candidates = [(f64::INFINITY, 0.0); 3];
+        for (k, (terms, set)) in
+            [(1.0, [true, true, false]), (1.0, [true, false, true]), (2.0, [true, true, true])]
+                .into_iter()
+                .enumerate()
+        {
+            let Some(t) = self.solve_subset(set) else { continue };
+            let c = self.cost(&t) + MODEL_PENALTY * terms;
+            candidates[k] = (c, t[1].max(t[2]));
+            if c < best_cost {
+                (best, best_cost) = (t, c);
+            }
+        }
+        self.theta = best;
+        if best_cost < none {
+            // Over the speeds of one cycle the two contacts' jam shapes are close, so the
+            // contact is uncertain but the lifted torque is not: the severity reported is the
+            // largest of the models that explain the data about as well as the best.
+            self.jam = candidates
+                .iter()
+                .filter(|(c, _)| *c <= best_cost + MODEL_PENALTY)
+                .map(|&(_, j)| j)
+                .fold(0.0, f64::max);
+        }
+    }
+
+    /// The least-squares solution with the coefficients outside `set` pinned to zero, when it
+    /// is feasible (jam terms >= 0).
+    fn solve_subset(&self, set: [bool; 3]) -> Option<Vector3<f64>> {
+        let mut m = self.xtx;
+        let mut v = self.xty;
+        for (i, on) in set.iter().enumerate() {
+            if !on {
+                // Pin the coefficient to zero: an identity row and column.
+                m.set_row(i, &nalgebra::RowVector3::zeros());
+                m.set_column(i, &Vector3::zeros());
+                m[(i, i)] = 1.0;
+                v[i] = 0.0;
+            }
+        }
+        let t = m.try_inverse()? * v;
+        (t[1] >= 0.0 && t[2] >= 0.0 && t.iter().all(|x| x.is_finite())).then_some(t)
+    }
+
+    /// Weighted squared error, up to the constant y'y.
+    fn cost(&self, t: &Vector3<f64>) -> f64 {
+        (t.transpose() * self.xtx * t)[0] - 2.0 * t.dot(&self.xty)
+    }
+}
+
+/// Table 3's class (or classes, on an edge) of an efficiency, %.
+pub fn efficiency_classes(eff_pct: f64) -> ClassSet {
+    use HealthClass::*;
+    match eff_pct {
+        e if e >= 70.0 => ClassSet::of(Healthy),
+        // Table 3 leaves 65-70 % to neither class.
+        e if e >= 65.0 => ClassSet::of(Healthy).with(Degrading),
+        e if e >= 38.0 => ClassSet::of(Degrading),
+        // Around the 35 % edge the identification's spread covers both.
+        e if e >= 32.0 => ClassSet::of(Degrading).with(Faulty),
+        _ => ClassSet::of(Faulty),
+    }
+}
+
+/// How far `eff_pct` lies inside its Table 3 band, 0-1 (1 at 5 points or more from an edge).
+fn band_confidence(eff_pct: f64) -> f64 {
+    let edges = [32.0, 38.0, 65.0, 70.0];
+    let d = edges.iter().map(|e| (eff_pct - e).abs()).fold(f64::INFINITY, f64::min);
+    (d / 5.0).clamp(0.0, 1.0)
+}
+
+/// The streaming monitor.
+#[derive(Debug, Clone)]
+pub struct HealthMonitor {
+    reference: Reference,
+    ts: f64,
+    sub_len: u32,
+    subs_per_block: u32,
+    // 1 ms accumulator.
+    in_sub: u32,
+    sub_speed: f64,
+    sub_iq: f64,
+    // 20 ms block accumulator.
+    in_block: u32,
+    block_iq: f64,
+    block_exp: Expected,
+    block_speed: f64,
+    first_speed: f64,
+    last_speed: f64,
+    block_min_speed: f64,
+    block_sign: f64,
+    block_valid: bool,
+    // Sliding window of valid blocks: (excess, screw, jam nut, jam screw, speed), signed
+    // along the motion.
+    window: [[f64; 5]; WINDOW_BLOCKS],
+    filled: usize,
+    next: usize,
+    fit: Fit,
+    change_run: u32,
+    change_until_s: f64,
+    excess_up: bool,
+    jam_possible: bool,
+    /// The last window's excess and the smaller of its two full-jam lifts, N m.
+    window_excess: (f64, f64),
+    seized: bool,
+    stall_s: f64,
+    t_s: f64,
+    state: MonitorState,
+}
+
+impl HealthMonitor {
+    /// A monitor for an actuator whose nominal parameters are `nominal`, sampled `ts` s apart.
+    pub fn new(nominal: &Params, ts: f64) -> Self {
+        let sub_len = ((SUB_S / ts).round() as u32).max(1);
+        Self {
+            reference: Reference::new(nominal),
+            ts,
+            sub_len,
+            subs_per_block: ((BLOCK_S / (f64::from(sub_len) * ts)).round() as u32).max(2),
+            in_sub: 0,
+            sub_speed: 0.0,
+            sub_iq: 0.0,
+            in_block: 0,
+            block_iq: 0.0,
+            block_exp: Expected::default(),
+            block_speed: 0.0,
+            first_speed: 0.0,
+            last_speed: 0.0,
+            block_min_speed: f64::INFINITY,
+            block_sign: 0.0,
+            block_valid: true,
+            window: [[0.0; 5]; WINDOW_BLOCKS],
+            filled: 0,
+            next: 0,
+            fit: Fit::EMPTY,
+            change_run: 0,
+            change_until_s: f64::NEG_INFINITY,
+            excess_up: false,
+            jam_possible: false,
+            window_excess: (0.0, 0.0),
+            seized: false,
+            stall_s: 0.0,
+            t_s: 0.0,
+            state: MonitorState::default(),
+        }
+    }
+
+    /// The latest state.
+    pub fn state(&self) -> &MonitorState {
+        &self.state
+    }
+
+    /// The nominal reference.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// Takes one sample: speed demand and measured speed (rad/s), measured Iq (A), and whether
+    /// the drive held the current limit.
+    #[inline]
+    pub fn push(&mut self, speed_ref: f64, speed: f64, iq: f64, current_limited: bool) {
+        self.t_s += self.ts;
+        // Seizure: at the limit while far below a demand that asks for motion.
+        // The same rule as the drive's jam alarm.
+        let stall = stalled(current_limited, speed_ref, speed);
+        self.stall_s = if stall { self.stall_s + self.ts } else { 0.0 };
+        // A locked screw stays a seizure until it turns again (a valid window clears it), not
+        // when the demand returns to zero.
+        let seized = self.stall_s >= STALL_S || (self.seized && self.filled == 0);
+        self.seized = seized;
+        if seized != self.state.detectors[Detector::Seizure as usize] {
+            self.state.detectors[Detector::Seizure as usize] = seized;
+            self.judge();
+        }
+        self.block_valid &= !current_limited;
+        self.sub_speed += speed;
+        self.sub_iq += iq;
+        self.in_sub += 1;
+        if self.in_sub == self.sub_len {
+            self.end_sub();
+        }
+    }
+
+    fn end_sub(&mut self) {
+        let n = f64::from(self.sub_len);
+        let w = self.sub_speed / n;
+        // The block's last millisecond only closes its speed span (see `end_block`).
+        if self.in_block + 1 < self.subs_per_block {
+            let e = self.reference.at(w);
+            let b = &mut self.block_exp;
+            b.screw_nm += e.screw_nm;
+            b.motor_nm += e.motor_nm;
+            b.jam_nut_nm += e.jam_nut_nm;
+            b.jam_screw_nm += e.jam_screw_nm;
+            self.block_iq += self.sub_iq / n;
+            self.block_speed += w;
+        }
+        if self.in_block == 0 {
+            self.first_speed = w;
+            self.block_sign = w.signum();
+        }
+        self.last_speed = w;
+        self.block_min_speed = self.block_min_speed.min(w.abs());
+        self.block_valid &= w.signum() == self.block_sign;
+        (self.in_sub, self.sub_speed, self.sub_iq) = (0, 0.0, 0.0);
+        self.in_block += 1;
+        if self.in_block == self.subs_per_block {
+            self.end_block();
+        }
+    }
+
+    fn end_block(&mut self) {
+        let m = f64::from(self.subs_per_block);
+        let r = &self.reference;
+        // A 1 ms mean of the measured speed (itself the angle's change over the last 1 ms) is
+        // the speed at the start of its millisecond; so the first and last means bound the
+        // block's first m - 1 milliseconds exactly, and the means of Iq and of the expected
+        // torques are taken over those, leaving the last millisecond out (n = m - 1).
+        let sub_s = f64::from(self.sub_len) * self.ts;
+        let accel = (self.last_speed - self.first_speed) / ((m - 1.0) * sub_s);
+        let m = m - 1.0;
+        let e = self.block_exp;
+        let excess =
+            r.kt_nm_per_a * self.block_iq / m - r.inertia_kg_m2 * accel - (e.screw_nm + e.motor_nm) / m;
+        let valid = self.block_valid && self.block_min_speed >= MIN_SPEED_RAD_S;
+        let s = self.block_sign;
+        let row = [
+            s * excess,
+            s * e.screw_nm / m,
+            s * e.jam_nut_nm / m,
+            s * e.jam_screw_nm / m,
+            (self.block_speed / m).abs(),
+        ];
+        (self.in_block, self.block_iq, self.block_speed) = (0, 0.0, 0.0);
+        self.block_exp = Expected::default();
+        self.block_min_speed = f64::INFINITY;
+        self.block_valid = true;
+        if !valid {
+            // A window is consecutive valid blocks: standstill, the limit or a reversal
+            // starts it afresh.
+            self.filled = 0;
+            return;
+        }
+        self.window[self.next] = row;
+        self.next = (self.next + 1) % WINDOW_BLOCKS;
+        self.filled = (self.filled + 1).min(WINDOW_BLOCKS);
+        let changed = self.filled == WINDOW_BLOCKS && self.evaluate();
+        // The fault fit takes every block, not only window means: a ramp of a few hundred
+        // milliseconds then still spans enough speeds to tell a jam from a loss. After a
+        // change it restarts from the window that showed it.
+        if changed {
+            for k in 0..WINDOW_BLOCKS {
+                let r = self.window[k];
+                self.fit_block(&r);
+            }
+        } else {
+            self.fit_block(&row);
+        }
+        self.fit.solve();
+        self.interpret();
+    }
+
+    fn fit_block(&mut self, row: &[f64; 5]) {
+        let [excess, screw, jam_nut, jam_screw, speed] = *row;
+        let own = CHANGE_FLOOR_NM + CHANGE_REL * screw.abs();
+        self.fit.add(&Vector3::new(screw, jam_nut, jam_screw), excess, own.powi(-2), speed);
+    }
+
+    /// Judges the full window: residual, excess detector, change detector. Returns whether
+    /// it saw a change (the fit is then emptied).
+    fn evaluate(&mut self) -> bool {
+        let mut mean = [0.0; 5];
+        for row in &self.window {
+            for (m, v) in mean.iter_mut().zip(row) {
+                *m += v / WINDOW_BLOCKS as f64;
+            }
+        }
+        let [excess, screw, jam_nut, jam_screw, speed] = mean;
+        let sigma = SIGMA_FLOOR_NM + SIGMA_REL * screw.abs();
+        let z = excess / sigma;
+        self.excess_up = if self.excess_up { z > Z_EXCESS_CLEAR } else { z > Z_EXCESS };
+        self.state.residual_a = Some(excess / self.reference.kt_nm_per_a);
+        self.state.z = Some(z);
+        self.window_excess = (excess, jam_nut.min(jam_screw));
+
+        let x = Vector3::new(screw, jam_nut, jam_screw);
+        // The change detector compares the actuator with itself, so its spread is the
+        // measurement's alone, not the unit-to-unit spread.
+        let own = CHANGE_FLOOR_NM + CHANGE_REL * screw.abs();
+        // A fit from one speed cannot predict another: there a misfit is news, not a change.
+        if self.fit.n > 0 && (self.fit.separable() || self.fit.covers(speed)) {
+            let innovation = (excess - x.dot(&self.fit.theta)) / own;
+            self.state.innovation = innovation;
+            self.change_run = if innovation.abs() > Z_CHANGE { self.change_run + 1 } else { 0 };
+        } else {
+            self.change_run = 0;
+        }
+        if self.change_run >= CHANGE_WINDOWS {
+            self.fit = Fit::EMPTY;
+            self.change_run = 0;
+            self.change_until_s = self.t_s + CHANGE_HOLD_S;
+            self.state.changes += 1;
+            return true;
+        }
+        false
+    }
+
+    /// Reads the fit: efficiency, jam, separability, and the verdict.
+    fn interpret(&mut self) {
+        if self.state.residual_a.is_none() {
+            return;
+        }
+        let r = &self.reference;
+        self.state.separable = self.fit.separable();
+        let a = self.fit.theta[0];
+        self.state.load_rise = Some(a);
+        // The efficiency that explains the proportional part (the whole excess at one speed).
+        let eff = 100.0 * r.efficiency / (1.0 + a).max(1e-3);
+        self.state.efficiency_eq_pct = Some(eff.min(100.0));
+        self.state.jam_severity = self.state.separable.then_some(self.fit.jam);
+        // One speed: could a jam of Faulty severity at either contact explain the excess?
+        let (excess, min_lift) = self.window_excess;
+        self.jam_possible = !self.state.separable && excess >= JAM_FAULTY_IDENTIFIED * min_lift;
+        self.judge();
+    }
+
+    /// Sets the detectors and the verdict from what is known now.
+    fn judge(&mut self) {
+        use HealthClass::*;
+        let st = &mut self.state;
+        let seized = st.detectors[Detector::Seizure as usize];
+        let jam = st.jam_severity.filter(|&s| s >= JAM_FAULTY_IDENTIFIED);
+        st.detectors[Detector::Excess as usize] = self.excess_up;
+        st.detectors[Detector::Change as usize] = self.t_s < self.change_until_s;
+        st.detectors[Detector::Jam as usize] = seized || jam.is_some();
+        st.verdict = if seized {
+            Verdict { classes: ClassSet::of(Faulty), confidence: 1.0, reason: Reason::Seized }
+        } else if let Some(sev) = jam {
+            let confidence = (0.5 + (sev - JAM_FAULTY) / 0.2).min(1.0);
+            Verdict { classes: ClassSet::of(Faulty), confidence, reason: Reason::Jam }
+        } else if let (Some(eff), Some(a)) = (st.efficiency_eq_pct, st.load_rise) {
+            let mut classes = efficiency_classes(eff);
+            let mut reason = if self.excess_up {
+                Reason::Proportional
+            } else if a.abs() < SMALL_RISE || st.changes == 0 {
+                Reason::Nominal
+            } else if classes == ClassSet::of(Healthy) {
+                Reason::SmallChange
+            } else {
+                Reason::Proportional
+            };
+            if reason == Reason::SmallChange {
+                classes = classes.with(Degrading);
+            }
+            if st.jam_severity.is_some_and(|j| j >= JAM_DEGRADING) && classes.contains(Healthy) {
+                classes = ClassSet::of(Degrading);
+                reason = Reason::Jam;
+            }
+            if self.jam_possible && (self.excess_up || st.changes > 0) {
+                classes = classes.with(Faulty);
+                reason = Reason::OneSpeed;
+            }
+            let confidence = if classes.single().is_some() { band_confidence(eff) } else { 0.5 };
+            Verdict { classes, confidence, reason }
+        } else {
+            Verdict::default()
+        };
+    }
+}
+
+/// The live verdict: the monitor's, with the k-NN's vote share blended into its confidence
+/// when the k-NN has a class; the k-NN's class alone (at half its vote share) while the
+/// monitor has judged nothing.
+pub fn fuse(monitor: &MonitorState, knn: Option<super::knn::Prediction>) -> Verdict {
+    let v = monitor.verdict;
+    let Some(p) = knn else { return v };
+    let shares = p.shares();
+    let share = shares[p.class.index()];
+    if v.classes.is_empty() {
+        return Verdict { classes: ClassSet::of(p.class), confidence: 0.5 * share, reason: Reason::KnnOnly };
+    }
+    let agree: f64 =
+        HealthClass::ALL.iter().filter(|c| v.classes.contains(**c)).map(|c| shares[c.index()]).sum();
+    Verdict { confidence: 0.5 * (v.confidence + agree), ..v }
+}
+
+/// Most verdict changes a [`MonitorReport`] keeps (a flickering trace cannot grow it without
+/// bound).
+pub const MAX_CHANGES: usize = 1000;
+
+/// A run seen through the monitor: when each detector first rose and how often, the verdict
+/// over time (its changes) and the last state.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct MonitorReport {
+    /// Per detector, in [`Detector::ALL`] order: time of the first rise, s.
+    pub first_s: [Option<f64>; 4],
+    /// Per detector: how many times it rose.
+    pub rises: [u32; 4],
+    /// (time s, verdict) at every change of the verdict's classes, up to [`MAX_CHANGES`].
+    pub verdicts: Vec<(f64, String)>,
+    /// The state at the end.
+    pub last: MonitorState,
+    #[serde(skip)]
+    was: [bool; 4],
+    #[serde(skip)]
+    classes: Option<ClassSet>,
+}
+
+impl MonitorReport {
+    /// Takes the monitor's state at time `t_s` (s) with the fused verdict `v`.
+    #[inline]
+    pub fn push(&mut self, t_s: f64, st: &MonitorState, v: &Verdict) {
+        for (k, &up) in st.detectors.iter().enumerate() {
+            if up && !self.was[k] {
+                self.rises[k] += 1;
+                self.first_s[k].get_or_insert(t_s);
+            }
+            self.was[k] = up;
+        }
+        if self.classes != Some(v.classes) && self.verdicts.len() < MAX_CHANGES {
+            self.classes = Some(v.classes);
+            self.verdicts.push((t_s, v.classes.label()));
+        }
+        self.last = *st;
+    }
+
+    /// The report as JSON: verdict, confidence, reason, detectors and the identified values.
+    pub fn to_json(&self, v: &Verdict) -> serde_json::Value {
+        let mut detectors = serde_json::Map::new();
+        for (k, d) in Detector::ALL.iter().enumerate() {
+            detectors.insert(
+                d.name().to_string(),
+                serde_json::json!({ "up": self.last.detectors[k], "first_s": self.first_s[k], "rises": self.rises[k] }),
+            );
+        }
+        let classes: Vec<String> = v.classes.classes().map(|c| c.to_string().to_lowercase()).collect();
+        serde_json::json!({
+            "verdict": v.classes.label(),
+            "classes": classes,
+            "confidence": v.confidence,
+            "reason": v.reason,
+            "reason_text": v.reason.text(),
+            "residual_a": self.last.residual_a,
+            "z": self.last.z,
+            "efficiency_eq_pct": self.last.efficiency_eq_pct,
+            "jam_severity": self.last.jam_severity,
+            "separable": self.last.separable,
+            "detectors": detectors,
+            "verdicts": self.verdicts,
+        })
+    }
+}

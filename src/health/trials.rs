@@ -1,0 +1,167 @@
+//! The monitor's trials: healthy units of the realistic dataset for false alarms, and a grid of
+//! faults switched in mid-plateau for detection delays. `ema-twin monitor` runs them and
+//! docs/health.md reports them.
+
+use super::dataset::{self, Measurement, Speeds, Subtype};
+use super::monitor::{Detector, HealthMonitor, MonitorState};
+use crate::model::params::Params;
+use crate::model::profile::paper_cycle;
+use crate::twin::faults::{Contact, Fault, FaultKind};
+use crate::twin::sensors::SensorConfig;
+use crate::twin::{Twin, TwinConfig};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// When the grid's faults are switched in, s: mid-plateau of the paper's cycle.
+pub const INJECT_S: f64 = 10.0;
+
+/// What one trial showed.
+#[derive(Debug, Clone, Serialize)]
+pub struct Outcome {
+    /// What was done.
+    pub case: String,
+    /// Demand speed, rpm.
+    pub rpm: f64,
+    /// Nominal efficiency, %.
+    pub efficiency_pct: f64,
+    /// When each detector first rose, s after the fault reached its severity (before it:
+    /// negative), in [`Detector::ALL`] order.
+    pub first_s: [Option<f64>; 4],
+    /// Detector rises before the fault (false alarms), per detector.
+    pub early: [u32; 4],
+    /// Largest |z| of the residual before the fault.
+    pub max_z: f64,
+    /// Largest |innovation| of the change detector before the fault, in its spreads.
+    pub max_innovation: f64,
+    /// State at the end of the plateau (the verdict before the ramp down) ...
+    pub plateau: MonitorState,
+    /// ... and at the end of the cycle, after the ramp down showed other speeds.
+    pub end: MonitorState,
+}
+
+impl Outcome {
+    /// The first detection after the fault: the earliest detector, s.
+    pub fn delay_s(&self) -> Option<f64> {
+        self.first_s.iter().flatten().copied().filter(|&t| t >= 0.0).reduce(f64::min)
+    }
+}
+
+/// Runs `cfg` for `duration_s` with a monitor built on `nominal`; detector rises before
+/// `fault_s` (s) count as false alarms, times are reported from `fault_s`.
+pub fn run(case: String, cfg: TwinConfig, nominal: &Params, duration_s: f64, fault_s: f64) -> Outcome {
+    let rpm = (cfg.profile.points().iter().map(|p| p.1.abs()).fold(0.0, f64::max) * 30.0
+        / std::f64::consts::PI)
+        .round();
+    let efficiency_pct = 100.0 * nominal.ballscrew.efficiency;
+    let ts = cfg.params.drive.sample_time_s();
+    let mut twin = Twin::new(cfg);
+    let mut m = HealthMonitor::new(nominal, ts);
+    let mut first_s = [None; 4];
+    let mut early = [0; 4];
+    let mut was = [false; 4];
+    let mut plateau = MonitorState::default();
+    let (mut max_z, mut max_innovation) = (0.0f64, 0.0f64);
+    let steps = (duration_s / ts).round() as u64;
+    let plateau_end_s = paper_cycle::DECEL_START_S;
+    for _ in 0..steps {
+        let s = twin.step();
+        m.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
+        let st = m.state();
+        for (k, d) in Detector::ALL.iter().enumerate() {
+            let up = st.detector(*d);
+            if up && !was[k] {
+                if s.t_s < fault_s {
+                    early[k] += 1;
+                } else if first_s[k].is_none() {
+                    first_s[k] = Some(s.t_s - fault_s);
+                }
+            }
+            was[k] = up;
+        }
+        if s.t_s < fault_s {
+            max_z = max_z.max(st.z.unwrap_or(0.0).abs());
+            max_innovation = max_innovation.max(st.innovation.abs());
+        }
+        if s.t_s < plateau_end_s {
+            plateau = *st;
+        }
+    }
+    Outcome { case, rpm, efficiency_pct, first_s, early, max_z, max_innovation, plateau, end: *m.state() }
+}
+
+/// The healthy runs of the realistic dataset (`runs` runs seeded `seed`, envelope speeds):
+/// each against its own nominal model, without the unit's friction spread.
+pub fn healthy(runs: usize, seed: u64) -> Vec<Outcome> {
+    let conds: Vec<_> = dataset::conditions(runs, seed, Speeds::Envelope, Measurement::Realistic)
+        .into_iter()
+        .filter(|c| c.subtype == Subtype::Healthy)
+        .collect();
+    conds
+        .par_iter()
+        .map(|c| {
+            let (cfg, nominal, duration, _) = dataset::setup(c);
+            let case = format!("healthy run {} (x{} load)", c.run, c.load_factor);
+            run(case, cfg, &nominal, duration, f64::INFINITY)
+        })
+        .collect()
+}
+
+/// A fault case of the grid.
+#[derive(Debug, Clone, Copy)]
+pub struct Case {
+    /// Demand speed, rpm.
+    pub rpm: f64,
+    /// Nominal efficiency, %.
+    pub efficiency_pct: f64,
+    /// The fault, switched in at [`INJECT_S`] as a step.
+    pub kind: FaultKind,
+}
+
+/// The detection grid: jam onsets (severity 0.3 and 1 at each contact), efficiency losses of
+/// 10 points and a gust, at 250-3000 rpm and 15-80 %.
+pub fn grid() -> Vec<Case> {
+    let mut v = Vec::new();
+    for rpm in [250.0, 500.0, 1500.0, 3000.0] {
+        for eff in [15.0, 25.0, 50.0, 80.0] {
+            let mut kinds = Vec::new();
+            for contact in [Contact::Nut, Contact::Screw, Contact::Both] {
+                for severity in [0.3, 1.0] {
+                    kinds.push(FaultKind::Jam { contact, severity });
+                }
+            }
+            if eff >= 25.0 {
+                kinds.push(FaultKind::EfficiencyDrop { drop: 0.1 });
+            }
+            kinds.push(FaultKind::LoadFactor { factor: 1.2 });
+            v.extend(kinds.into_iter().map(|kind| Case { rpm, efficiency_pct: eff, kind }));
+        }
+    }
+    v
+}
+
+/// Runs case `c` on the paper's cycle with realistic sensors (seed `seed`), current limit off.
+pub fn fault(c: &Case, seed: u64) -> Outcome {
+    let (mut cfg, duration, _) = crate::analysis::reproduce::paper_cycle(c.rpm);
+    cfg.params.drive.current_limit_enabled = false;
+    cfg.params.ballscrew.efficiency = c.efficiency_pct / 100.0;
+    cfg.sensors = SensorConfig::realistic(cfg.params.drive.sample_time_s());
+    cfg.seed = seed;
+    let nominal = cfg.params.clone();
+    cfg.faults.push(Fault { kind: c.kind, at_s: INJECT_S, ramp_s: 0.0, until_s: None });
+    run(describe(&c.kind), cfg, &nominal, duration, INJECT_S)
+}
+
+/// A fault in a few words.
+pub fn describe(k: &FaultKind) -> String {
+    match *k {
+        FaultKind::Jam { contact, severity } => format!("jam {contact:?} {severity}").to_lowercase(),
+        FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", 100.0 * drop),
+        FaultKind::LoadFactor { factor } => format!("gust x{factor}"),
+        FaultKind::Stribeck { factor } => format!("stribeck x{factor}"),
+        FaultKind::ContactAngle { contact, shift_rad } => {
+            format!("angle {contact:?} {:+.0} deg", shift_rad.to_degrees()).to_lowercase()
+        }
+        FaultKind::AxialForce { force_n } => format!("axial force {force_n} N"),
+        FaultKind::Seizure => "seizure".to_string(),
+    }
+}

@@ -1,0 +1,239 @@
+//! The model-based monitor against what was done to the actuator: no false alarm on the
+//! realistic healthy units, every jam onset and efficiency loss of the grid detected within
+//! 1 s and classed by Table 3, a seizure alarmed within 100 ms at any speed, and recorded
+//! traces analysed to the same verdict as the live run.
+
+use ema_twin::analysis::alarms::{AlarmKind, AlarmMonitor};
+use ema_twin::analysis::reproduce::paper_cycle;
+use ema_twin::health::class::HealthClass;
+use ema_twin::health::monitor::{Detector, HealthMonitor, JAM_FAULTY};
+use ema_twin::health::trace::{TraceAnalyser, phases_of};
+use ema_twin::health::trials;
+use ema_twin::twin::faults::{Fault, FaultKind};
+use ema_twin::twin::sensors::SensorConfig;
+use ema_twin::twin::{Sample, Twin};
+use std::process::Command;
+
+#[test]
+fn healthy_units_raise_no_detector() {
+    // A third of 150 runs: 50 units with their own friction spread, noise and gusts.
+    let healthy = trials::healthy(150, 2018);
+    assert!(healthy.len() >= 45, "{}", healthy.len());
+    for o in &healthy {
+        let raised: Vec<&str> = Detector::ALL
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| o.early[*k] > 0 || o.first_s[*k].is_some())
+            .map(|(_, d)| d.name())
+            .collect();
+        assert!(raised.is_empty(), "{}: {raised:?}", o.case);
+        // Within the thresholds with a margin, so the zero is not luck.
+        assert!(o.max_z < 0.8 * ema_twin::health::monitor::Z_EXCESS, "{}: z {}", o.case, o.max_z);
+        assert!(!o.end.verdict.classes.contains(HealthClass::Faulty), "{}", o.case);
+    }
+}
+
+#[test]
+fn the_fault_grid_is_detected_within_a_second_and_classed_by_table_3() {
+    let grid = trials::grid();
+    let outcomes: Vec<_> =
+        grid.iter().enumerate().map(|(i, c)| (c, trials::fault(c, i as u64 + 1))).collect();
+    let mut wrong = Vec::new();
+    for (c, o) in &outcomes {
+        let end = o.end.verdict.classes;
+        let label = format!("{} at {} rpm, {} %", o.case, c.rpm, c.efficiency_pct);
+        if o.early.iter().any(|&n| n > 0) {
+            wrong.push(format!("{label}: a detector rose before the fault"));
+        }
+        match c.kind {
+            FaultKind::Jam { severity, .. } => {
+                assert!(severity >= JAM_FAULTY);
+                if o.delay_s().is_none_or(|d| d > 1.0) {
+                    wrong.push(format!("{label}: detected after {:?} s", o.delay_s()));
+                }
+                if end.single() != Some(HealthClass::Faulty) {
+                    wrong.push(format!("{label}: ends {}", end.label()));
+                }
+                if o.plateau.verdict.classes.worst() != Some(HealthClass::Faulty) {
+                    wrong.push(format!(
+                        "{label}: plateau verdict {} leaves Faulty out",
+                        o.plateau.verdict.classes.label()
+                    ));
+                }
+            }
+            FaultKind::EfficiencyDrop { drop } => {
+                if o.delay_s().is_none_or(|d| d > 1.0) {
+                    wrong.push(format!("{label}: detected after {:?} s", o.delay_s()));
+                }
+                // Table 3 for the efficiency now: 15-35 % Faulty, 35-65 % Degrading, 70-80 % Healthy.
+                let now = c.efficiency_pct - 100.0 * drop;
+                let ok = match now {
+                    e if e < 35.0 => end.single() == Some(HealthClass::Faulty),
+                    e if e <= 65.0 => end.single() == Some(HealthClass::Degrading),
+                    _ => end.contains(HealthClass::Healthy) && !end.contains(HealthClass::Faulty),
+                };
+                if !ok || o.end.detector(Detector::Jam) {
+                    wrong.push(format!(
+                        "{label}: ends {} (jam {})",
+                        end.label(),
+                        o.end.detector(Detector::Jam)
+                    ));
+                }
+            }
+            FaultKind::LoadFactor { .. } => {
+                // A gust is an efficiency loss to current: never a jam once the ramp down has
+                // shown the excess at other speeds.
+                if o.end.detector(Detector::Jam) || o.first_s[Detector::Jam as usize].is_some() {
+                    wrong.push(format!("{label}: gust taken for a jam"));
+                }
+            }
+            _ => unreachable!(),
+        }
+    }
+    assert!(wrong.is_empty(), "{} of {} cases:\n{}", wrong.len(), outcomes.len(), wrong.join("\n"));
+}
+
+#[test]
+fn a_seizure_raises_the_jam_alarm_within_100_ms_at_any_speed() {
+    for rpm in [250.0, 1000.0, 2000.0, 3000.0] {
+        let (mut cfg, _, _) = paper_cycle(rpm);
+        cfg.sensors = SensorConfig::realistic(cfg.params.drive.sample_time_s());
+        cfg.faults.push(Fault { kind: FaultKind::Seizure, at_s: 10.0, ramp_s: 0.0, until_s: None });
+        let ts = cfg.params.drive.sample_time_s();
+        let mut twin = Twin::new(cfg);
+        let mut alarms = AlarmMonitor::new(ts);
+        let mut monitor = HealthMonitor::new(twin.params(), ts);
+        let (mut alarm_s, mut detector_s) = (None, None);
+        while twin.time_s() < 12.0 {
+            let s = twin.step();
+            let flags = alarms.push(&s);
+            monitor.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
+            if flags[AlarmKind::Jam.index()] {
+                assert!(s.t_s >= 10.0, "{rpm} rpm: jam alarm before the seizure at {} s", s.t_s);
+                alarm_s.get_or_insert(s.t_s - 10.0);
+            }
+            if monitor.state().detector(Detector::Seizure) {
+                detector_s.get_or_insert(s.t_s - 10.0);
+            }
+        }
+        assert!(alarm_s.is_some_and(|t| t <= 0.1), "{rpm} rpm: {alarm_s:?}");
+        assert!(detector_s.is_some_and(|t| t <= 0.1), "{rpm} rpm: {detector_s:?}");
+        assert_eq!(monitor.state().verdict.classes.single(), Some(HealthClass::Faulty));
+        // The motor is held: it turns no more than a few mrad/s.
+        let s = twin.step();
+        assert!(s.speed_rad_s.abs() < 0.05, "{rpm} rpm: {} rad/s", s.speed_rad_s);
+    }
+}
+
+/// Writes `samples` as a CSV with phase currents and the electrical angle (what a test stand
+/// logs), every `every`-th sample.
+fn phase_csv(samples: &[Sample], every: usize) -> String {
+    let mut s = String::from("time_s,theta_e_rad,ia_a,ib_a,ic_a,speed_rpm,speed_demand_rpm\n");
+    for x in samples.iter().step_by(every) {
+        let p = phases_of(x.i_dq_meas.y, x.i_dq_meas.x, x.theta_e_rad);
+        let rpm = 30.0 / std::f64::consts::PI;
+        s += &format!(
+            "{:.6},{:.9},{:.5},{:.5},{:.5},{:.4},{:.4}\n",
+            x.t_s,
+            x.theta_e_rad,
+            p.x,
+            p.y,
+            p.z,
+            x.speed_meas_rad_s * rpm,
+            x.speed_ref_rad_s * rpm
+        );
+    }
+    s
+}
+
+fn analyse(csv: &str) -> Result<ema_twin::health::trace::Analysis, String> {
+    let mut r = csv::ReaderBuilder::new().flexible(true).from_reader(csv.as_bytes());
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+    let rows = ema_twin::health::dataset::envelope_dataset();
+    let mut a = TraceAnalyser::new(&header, ema_twin::model::params::Params::default(), &rows)
+        .map_err(|e| e.to_string())?;
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        a.push(rec.position().unwrap().line(), &rec).map_err(|e| e.to_string())?;
+    }
+    a.finish().map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_recorded_phase_current_trace_gives_the_live_verdict() {
+    // A noisy 1500 rpm cycle with a screw jam onset at 10 s, logged as phase currents and
+    // angle at the control rate: the offline verdict is the live one.
+    let (mut cfg, duration, _) = paper_cycle(1500.0);
+    cfg.sensors = SensorConfig::realistic(cfg.params.drive.sample_time_s());
+    cfg.seed = 7;
+    cfg.faults.push(Fault {
+        kind: FaultKind::Jam { contact: ema_twin::twin::faults::Contact::Screw, severity: 0.4 },
+        at_s: 10.0,
+        ramp_s: 0.0,
+        until_s: None,
+    });
+    let ts = cfg.params.drive.sample_time_s();
+    let mut twin = Twin::new(cfg);
+    let mut live = HealthMonitor::new(twin.params(), ts);
+    let mut samples = Vec::new();
+    while twin.time_s() < duration {
+        let s = twin.step();
+        live.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
+        samples.push(s);
+    }
+    let a = analyse(&phase_csv(&samples, 1)).unwrap();
+    assert_eq!(a.rows as usize, samples.len());
+    assert_eq!(a.verdict.classes, live.state().verdict.classes);
+    assert_eq!(a.verdict.classes.single(), Some(HealthClass::Faulty));
+    let first = a.report.first_s[Detector::Change as usize].expect("change seen");
+    assert!((10.0..10.5).contains(&first), "{first}");
+    // Logged ten times slower (1 kHz), the trace still tells the same story.
+    let slow = analyse(&phase_csv(&samples, 10)).unwrap();
+    assert_eq!(slow.verdict.classes.single(), Some(HealthClass::Faulty));
+}
+
+#[test]
+fn garbled_traces_are_refused_with_the_line() {
+    let good = "time_s,iq_a,speed_rpm\n0.000,0.0,0\n0.001,0.1,1\n";
+    assert!(analyse(good).is_ok());
+    let e = analyse("time_s,iq_a,speed_rpm\n0.000,0.0,0\n0.001,x,1\n").unwrap_err();
+    assert!(e.contains("line 3") && e.contains("iq_a") && e.contains("not a number"), "{e}");
+    let e = analyse("time_s,iq_a,speed_rpm\n0.000,0.0,0\n0.001,0.1,1\n0.005,0.1,1\n").unwrap_err();
+    assert!(e.contains("line 4") && e.contains("evenly spaced"), "{e}");
+    let e = analyse("time_s,iq_a,speed_rpm\n0.000,0.0,0\n0.001,0.1\n").unwrap_err();
+    assert!(e.contains("line 3") && e.contains("speed_rpm"), "{e}");
+    let e = analyse("time_s,speed_rpm\n0,0\n").unwrap_err();
+    assert!(e.contains("missing current"), "{e}");
+    let e = analyse("time_s,iq_a,speed_rpm\n0.000,0.0,0\n").unwrap_err();
+    assert!(e.contains("at least two"), "{e}");
+    let e = analyse("time_s,iq_a,speed_rpm\n0.000,0.0,0\n0.001,inf,1\n").unwrap_err();
+    assert!(e.contains("not finite"), "{e}");
+}
+
+#[test]
+fn analyse_accepts_run_csv_as_it_is() {
+    let dir = std::env::temp_dir().join(format!("ema-twin-analyse-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("trace.csv");
+    let bin = env!("CARGO_BIN_EXE_ema-twin");
+    let run = Command::new(bin)
+        .args(["run", "scenarios/monitor/seizure_500rpm.toml", "--csv"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let out = Command::new(bin).arg("analyse").arg(&csv).arg("--json").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["health"]["classes"], serde_json::json!(["faulty"]), "{v}");
+    assert_eq!(v["health"]["reason"], "seized");
+    let first = v["health"]["detectors"]["seizure"]["first_s"].as_f64().unwrap();
+    assert!((10.0..10.1).contains(&first), "{first}");
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "time_s,iq_a,speed_rpm\n0,0,0\n0.001,zz,0\n").unwrap();
+    let out = Command::new(bin).arg("analyse").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.csv: line 3: field iq_a: not a number"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
