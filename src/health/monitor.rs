@@ -401,6 +401,8 @@ pub struct HealthMonitor {
     block_speed: f64,
     first_speed: f64,
     last_speed: f64,
+    /// Previous 1 ms mean speed, rad/s.
+    prev_sub_speed: f64,
     block_min_speed: f64,
     block_sign: f64,
     block_valid: bool,
@@ -440,6 +442,7 @@ impl HealthMonitor {
             block_speed: 0.0,
             first_speed: 0.0,
             last_speed: 0.0,
+            prev_sub_speed: 0.0,
             block_min_speed: f64::INFINITY,
             block_sign: 0.0,
             block_valid: true,
@@ -498,9 +501,14 @@ impl HealthMonitor {
     fn end_sub(&mut self) {
         let n = f64::from(self.sub_len);
         let w = self.sub_speed / n;
+        // The mean measured speed is the speed at the millisecond's start; the reference is
+        // taken at its middle, half a millisecond's change later, which matters on the steep
+        // Stribeck fall near standstill.
+        let w_mid = w + 0.5 * (w - self.prev_sub_speed);
+        self.prev_sub_speed = w;
         // The block's last millisecond only closes its speed span (see `end_block`).
         if self.in_block + 1 < self.subs_per_block {
-            let e = self.reference.at(w);
+            let e = self.reference.at(w_mid);
             let b = &mut self.block_exp;
             b.screw_nm += e.screw_nm;
             b.motor_nm += e.motor_nm;
