@@ -6,7 +6,7 @@ use ema_twin::dashboard::app::App;
 use ema_twin::dashboard::keys;
 use ema_twin::health::class::HealthClass::{self, *};
 use ema_twin::health::dataset::envelope_dataset;
-use ema_twin::health::monitor::{Detector, Verdict};
+use ema_twin::health::monitor::{DETECTORS, Detector, Verdict};
 use ema_twin::scenario::Scenario;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -20,7 +20,7 @@ struct Seen {
     end: Verdict,
     jam_alarm_after_s: Option<f64>,
     first_detection_s: Option<f64>,
-    detectors: [bool; 4],
+    detectors: [bool; DETECTORS],
 }
 
 fn session(keys_pressed: &str) -> Seen {
@@ -31,7 +31,7 @@ fn session(keys_pressed: &str) -> Seen {
         app.handle(cmd);
     }
     let mut jam_alarm_after_s = None;
-    let mut detectors = [false; 4];
+    let mut detectors = [false; DETECTORS];
     let mut first_detection_s = None;
     while app.cycle_time_s() < PLATEAU_S {
         app.advance(0.001);

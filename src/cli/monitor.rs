@@ -38,7 +38,7 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
         writeln!(out, "{v}")?;
         return Ok(ExitCode::SUCCESS);
     }
-    let false_alarms: Vec<u32> = (0..4)
+    let false_alarms: Vec<u32> = (0..crate::health::monitor::DETECTORS)
         .map(|k| healthy.iter().map(|o| o.early[k] + u32::from(o.first_s[k].is_some())).sum())
         .collect();
     let zmax = healthy.iter().map(|o| o.max_z).fold(0.0, f64::max);
@@ -88,16 +88,17 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
             det(delays.last().copied()),
         )?;
     }
-    let header = ["rpm", "eff", "fault", "excess", "change", "jam", "seize", "verdict on the plateau"];
+    let header =
+        ["rpm", "eff", "fault", "excess", "change", "jam", "seize", "break", "verdict on the plateau"];
     writeln!(
         out,
-        "\n{:>5} {:>4} {:24} {:>6} {:>6} {:>6} {:>6}  {:40} after the ramp down",
-        header[0], header[1], header[2], header[3], header[4], header[5], header[6], header[7]
+        "\n{:>5} {:>4} {:24} {:>6} {:>6} {:>6} {:>6} {:>6}  {:40} after the ramp down",
+        header[0], header[1], header[2], header[3], header[4], header[5], header[6], header[7], header[8]
     )?;
     for o in &faults {
         writeln!(
             out,
-            "{:>5} {:>4} {:24} {:>6} {:>6} {:>6} {:>6}  {:40} {}",
+            "{:>5} {:>4} {:24} {:>6} {:>6} {:>6} {:>6} {:>6}  {:40} {}",
             o.rpm,
             o.efficiency_pct,
             o.case,
@@ -105,6 +106,7 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
             det(o.first_s[1]),
             det(o.first_s[2]),
             det(o.first_s[3]),
+            det(o.first_s[4]),
             verdict(&o.plateau),
             verdict(&o.end)
         )?;

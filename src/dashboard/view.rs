@@ -208,7 +208,7 @@ fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
         } else {
             Style::new().fg(Color::DarkGray)
         };
-        det.push(Span::styled(d.name(), style));
+        det.push(Span::styled(d.short(), style));
         det.push(Span::raw(" "));
     }
     lines.push(Line::from(det));

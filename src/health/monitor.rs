@@ -63,6 +63,10 @@ const JAM_FAULTY_IDENTIFIED: f64 = JAM_FAULTY - 0.05;
 const JAM_DEGRADING: f64 = 0.1;
 /// The fit separates proportional from jam-shaped excess only over speeds this far apart.
 const SEPARABLE_RATIO: f64 = 2.0;
+/// A start's breakaway is judged over this long from the demand leaving zero, s.
+const START_S: f64 = 0.5;
+/// A breakaway peak this much above the first start's raises the `breakaway` detector.
+pub const BREAKAWAY_RISE: f64 = 0.08;
 /// Weighted squared error (in squared measurement spreads) a jam term must remove to enter
 /// the fault fit.
 const MODEL_PENALTY: f64 = 25.0;
@@ -79,11 +83,18 @@ pub enum Detector {
     Jam,
     /// Stalled at the current limit: the screw is locked.
     Seizure,
+    /// A start's breakaway peak exceeds the first start's, beyond what the running load's
+    /// rise explains: the Stribeck friction has risen.
+    Breakaway,
 }
+
+/// Number of detectors.
+pub const DETECTORS: usize = 5;
 
 impl Detector {
     /// All detectors, in index order.
-    pub const ALL: [Detector; 4] = [Detector::Excess, Detector::Change, Detector::Jam, Detector::Seizure];
+    pub const ALL: [Detector; DETECTORS] =
+        [Detector::Excess, Detector::Change, Detector::Jam, Detector::Seizure, Detector::Breakaway];
 
     /// The name used in scenario files and JSON.
     pub fn name(self) -> &'static str {
@@ -92,6 +103,18 @@ impl Detector {
             Detector::Change => "change",
             Detector::Jam => "jam",
             Detector::Seizure => "seizure",
+            Detector::Breakaway => "breakaway",
+        }
+    }
+
+    /// At most 5 characters, for the dashboard's narrow panel.
+    pub fn short(self) -> &'static str {
+        match self {
+            Detector::Excess => "exc",
+            Detector::Change => "chg",
+            Detector::Jam => "jam",
+            Detector::Seizure => "seize",
+            Detector::Breakaway => "brk",
         }
     }
 
@@ -178,6 +201,8 @@ pub enum Reason {
     OneSpeed,
     /// Stalled at the current limit.
     Seized,
+    /// The breakaway at a start rose beyond the running load: Stribeck friction.
+    Breakaway,
     /// The model-based monitor has judged nothing yet; the k-NN alone.
     KnnOnly,
 }
@@ -193,6 +218,7 @@ impl Reason {
             Reason::Jam => "jam shape identified",
             Reason::OneSpeed => "one speed: jam or eff.?",
             Reason::Seized => "seized at the limit",
+            Reason::Breakaway => "breakaway risen (Stribeck)",
             Reason::KnnOnly => "k-NN only",
         }
     }
@@ -207,6 +233,9 @@ impl Reason {
             Reason::Jam => "friction lifted towards breakaway: jam onset",
             Reason::OneSpeed => "seen at one speed only: jam or efficiency loss, not separable yet",
             Reason::Seized => "stalled at the current limit: screw locked",
+            Reason::Breakaway => {
+                "breakaway friction at the last start above the first's: Stribeck friction risen"
+            }
             Reason::KnnOnly => "k-NN only: the model has not judged yet",
         }
     }
@@ -242,10 +271,12 @@ pub struct MonitorState {
     pub load_rise: Option<f64>,
     /// Latest window's departure from the unit's own fit, in measurement spreads.
     pub innovation: f64,
+    /// The last start's breakaway peak over the first start's (load rise taken out).
+    pub breakaway_ratio: Option<f64>,
     /// Changes of condition detected so far.
     pub changes: u32,
     /// Detector states, in [`Detector::ALL`] order.
-    pub detectors: [bool; 4],
+    pub detectors: [bool; DETECTORS],
     /// The verdict.
     pub verdict: Verdict,
 }
@@ -416,6 +447,14 @@ pub struct HealthMonitor {
     change_until_s: f64,
     excess_up: bool,
     jam_possible: bool,
+    /// Time since the present start from standstill, s (None: not in a start).
+    start_s: Option<f64>,
+    /// The demand was zero at the last sample.
+    was_still: bool,
+    start_peak: f64,
+    start_limited: bool,
+    /// The first start's breakaway peak over (1 + a), A.
+    start_baseline: Option<f64>,
     /// The last window's excess and the smaller of its two full-jam lifts, N m.
     window_excess: (f64, f64),
     seized: bool,
@@ -454,6 +493,11 @@ impl HealthMonitor {
             change_until_s: f64::NEG_INFINITY,
             excess_up: false,
             jam_possible: false,
+            start_s: None,
+            was_still: true,
+            start_peak: 0.0,
+            start_limited: false,
+            start_baseline: None,
             window_excess: (0.0, 0.0),
             seized: false,
             stall_s: 0.0,
@@ -489,12 +533,57 @@ impl HealthMonitor {
             self.state.detectors[Detector::Seizure as usize] = seized;
             self.judge();
         }
+        self.track_start(speed_ref, iq, current_limited);
         self.block_valid &= !current_limited;
         self.sub_speed += speed;
         self.sub_iq += iq;
         self.in_sub += 1;
         if self.in_sub == self.sub_len {
             self.end_sub();
+        }
+    }
+
+    /// Follows the breakaway of each start from standstill: the largest |Iq| in the first
+    /// [`START_S`], compared with the first start's, both divided by the running load's rise
+    /// (1 + a) at the time, so that a gust or an efficiency loss, which scale the breakaway too,
+    /// do not count.
+    #[inline]
+    fn track_start(&mut self, speed_ref: f64, iq: f64, current_limited: bool) {
+        if speed_ref == 0.0 {
+            self.start_s = None;
+            self.was_still = true;
+            return;
+        }
+        let Some(since) = self.start_s.as_mut() else {
+            if self.was_still {
+                self.start_s = Some(0.0);
+                self.start_peak = 0.0;
+                self.start_limited = false;
+            }
+            self.was_still = false;
+            return;
+        };
+        *since += self.ts;
+        self.start_peak = self.start_peak.max(iq.abs());
+        self.start_limited |= current_limited;
+        if *since >= START_S {
+            self.start_s = None;
+            self.was_still = false;
+            // At the current limit the peak is the limit's, not the friction's.
+            if self.start_limited {
+                return;
+            }
+            let rise = 1.0 + self.state.load_rise.unwrap_or(0.0);
+            let peak = self.start_peak / rise.max(0.5);
+            match self.start_baseline {
+                None => self.start_baseline = Some(peak),
+                Some(b) => {
+                    let ratio = peak / b;
+                    self.state.breakaway_ratio = Some(ratio);
+                    self.state.detectors[Detector::Breakaway as usize] = ratio > 1.0 + BREAKAWAY_RISE;
+                    self.judge();
+                }
+            }
         }
     }
 
@@ -678,6 +767,10 @@ impl HealthMonitor {
                 classes = ClassSet::of(Degrading);
                 reason = Reason::Jam;
             }
+            if st.detectors[Detector::Breakaway as usize] && classes.contains(Healthy) {
+                classes = ClassSet::of(Degrading);
+                reason = Reason::Breakaway;
+            }
             if self.jam_possible && (self.excess_up || st.changes > 0) {
                 classes = classes.with(Faulty);
                 reason = Reason::OneSpeed;
@@ -715,15 +808,15 @@ pub const MAX_CHANGES: usize = 1000;
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct MonitorReport {
     /// Per detector, in [`Detector::ALL`] order: time of the first rise, s.
-    pub first_s: [Option<f64>; 4],
+    pub first_s: [Option<f64>; DETECTORS],
     /// Per detector: how many times it rose.
-    pub rises: [u32; 4],
+    pub rises: [u32; DETECTORS],
     /// (time s, verdict) at every change of the verdict's classes, up to [`MAX_CHANGES`].
     pub verdicts: Vec<(f64, String)>,
     /// The state at the end.
     pub last: MonitorState,
     #[serde(skip)]
-    was: [bool; 4],
+    was: [bool; DETECTORS],
     #[serde(skip)]
     classes: Option<ClassSet>,
 }
@@ -767,6 +860,7 @@ impl MonitorReport {
             "efficiency_eq_pct": self.last.efficiency_eq_pct,
             "jam_severity": self.last.jam_severity,
             "separable": self.last.separable,
+            "breakaway_ratio": self.last.breakaway_ratio,
             "detectors": detectors,
             "verdicts": self.verdicts,
         })

@@ -3,7 +3,7 @@
 //! docs/health.md reports them.
 
 use super::dataset::{self, Measurement, Speeds, Subtype};
-use super::monitor::{Detector, HealthMonitor, MonitorState};
+use super::monitor::{DETECTORS, Detector, HealthMonitor, MonitorState};
 use crate::model::params::Params;
 use crate::model::profile::paper_cycle;
 use crate::twin::faults::{Contact, Fault, FaultKind};
@@ -26,9 +26,9 @@ pub struct Outcome {
     pub efficiency_pct: f64,
     /// When each detector first rose, s after the fault reached its severity (before it:
     /// negative), in [`Detector::ALL`] order.
-    pub first_s: [Option<f64>; 4],
+    pub first_s: [Option<f64>; DETECTORS],
     /// Detector rises before the fault (false alarms), per detector.
-    pub early: [u32; 4],
+    pub early: [u32; DETECTORS],
     /// Largest |z| of the residual before the fault.
     pub max_z: f64,
     /// Largest |innovation| of the change detector before the fault, in its spreads.
@@ -56,9 +56,9 @@ pub fn run(case: String, cfg: TwinConfig, nominal: &Params, duration_s: f64, fau
     let ts = cfg.params.drive.sample_time_s();
     let mut twin = Twin::new(cfg);
     let mut m = HealthMonitor::new(nominal, ts);
-    let mut first_s = [None; 4];
-    let mut early = [0; 4];
-    let mut was = [false; 4];
+    let mut first_s = [None; DETECTORS];
+    let mut early = [0; DETECTORS];
+    let mut was = [false; DETECTORS];
     let mut plateau = MonitorState::default();
     let (mut max_z, mut max_innovation) = (0.0f64, 0.0f64);
     let steps = (duration_s / ts).round() as u64;
