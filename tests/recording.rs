@@ -179,6 +179,15 @@ fn the_dashboard_records_its_session() {
     assert!(classes.iter().any(|(_, c)| c == "Healthy" || c == "Degrading"), "{classes:?}");
     assert_eq!(rows(&chunks, "motor/current/iq").len(), 600, "6 s at every 100th period");
     assert!(!rows(&chunks, "health/votes").is_empty());
+    // The monitor's verdict: Healthy before the gust, a change when it arrives at 4 s.
+    let verdicts = texts(&chunks, "health/verdict");
+    assert!(verdicts.iter().any(|(t, v)| *t < 4.0 && v.starts_with("Healthy:")), "{verdicts:?}");
+    let detectors = texts(&chunks, "health/detectors");
+    assert!(
+        detectors.iter().any(|(t, d)| (4.0..4.5).contains(t) && d == "detector change raised"),
+        "{detectors:?}"
+    );
+    assert!(!rows(&chunks, "health/residual_z").is_empty());
 }
 
 #[test]

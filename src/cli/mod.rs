@@ -357,6 +357,8 @@ fn cmd_run(
             live.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
             let flags = alarms.push(s);
             r.sample(s.t_s, s, &flags, Some(live.state()));
+            let v = crate::health::monitor::fuse(monitor.state(), live.state().prediction);
+            r.monitor(s.t_s, monitor.state(), &v);
         }
     });
     let interrupted = stop.load(Ordering::Relaxed);

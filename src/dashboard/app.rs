@@ -459,6 +459,8 @@ impl App {
         self.history.record(t, &s, self.position_offset_m);
         if let Some(r) = &mut self.recorder {
             r.sample(t, &s, &flags, Some(self.live.state()));
+            let v = fuse(self.monitor.state(), self.live.state().prediction);
+            r.monitor(t, self.monitor.state(), &v);
         }
         if t >= self.next_class_s {
             self.next_class_s = t + CLASS_PERIOD_S;

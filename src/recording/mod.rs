@@ -9,6 +9,7 @@
 
 use crate::analysis::alarms::{AlarmFlags, AlarmKind};
 use crate::health::class::HealthClass;
+use crate::health::monitor::{ClassSet, DETECTORS, Detector, MonitorState, Verdict};
 use crate::health::stream::LiveState;
 use crate::twin::Sample;
 use crate::twin::actions::{Action, TimedAction};
@@ -77,6 +78,25 @@ pub struct Recorder {
     count: u64,
     class: Option<Option<HealthClass>>,
     alarms: AlarmFlags,
+    verdict: Option<ClassSet>,
+    detectors: [bool; DETECTORS],
+    monitor_count: u64,
+}
+
+/// Sets the timeline to `t_s` on first use only, so that a sample that logs nothing costs no
+/// time-setting call and everything one call logs shares one time.
+struct Stamp {
+    t_s: f64,
+    set: bool,
+}
+
+impl Stamp {
+    fn at(&mut self, rec: &RecordingStream) {
+        if !self.set {
+            rec.set_duration_secs(TIMELINE, self.t_s);
+            self.set = true;
+        }
+    }
 }
 
 const COLOURS: [[u8; 3]; 3] = [[31, 119, 180], [214, 39, 40], [44, 160, 44]];
@@ -99,8 +119,10 @@ pub fn blueprint() -> Blueprint {
         ])
         .into(),
         Horizontal::new([
-            ts("Health votes", &["health/votes"]).into(),
-            TextLogView::new("Events").with_contents(["health/class", "faults", "alarms"]).into(),
+            ts("Health votes and residual z", &["health/votes", "health/residual_z"]).into(),
+            TextLogView::new("Events")
+                .with_contents(["health/verdict", "health/detectors", "health/class", "faults", "alarms"])
+                .into(),
         ])
         .into(),
     ]))
@@ -177,6 +199,9 @@ impl Recorder {
             count: 0,
             class: None,
             alarms: [false; 4],
+            verdict: None,
+            detectors: [false; DETECTORS],
+            monitor_count: 0,
         };
         r.styles();
         for f in faults {
@@ -227,13 +252,8 @@ impl Recorder {
         let n = self.count;
         self.count += 1;
         let rec = self.rec.as_ref().expect("open until finished");
-        let mut time_set = false;
-        let mut at = |rec: &RecordingStream| {
-            if !time_set {
-                rec.set_duration_secs(TIMELINE, t_s);
-                time_set = true;
-            }
-        };
+        let mut stamp = Stamp { t_s, set: false };
+        let mut at = |rec: &RecordingStream| stamp.at(rec);
         // Events exactly when they happen.
         for (k, &up) in alarms.iter().enumerate() {
             if up != self.alarms[k] {
@@ -281,6 +301,44 @@ impl Recorder {
         let _ = rec.log("ballscrew/friction_torque", &Scalars::single(s.friction_torque_nm));
         let _ = rec.log("ballscrew/load_torque", &Scalars::single(s.load_torque_nm));
         let _ = rec.log("ballscrew/position", &Scalars::single(s.position_m));
+    }
+
+    /// Takes the health monitor's state and the fused verdict at display time `t_s` (s): the
+    /// verdict and detector changes as text when they happen, the residual's z at 10 Hz.
+    pub fn monitor(&mut self, t_s: f64, st: &MonitorState, v: &Verdict) {
+        let n = self.monitor_count;
+        self.monitor_count += 1;
+        let rec = self.rec.as_ref().expect("open until finished");
+        let mut stamp = Stamp { t_s, set: false };
+        let mut at = |rec: &RecordingStream| stamp.at(rec);
+        if self.verdict != Some(v.classes) {
+            at(rec);
+            let level = match v.classes.worst() {
+                Some(HealthClass::Healthy) => TextLogLevel::INFO,
+                Some(HealthClass::Degrading) => TextLogLevel::WARN,
+                Some(HealthClass::Faulty) => TextLogLevel::ERROR,
+                None => TextLogLevel::DEBUG,
+            };
+            let text = format!("{}: {}", v.classes.label(), v.reason.text());
+            let _ = rec.log("health/verdict", &TextLog::new(text).with_level(level));
+            self.verdict = Some(v.classes);
+        }
+        for (k, &up) in st.detectors.iter().enumerate() {
+            if up != self.detectors[k] {
+                at(rec);
+                let (text, level) =
+                    if up { ("raised", TextLogLevel::WARN) } else { ("cleared", TextLogLevel::INFO) };
+                let msg = format!("detector {} {text}", Detector::ALL[k].name());
+                let _ = rec.log("health/detectors", &TextLog::new(msg).with_level(level));
+            }
+        }
+        self.detectors = st.detectors;
+        if n.is_multiple_of(VOTES_EVERY)
+            && let Some(z) = st.z
+        {
+            at(rec);
+            let _ = rec.log("health/residual_z", &Scalars::single(z));
+        }
     }
 
     /// Flushes, closes the stream (which writes the file's footer) and renames the file into
