@@ -597,20 +597,16 @@ pub fn run_checked(
 ) -> (super::summary::Summary, Vec<Outcome>) {
     let ts = twin.sample_time_s();
     let mut checker = Checker::new(expectations, ts, end_s);
-    let mut live =
-        checker.needs_live().then(|| crate::health::stream::LiveClassifier::for_twin(training, twin));
-    let mut monitor =
-        checker.needs_monitor().then(|| crate::health::monitor::HealthMonitor::new(twin.params(), ts));
+    // The dashboard's health pipeline, when an expectation needs any of it.
+    let mut health = (checker.needs_live() || checker.needs_monitor())
+        .then(|| crate::health::pipeline::HealthPipeline::new(twin.params(), ts, training));
     let mut alarms = super::alarms::AlarmMonitor::new(ts);
     let summary = super::summary::run_until(twin, end_s, windows, stop, |s| {
         let flags = alarms.push(s);
-        if let Some(l) = &mut live {
-            l.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
+        if let Some(h) = &mut health {
+            h.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
         }
-        if let Some(m) = &mut monitor {
-            m.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
-        }
-        checker.push(s, &flags, live.as_ref().map(|l| l.state()), monitor.as_ref().map(|m| m.state()));
+        checker.push(s, &flags, health.as_ref().map(|h| h.live()), health.as_ref().map(|h| h.monitor()));
     });
     (summary, checker.finish())
 }

@@ -322,18 +322,19 @@ fn cmd_run(
     rec: &RecordArgs,
 ) -> CmdResult {
     use crate::analysis::alarms::AlarmMonitor;
-    use crate::health::stream::LiveClassifier;
     use std::sync::atomic::Ordering;
     let scenario = load_scenario(path.as_deref())?;
     let every = every.unwrap_or(scenario.output.csv_every);
     let mut twin = Twin::new(scenario.config.clone());
     let mut writer = csv_path.as_deref().map(trace::TraceCsv::create).transpose()?;
     let mut recorder = rec.start(&scenario)?;
-    // The recording carries the live health class and alarms, as the dashboard shows them.
-    let mut health = recorder.as_ref().map(|_| {
-        let rows = crate::health::dataset::envelope_dataset();
-        (LiveClassifier::for_twin(&rows, &twin), AlarmMonitor::new(twin.sample_time_s()))
-    });
+    // The health pipeline of the dashboard (k-NN and monitor against the scenario's nominal
+    // parameters); the recording carries it and the alarms, as the dashboard shows them.
+    let training = crate::health::dataset::envelope_dataset();
+    let mut health =
+        crate::health::pipeline::HealthPipeline::new(twin.params(), twin.sample_time_s(), &training);
+    let mut report = crate::health::monitor::MonitorReport::default();
+    let mut alarms = AlarmMonitor::new(twin.sample_time_s());
     // Friction identified from what the drive measures, as the health layer does.
     let p = twin.params();
     let mut features = crate::health::features::FeatureExtractor::new(
@@ -342,23 +343,19 @@ fn cmd_run(
         p.motor.torque_constant_nm_per_a(),
         crate::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew),
     );
-    // The model-based monitor against the scenario's nominal parameters.
-    let mut monitor = crate::health::monitor::HealthMonitor::new(twin.params(), twin.sample_time_s());
-    let mut report = crate::health::monitor::MonitorReport::default();
     let stop = stop_flag()?;
     let summary = run_until(&mut twin, scenario.duration_s, scenario.windows, &stop, |s| {
         features.push(s.t_s, s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
-        monitor.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
-        report.push(s.t_s, monitor.state(), &monitor.state().verdict);
+        health.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
+        let verdict = health.verdict();
+        report.push(s.t_s, health.monitor(), &verdict);
         if let Some(w) = &mut writer {
             w.row(s, every);
         }
-        if let (Some(r), Some((live, alarms))) = (&mut recorder, &mut health) {
-            live.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
+        if let Some(r) = &mut recorder {
             let flags = alarms.push(s);
-            r.sample(s.t_s, s, &flags, Some(live.state()));
-            let v = crate::health::monitor::fuse(monitor.state(), live.state().prediction);
-            r.monitor(s.t_s, monitor.state(), &v);
+            r.sample(s.t_s, s, &flags, Some(health.live()));
+            r.monitor(s.t_s, health.monitor(), &verdict);
         }
     });
     let interrupted = stop.load(Ordering::Relaxed);
@@ -385,18 +382,22 @@ fn cmd_run(
         let mut v = serde_json::to_value(&summary)?;
         v["scenario"] = serde_json::Value::String(scenario.name.clone());
         v["identification"] = serde_json::to_value(id)?;
-        v["health"] = report.to_json(&report.last.verdict);
+        v["health"] = report.to_json(&health.verdict());
         writeln!(out, "{v}")?;
     } else {
         print_summary(&mut out, &scenario, &summary)?;
         print_identification(&mut out, &id)?;
-        print_monitor(&mut out, &report)?;
+        print_monitor(&mut out, &report, &health.verdict())?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_monitor(out: &mut impl Write, r: &crate::health::monitor::MonitorReport) -> std::io::Result<()> {
-    analyse::print_verdict(out, &r.last.verdict)?;
+fn print_monitor(
+    out: &mut impl Write,
+    r: &crate::health::monitor::MonitorReport,
+    v: &crate::health::monitor::Verdict,
+) -> std::io::Result<()> {
+    analyse::print_verdict(out, v)?;
     let dash = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".to_string(), f);
     writeln!(
         out,

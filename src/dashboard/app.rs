@@ -5,8 +5,9 @@ use super::history::{History, Ring};
 use crate::analysis::alarms::{AlarmFlags, AlarmKind, AlarmMonitor};
 use crate::health::class::HealthClass;
 use crate::health::dataset::Row;
-use crate::health::monitor::{HealthMonitor, MonitorState, Verdict, fuse};
-use crate::health::stream::{LiveClassifier, LiveState};
+use crate::health::monitor::{MonitorState, Verdict};
+use crate::health::pipeline::HealthPipeline;
+use crate::health::stream::LiveState;
 use crate::model::profile::{SpeedProfile, paper_cycle};
 use crate::recording::{RecordError, Recorder};
 use crate::scenario::Scenario;
@@ -93,8 +94,9 @@ pub struct Stats {
 pub struct App {
     scenario: Scenario,
     twin: Twin,
-    live: LiveClassifier,
-    monitor: HealthMonitor,
+    health: HealthPipeline,
+    /// The pipeline as it starts, for restarts.
+    fresh_health: HealthPipeline,
     alarms: AlarmMonitor,
     /// Plotted signals.
     pub history: History,
@@ -128,14 +130,13 @@ impl App {
     /// A dashboard on `scenario`, classifying with a model trained on `training`.
     pub fn new(scenario: Scenario, training: &[Row]) -> Self {
         let twin = Twin::new(scenario.config.clone());
-        let live = LiveClassifier::for_twin(training, &twin);
+        let health = HealthPipeline::new(twin.params(), twin.sample_time_s(), training);
         let alarms = AlarmMonitor::new(twin.sample_time_s());
-        let monitor = HealthMonitor::new(twin.params(), twin.sample_time_s());
         let mut app = Self {
             scenario,
             twin,
-            live,
-            monitor,
+            fresh_health: health.clone(),
+            health,
             alarms,
             history: History::default(),
             profile: ProfileChoice::Scenario,
@@ -212,15 +213,15 @@ impl App {
     }
     /// The live classifier's state.
     pub fn health(&self) -> &LiveState {
-        self.live.state()
+        self.health.live()
     }
     /// The model-based monitor's state.
     pub fn monitor(&self) -> &MonitorState {
-        self.monitor.state()
+        self.health.monitor()
     }
     /// The live verdict: the monitor fused with the k-NN.
     pub fn verdict(&self) -> Verdict {
-        fuse(self.monitor.state(), self.live.state().prediction)
+        self.health.verdict()
     }
     /// Class history, oldest first.
     pub fn class_history(&self) -> impl Iterator<Item = &Option<HealthClass>> {
@@ -412,7 +413,7 @@ impl App {
         self.position_offset_m += self.last.position_m;
         self.twin = Twin::new(cfg);
         if fresh {
-            self.monitor = HealthMonitor::new(self.twin.params(), self.twin.sample_time_s());
+            self.health = self.fresh_health.clone();
         }
         self.step_debt = 0.0;
         let dir = if self.extending() { "extend" } else { "retract" };
@@ -443,8 +444,7 @@ impl App {
     #[inline]
     fn step_once(&mut self) {
         let s = self.twin.step();
-        self.live.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
-        self.monitor.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
+        self.health.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
         let t = self.time_offset_s + s.t_s;
         let flags = self.alarms.push(&s);
         for (k, up) in flags.into_iter().enumerate() {
@@ -458,9 +458,8 @@ impl App {
         }
         self.history.record(t, &s, self.position_offset_m);
         if let Some(r) = &mut self.recorder {
-            r.sample(t, &s, &flags, Some(self.live.state()));
-            let v = fuse(self.monitor.state(), self.live.state().prediction);
-            r.monitor(t, self.monitor.state(), &v);
+            r.sample(t, &s, &flags, Some(self.health.live()));
+            r.monitor(t, self.health.monitor(), &self.health.verdict());
         }
         if t >= self.next_class_s {
             self.next_class_s = t + CLASS_PERIOD_S;

@@ -11,6 +11,7 @@ pub mod forest;
 pub mod identify;
 pub mod knn;
 pub mod monitor;
+pub mod pipeline;
 pub mod protocol;
 pub mod queries;
 pub mod reference;

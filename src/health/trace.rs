@@ -14,10 +14,9 @@
 //! `run --csv` writes all of these but the angle and the limit flag.
 
 use super::dataset::Row;
-use super::knn::TieRule;
-use super::monitor::{HealthMonitor, MonitorReport, Verdict, fuse};
-use super::stream::{LiveClassifier, LiveState};
-use crate::model::mechanics::total_inertia_kg_m2;
+use super::monitor::{MonitorReport, Verdict};
+use super::pipeline::HealthPipeline;
+use super::stream::LiveState;
 use crate::model::params::Params;
 use crate::model::park::{park, phase_currents};
 use nalgebra::{Vector2, Vector3};
@@ -113,8 +112,7 @@ pub struct TraceAnalyser {
 
 struct Started {
     dt: f64,
-    monitor: HealthMonitor,
-    live: LiveClassifier,
+    health: HealthPipeline,
     report: MonitorReport,
 }
 
@@ -231,13 +229,9 @@ impl TraceAnalyser {
                         ),
                     });
                 }
-                let p = &self.params;
-                let kt = p.motor.torque_constant_nm_per_a();
-                let inertia = total_inertia_kg_m2(&p.motor, &p.ballscrew);
                 self.started = Some(Started {
                     dt,
-                    monitor: HealthMonitor::new(p, dt),
-                    live: LiveClassifier::new(&self.training, 5, TieRule::Smallest, dt, kt, inertia),
+                    health: HealthPipeline::new(&self.params, dt, &self.training),
                     report: MonitorReport::default(),
                 });
             }
@@ -256,9 +250,8 @@ impl TraceAnalyser {
         }
         self.last_t = t;
         if let Some(s) = &mut self.started {
-            s.monitor.push(demand, speed, iq, limited);
-            s.live.push(demand, speed, iq);
-            let st = s.monitor.state();
+            s.health.push(demand, speed, iq, limited);
+            let st = s.health.monitor();
             if st.residual_a != self.last_residual {
                 self.last_residual = st.residual_a;
                 if let (Some(r), Some(z)) = (st.residual_a, st.z) {
@@ -267,8 +260,7 @@ impl TraceAnalyser {
                     self.max_z = self.max_z.max(z.abs());
                 }
             }
-            let v = fuse(st, s.live.state().prediction);
-            s.report.push(t, st, &v);
+            s.report.push(t, st, &s.health.verdict());
         }
         Ok(())
     }
@@ -278,8 +270,8 @@ impl TraceAnalyser {
         let Some(s) = self.started else {
             return Err(header_error(format!("{} rows: a trace needs at least two", self.rows)));
         };
-        let live = *s.live.state();
-        let verdict = fuse(s.monitor.state(), live.prediction);
+        let live = *s.health.live();
+        let verdict = s.health.verdict();
         Ok(Analysis {
             rows: self.rows,
             sample_time_s: s.dt,

@@ -1,0 +1,54 @@
+//! The health pipeline every front end runs: the paper's k-NN with its features and friction
+//! identification, and the model-based monitor, fed the same measured samples and fused into
+//! one verdict. The dashboard, `run`, `check` and `analyse` all hold one of these, so a
+//! verdict means the same wherever it is shown.
+
+use super::dataset::Row;
+use super::knn::TieRule;
+use super::monitor::{HealthMonitor, MonitorState, Verdict, fuse};
+use super::stream::{LiveClassifier, LiveState};
+use crate::model::mechanics::total_inertia_kg_m2;
+use crate::model::params::Params;
+
+/// k-NN and monitor side by side.
+#[derive(Debug, Clone)]
+pub struct HealthPipeline {
+    live: LiveClassifier,
+    monitor: HealthMonitor,
+}
+
+impl HealthPipeline {
+    /// A pipeline for an actuator with nominal parameters `nominal`, sampled `ts` s apart, its
+    /// k-NN trained on `training` with the dashboard's settings (5 neighbours, MATLAB's ties).
+    pub fn new(nominal: &Params, ts: f64, training: &[Row]) -> Self {
+        let kt = nominal.motor.torque_constant_nm_per_a();
+        let inertia = total_inertia_kg_m2(&nominal.motor, &nominal.ballscrew);
+        Self {
+            live: LiveClassifier::new(training, 5, TieRule::Smallest, ts, kt, inertia),
+            monitor: HealthMonitor::new(nominal, ts),
+        }
+    }
+
+    /// Takes one sample: speed demand and measured speed (rad/s), measured Iq (A), and whether
+    /// the drive held its current limit.
+    #[inline]
+    pub fn push(&mut self, speed_ref: f64, speed: f64, iq: f64, current_limited: bool) {
+        self.live.push(speed_ref, speed, iq);
+        self.monitor.push(speed_ref, speed, iq, current_limited);
+    }
+
+    /// The k-NN's state: features, class, identified friction.
+    pub fn live(&self) -> &LiveState {
+        self.live.state()
+    }
+
+    /// The monitor's state.
+    pub fn monitor(&self) -> &MonitorState {
+        self.monitor.state()
+    }
+
+    /// The fused verdict.
+    pub fn verdict(&self) -> Verdict {
+        fuse(self.monitor.state(), self.live.state().prediction)
+    }
+}
