@@ -208,6 +208,8 @@ fn garbled_traces_are_refused_with_the_line() {
     assert!(e.contains("at least two"), "{e}");
     let e = analyse("time_s,iq_a,speed_rpm\n0.000,0.0,0\n0.001,inf,1\n").unwrap_err();
     assert!(e.contains("not finite"), "{e}");
+    let e = analyse("time_s,iq_a,speed_rpm\n0.000,0.0,0\n0.001,1e300,1\n").unwrap_err();
+    assert!(e.contains("line 3") && e.contains("iq_a") && e.contains("allowed range"), "{e}");
 }
 
 #[test]
@@ -235,5 +237,11 @@ fn analyse_accepts_run_csv_as_it_is() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.csv: line 3: field iq_a: not a number"), "{err}");
+    // Devices are refused before they are read: /dev/zero would be one endless row.
+    for dev in ["/dev/zero", "/dev/null"] {
+        let out = Command::new(bin).args(["analyse", dev]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{dev}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("not a regular file"), "{dev}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -15,10 +15,16 @@ pub fn cmd_analyse(path: &Path, scenario: Option<&Path>, json: bool) -> CmdResul
         None => crate::model::params::Params::default(),
     };
     let shown = path.display();
-    let file = std::fs::File::open(path).map_err(|e| format!("{shown}: {e}"))?;
-    if file.metadata().map(|m| m.is_dir()).unwrap_or(false) {
+    // A device or a pipe could stream forever (/dev/zero is one endless row) or block at open
+    // (a FIFO without a writer): only regular files are read, checked before opening.
+    let meta = std::fs::metadata(path).map_err(|e| format!("{shown}: {e}"))?;
+    if meta.is_dir() {
         return Err(format!("{shown}: is a folder, not a trace CSV").into());
     }
+    if !meta.is_file() {
+        return Err(format!("{shown}: not a regular file (a device or a pipe); give a trace CSV file").into());
+    }
+    let file = std::fs::File::open(path).map_err(|e| format!("{shown}: {e}"))?;
     let mut reader =
         csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(std::io::BufReader::new(file));
     let header: Vec<String> = reader

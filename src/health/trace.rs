@@ -23,6 +23,10 @@ use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
 const RPM: f64 = std::f64::consts::PI / 30.0;
+/// Largest current a row may carry, A (a kiloampere servo is far beyond any EMA).
+const MAX_A: f64 = 1e5;
+/// Largest speed a row may carry, rpm.
+const MAX_RPM: f64 = 1e6;
 /// Sample times may differ from the first step by this fraction (the CSV's 6 decimals).
 const STEP_TOLERANCE: f64 = 0.01;
 /// Iq within this of the current limit counts as limited when the trace has no flag, A (four
@@ -174,46 +178,45 @@ impl TraceAnalyser {
     /// Takes row `fields` from CSV line `line`.
     pub fn push(&mut self, line: u64, fields: &csv::StringRecord) -> Result<(), TraceError> {
         let names = &self.names;
-        let num = |i: usize| -> Result<f64, TraceError> {
+        let num = |i: usize, lo: f64, hi: f64, unit: &str| -> Result<f64, TraceError> {
             let name = names[i].as_str();
-            let raw = fields
-                .get(i)
-                .ok_or_else(|| TraceError { line: Some(line), message: format!("missing field {name}") })?;
-            let v: f64 = raw.trim().parse().map_err(|_| TraceError {
-                line: Some(line),
-                message: format!(
-                    "field {name}: not a number: {:?}",
-                    raw.chars().take(40).collect::<String>()
-                ),
-            })?;
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(TraceError { line: Some(line), message: format!("field {name}: not finite ({raw})") })
+            let bad = |message: String| TraceError { line: Some(line), message };
+            let raw = fields.get(i).ok_or_else(|| bad(format!("missing field {name}")))?;
+            let shown: String = raw.chars().take(40).filter(|c| !c.is_control()).collect();
+            let v: f64 =
+                raw.trim().parse().map_err(|_| bad(format!("field {name}: not a number: {shown:?}")))?;
+            if !v.is_finite() {
+                return Err(bad(format!("field {name}: not finite ({shown})")));
             }
+            if !(lo..=hi).contains(&v) {
+                return Err(bad(format!(
+                    "field {name}: {v:.6e} is outside the allowed range {lo:e} to {hi:e} {unit}"
+                )));
+            }
+            Ok(v)
         };
         let c = self.cols;
-        let t = num(c.time)?;
-        let speed = num(c.speed)? * RPM;
+        let t = num(c.time, -1e9, 1e9, "s")?;
+        let speed = num(c.speed, -MAX_RPM, MAX_RPM, "rpm")? * RPM;
         let demand = match c.demand {
-            Some(i) => num(i)? * RPM,
+            Some(i) => num(i, -MAX_RPM, MAX_RPM, "rpm")? * RPM,
             None => speed,
         };
         let iq = match c.current {
-            Current::Dq(i) => num(i)?,
+            Current::Dq(i) => num(i, -MAX_A, MAX_A, "A")?,
             Current::Phases(a, b, cc, th, deg) => {
-                let (ia, ib) = (num(a)?, num(b)?);
+                let (ia, ib) = (num(a, -MAX_A, MAX_A, "A")?, num(b, -MAX_A, MAX_A, "A")?);
                 let ic = match cc {
-                    Some(k) => num(k)?,
+                    Some(k) => num(k, -MAX_A, MAX_A, "A")?,
                     None => -ia - ib,
                 };
-                let theta = num(th)?;
+                let theta = num(th, -1e9, 1e9, if deg { "deg" } else { "rad" })?;
                 let theta = if deg { theta.to_radians() } else { theta };
                 park(&Vector3::new(ia, ib, ic), theta).y
             }
         };
         let limited = match c.limited {
-            Some(i) => num(i)? != 0.0,
+            Some(i) => num(i, 0.0, 1.0, "(0 or 1)")? != 0.0,
             None => iq.abs() >= self.limit_a - LIMIT_MARGIN_A,
         };
         self.rows += 1;
@@ -225,7 +228,7 @@ impl TraceAnalyser {
                     return Err(TraceError {
                         line: Some(line),
                         message: format!(
-                            "field time_s: step {dt} s from the first row; the monitor needs increasing times at most 0.1 s apart"
+                            "field time_s: step {dt:.6e} s from the first row; the monitor needs increasing times at most 0.1 s apart"
                         ),
                     });
                 }
