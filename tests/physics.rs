@@ -194,10 +194,49 @@ fn jam_with_current_limit_collapses_speed_and_raises_alarms() {
 #[test]
 fn voltage_saturation_is_reported_on_a_small_dc_link() {
     use ema_twin::analysis::summary::AlarmKind;
-    let (sum, _) = run_cycle(3000.0, vec![], |c| c.params.drive.dc_link_v = 540.0);
+    // Without field weakening 540 V cannot reach 3000 rpm: saturation, but no current-limit
+    // alarm, since the current never gets near its limit (the speed integrator holds).
+    let (sum, s) = run_cycle(3000.0, vec![], |c| {
+        c.params.drive.dc_link_v = 540.0;
+        c.params.drive.field_weakening = false;
+    });
     assert!(sum.alarms.iter().any(|a| a.kind == AlarmKind::VoltageSaturation));
+    assert!(!sum.alarms.iter().any(|a| a.kind == AlarmKind::CurrentLimit), "{:?}", sum.alarms);
+    assert!(max(&s, 2.0, 19.0, |x| x.i_dq.norm()) < 20.0);
+    assert!(mean(&s, 10.0, 18.0, |x| x.speed_rad_s) < 0.95 * 3000.0 * RPM);
+    // With it (the default) the same link holds 3000 rpm with a negative d-current.
+    let (sum, s) = run_cycle(3000.0, vec![], |c| c.params.drive.dc_link_v = 540.0);
+    assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
+    assert!((mean(&s, 10.0, 18.0, |x| x.speed_rad_s) - 3000.0 * RPM).abs() < 0.01);
+    assert!(mean(&s, 10.0, 18.0, |x| x.i_dq.x) < -5.0);
     let (sum, _) = run_cycle(3000.0, vec![], |_| {});
     assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
+}
+
+#[test]
+fn field_weakening_settles_on_the_voltage_ellipse() {
+    // The paper motor on 600 V at a steady 3000 rpm: field weakening must hold |v| at the
+    // margin, 0.95 x 600 / sqrt(3) = 329.1 V. Solving the steady dq equations (4)-(5) for id at
+    // the twin's own iq by hand gives the d-current it must settle at.
+    let (sum, s) = run_cycle(3000.0, vec![], |c| c.params.drive.dc_link_v = 600.0);
+    assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
+    let id = mean(&s, 10.0, 18.0, |x| x.i_dq.x);
+    let iq = mean(&s, 10.0, 18.0, |x| x.i_dq.y);
+    let (r, l, psi, we) = (1.1, 7.4e-3, 0.355556, 3.0 * 3000.0 * RPM);
+    let target = 0.95 * 600.0 / 3f64.sqrt();
+    // |v|^2 = (R id - we L iq)^2 + (R iq + we (psi + L id))^2 = target^2, a quadratic in id.
+    let (a1, b1) = (r, -we * l * iq);
+    let (a2, b2) = (we * l, r * iq + we * psi);
+    let (qa, qb, qc) = (a1 * a1 + a2 * a2, 2.0 * (a1 * b1 + a2 * b2), b1 * b1 + b2 * b2 - target * target);
+    let hand = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+    assert!((id - hand).abs() < 0.01 * hand.abs(), "id {id} A, by hand {hand} A");
+    assert!((-3.6..-3.4).contains(&id), "{id}");
+    // The speed and the torque are the 1100 V run's: field weakening costs no tracking.
+    let (_, base) = run_cycle(3000.0, vec![], |_| {});
+    assert!((iq - mean(&base, 10.0, 18.0, |x| x.i_dq.y)).abs() < 1e-3);
+    let speed_diff =
+        s.iter().zip(&base).map(|(a, b)| (a.speed_rad_s - b.speed_rad_s).abs()).fold(0.0, f64::max);
+    assert!(speed_diff < 0.01, "{speed_diff} rad/s");
 }
 
 #[test]

@@ -57,7 +57,21 @@ pub struct Foc {
     ts: f64,
     current_limit_a: f64,
     voltage_limit_v: f64,
+    /// Field weakening on.
+    field_weakening: bool,
+    /// Voltage field weakening regulates to, V.
+    fw_voltage_v: f64,
+    /// d-current reference, A (<= 0; the field-weakening integrator).
+    pub id_ref_a: f64,
 }
+
+/// Fraction of the current limit the measured current must reach for the limit to count.
+const LIMIT_REACHED: f64 = 0.95;
+/// Field-weakening loop bandwidth, rad/s: a decade under the current loops, a little above the
+/// speed loop, so the d-current settles before the speed loop notices the lost voltage.
+const FW_BANDWIDTH_RAD_S: f64 = 200.0;
+/// Electrical speed below which the field-weakening gain stops growing, rad/s.
+const FW_MIN_SPEED_RAD_S: f64 = 50.0;
 
 impl Foc {
     /// Tuning rule: current PIs cancel the winding pole (Kp = L wc, Ki = R wc) for a first-order
@@ -76,24 +90,33 @@ impl Foc {
             ts: drive.sample_time_s(),
             current_limit_a: drive.effective_current_limit_a(),
             voltage_limit_v: drive.voltage_limit_v(),
+            field_weakening: drive.field_weakening,
+            fw_voltage_v: drive.voltage_margin * drive.voltage_limit_v(),
+            id_ref_a: 0.0,
         }
     }
 
     /// One control period: speed reference and measured speed (mechanical, rad/s), measured dq
-    /// currents (A) and electrical speed (rad/s) in, the voltage to apply out. id* = 0.
+    /// currents (A) and electrical speed (rad/s) in, the voltage to apply out.
+    ///
+    /// id* is 0 below base speed. Above it, field weakening integrates the voltage's excess
+    /// over `voltage_margin` x the limit into a negative id* (voltage feedback, the scheme of
+    /// most servo drives), and the q-current limit shrinks to what the current circle leaves.
+    /// Anti-windup runs through the cascade: the current PIs hold while the voltage saturates,
+    /// and so does the speed PI, which would otherwise wind up against a voltage it cannot get.
     #[inline]
     pub fn step(&mut self, speed_ref: f64, speed: f64, i_dq: &Vector2<f64>, omega_e: f64) -> Command {
-        let lim = self.current_limit_a;
+        let id_ref = self.id_ref_a;
+        let lim = (self.current_limit_a * self.current_limit_a - id_ref * id_ref).max(0.0).sqrt();
         let (iq_raw, speed_int) = self.speed.propose(speed_ref - speed, self.ts);
-        let current_limited = iq_raw.abs() > lim;
         let iq_ref = iq_raw.clamp(-lim, lim);
-        // Conditional integration: hold the integrator while the limit is pushing against it.
-        if !current_limited || (iq_raw - iq_ref) * (speed_ref - speed) < 0.0 {
-            self.speed.integral = speed_int;
-        }
+        // The limit is reached when the loop asks for more and the current is there: under a
+        // voltage limit the loop may ask for more than the current it can get, which is not
+        // the current limit's doing.
+        let current_limited = iq_raw.abs() > lim && i_dq.norm() >= LIMIT_REACHED * self.current_limit_a;
 
         let m = &self.motor;
-        let (ed, eq) = (-i_dq.x, iq_ref - i_dq.y);
+        let (ed, eq) = (id_ref - i_dq.x, iq_ref - i_dq.y);
         let (ud, d_int) = self.d.propose(ed, self.ts);
         let (uq, q_int) = self.q.propose(eq, self.ts);
         // Decoupling feed-forward of the rotational EMF terms of equations (4)-(5).
@@ -107,6 +130,22 @@ impl Foc {
             self.q.integral = q_int;
             v
         };
+        // Conditional integration of the speed PI: hold it while the current limit or the
+        // voltage limit is pushing against it.
+        let pushing = (iq_raw - iq_ref) * (speed_ref - speed) > 0.0
+            || (voltage_saturated && iq_ref * (speed_ref - speed) > 0.0);
+        if !pushing {
+            self.speed.integral = speed_int;
+        }
+        if self.field_weakening {
+            // d|v|/d id is about we Ld at speed: this gain gives the loop FW_BANDWIDTH_RAD_S.
+            let gain = FW_BANDWIDTH_RAD_S / (omega_e.abs().max(FW_MIN_SPEED_RAD_S) * m.ld_h);
+            let id = id_ref + gain * self.ts * (self.fw_voltage_v - norm);
+            // Never magnetising, never beyond the current limit (or the flux it takes to
+            // cancel the magnet, past which weakening only costs current).
+            let deepest = (m.flux_wb / m.ld_h).min(self.current_limit_a);
+            self.id_ref_a = id.clamp(-deepest, 0.0);
+        }
         Command { v_dq, iq_ref_a: iq_ref, current_limited, voltage_saturated }
     }
 }
@@ -135,10 +174,15 @@ mod tests {
         let mut f = foc();
         let mut last = 0.0;
         for _ in 0..1000 {
-            let c = f.step(1000.0, 0.0, &Vector2::zeros(), 0.0);
+            // The current is at the limit: the limit is reached.
+            let c = f.step(1000.0, 0.0, &Vector2::new(0.0, 28.7), 0.0);
             assert!(c.current_limited && (c.iq_ref_a - 28.7).abs() < 1e-12);
             last = f.speed.integral;
         }
+        // Asking for more while the current is far below the limit clamps the reference but
+        // does not count as the limit reached.
+        let c = f.step(1000.0, 0.0, &Vector2::new(0.0, 5.0), 0.0);
+        assert!(!c.current_limited && (c.iq_ref_a - 28.7).abs() < 1e-12);
         // Without anti-windup the integral would be ki x 0.1 s x 1000 rad/s = 2156 A.
         assert!(last < 30.0, "integrator wound up to {last}");
     }

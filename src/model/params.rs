@@ -99,6 +99,11 @@ pub struct DriveParams {
     pub speed_bandwidth_rad_s: f64,
     /// Speed PI zero as a fraction of the speed bandwidth (dimensionless).
     pub speed_pi_zero_ratio: f64,
+    /// Field weakening: a negative d-current that keeps the voltage inside the inverter's
+    /// limit above base speed (voltage feedback); off keeps id* = 0.
+    pub field_weakening: bool,
+    /// Fraction of the voltage limit field weakening regulates to, dimensionless.
+    pub voltage_margin: f64,
 }
 
 impl DriveParams {

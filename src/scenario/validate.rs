@@ -80,6 +80,7 @@ pub fn param_ranges(p: &Params) -> Vec<ParamRange> {
         "rad/s (up to current bandwidth / 4)",
     );
     add("drive.speed_pi_zero_ratio", d.speed_pi_zero_ratio, 0.01, 1.0, "(fraction of the speed bandwidth)");
+    add("drive.voltage_margin", d.voltage_margin, 0.5, 1.0, "(fraction of the voltage limit)");
     let b = &p.ballscrew;
     add("ballscrew.lead_m", b.lead_m, 1e-4, 0.1, "m");
     add("ballscrew.length_m", b.length_m, 0.01, 10.0, "m");
