@@ -60,7 +60,7 @@ fn csv_is_complete_and_decimated() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next().unwrap().split(',').count(), 12);
+    assert_eq!(lines.next().unwrap().split(',').count(), 21);
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 200_000 / 100, "20 s at 10 kHz, one row in 100");
     assert!((rows[1][0] - 0.01).abs() < 1e-9);
@@ -68,6 +68,15 @@ fn csv_is_complete_and_decimated() {
     for r in &rows {
         assert!((r[6] + r[7] + r[8]).abs() < 1e-3);
         assert_eq!(r[2], r[3]);
+        // On the plateau the power columns balance row by row: input = copper loss +
+        // mechanical (the stored magnetic energy only changes in transients, where
+        // tests/physics.rs checks the integrated balance).
+        let (p_in, p_cu, p_mech) = (r[17], r[18], r[19]);
+        if (3.0..9.9).contains(&r[0]) || (12.0..18.9).contains(&r[0]) {
+            assert!((p_in - p_cu - p_mech).abs() < 1e-3 * p_in.abs() + 0.01, "{r:?}");
+        }
+        // Te = Kt Iq with Ld = Lq.
+        assert!((r[15] - 1.6 * r[5]).abs() < 1e-3 + 1e-4 * r[15].abs(), "{r:?}");
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
 }

@@ -271,3 +271,21 @@ fn injecting_mid_run_equals_scheduling() {
     }
     assert!(late == scheduled, "an injection at the current time acts at once");
 }
+
+#[test]
+fn electrical_input_is_copper_loss_plus_mechanical_power_plus_stored_energy() {
+    // Over the start-up ramp (currents and speed changing fast) and over the plateau: the
+    // energy into the windings, integrated sample by sample, equals the copper loss plus the
+    // shaft work plus the change of magnetic energy within 0.5 %.
+    let (_, s) = run_cycle(3000.0, vec![], |c| c.params.drive.dc_link_v = 600.0);
+    let ts = s[1].t_s - s[0].t_s;
+    for (a, b) in [(0.9, 2.5), (5.0, 15.0), (18.9, 20.0)] {
+        let w: Vec<_> = s.iter().filter(|x| x.t_s >= a && x.t_s < b).collect();
+        let e_in: f64 = w.iter().map(|x| x.input_power_w * ts).sum();
+        let e_out: f64 = w.iter().map(|x| (x.copper_loss_w + x.mech_power_w) * ts).sum();
+        let stored = w.last().unwrap().stored_energy_j - w[0].stored_energy_j;
+        let err = (e_in - e_out - stored).abs() / e_in.abs().max(e_out.abs());
+        println!("{a}-{b} s: in {e_in:.3} J, out {e_out:.3} J, stored {stored:.5} J, error {err:.2e}");
+        assert!(err < 0.005, "{a}-{b} s: in {e_in} J, out {e_out} J, stored {stored} J: {err}");
+    }
+}

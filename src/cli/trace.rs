@@ -8,7 +8,7 @@ use std::path::Path;
 const RAD_S_TO_RPM: f64 = 30.0 / std::f64::consts::PI;
 
 /// Columns, with units.
-pub const HEADER: &str = "time_s,speed_demand_rpm,speed_rpm,speed_meas_rpm,id_a,iq_a,ia_a,ib_a,ic_a,friction_torque_nm,load_torque_nm,position_m";
+pub const HEADER: &str = "time_s,speed_demand_rpm,speed_rpm,speed_meas_rpm,id_a,iq_a,ia_a,ib_a,ic_a,friction_torque_nm,load_torque_nm,position_m,vd_v,vq_v,iq_ref_a,torque_nm,motor_viscous_nm,input_power_w,copper_loss_w,mech_power_w,stored_energy_j";
 
 /// A trace CSV being written.
 pub struct TraceCsv {
@@ -36,7 +36,7 @@ impl TraceCsv {
         let abc = s.phase_currents();
         let r = writeln!(
             self.file,
-            "{:.6},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.7}",
+            "{:.6},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.7},{:.4},{:.4},{:.5},{:.5},{:.5},{:.4},{:.4},{:.4},{:.7}",
             s.t_s,
             s.speed_ref_rad_s * RAD_S_TO_RPM,
             s.speed_rad_s * RAD_S_TO_RPM,
@@ -48,7 +48,16 @@ impl TraceCsv {
             abc.z,
             s.friction_torque_nm,
             s.load_torque_nm,
-            s.position_m
+            s.position_m,
+            s.v_dq.x,
+            s.v_dq.y,
+            s.iq_ref_a,
+            s.torque_nm,
+            s.motor_viscous_nm,
+            s.input_power_w,
+            s.copper_loss_w,
+            s.mech_power_w,
+            s.stored_energy_j
         );
         if let Err(e) = r {
             self.error = Some(e);

@@ -106,6 +106,26 @@ impl Pmsm {
         1.5 * self.pole_pairs * (self.flux_wb * i.y + (self.ld_h - self.lq_h) * i.x * i.y)
     }
 
+    /// Electrical power into the windings at voltage `v` and currents `i`, W: 1.5 (vd id + vq iq)
+    /// in the amplitude-invariant frame.
+    #[inline]
+    pub fn input_power_w(&self, v: &Vector2<f64>, i: &Vector2<f64>) -> f64 {
+        1.5 * v.dot(i)
+    }
+
+    /// Copper loss at currents `i`, W: 1.5 Rs |i|^2.
+    #[inline]
+    pub fn copper_loss_w(&self, i: &Vector2<f64>) -> f64 {
+        1.5 * self.rs_ohm * i.norm_squared()
+    }
+
+    /// Magnetic energy stored in the winding inductances at currents `i`, J: 0.75 (Ld id^2 +
+    /// Lq iq^2), so that input power = copper loss + Te wm + its rate of change.
+    #[inline]
+    pub fn stored_energy_j(&self, i: &Vector2<f64>) -> f64 {
+        0.75 * (self.ld_h * i.x * i.x + self.lq_h * i.y * i.y)
+    }
+
     /// Steady-state dq voltages for currents `i` at electrical speed `omega_e`, V.
     pub fn steady_voltage(&self, i: &Vector2<f64>, omega_e: f64) -> Vector2<f64> {
         Vector2::new(

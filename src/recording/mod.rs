@@ -108,14 +108,18 @@ pub fn blueprint() -> Blueprint {
     };
     Blueprint::new(Vertical::new([
         Horizontal::new([
-            ts("Iq and Id (A)", &["motor/current/iq", "motor/current/id"]).into(),
+            ts("Iq, Id and iq* (A)", &["motor/current/iq", "motor/current/id", "motor/current/iq_ref"])
+                .into(),
             ts("Phase currents (A)", &["motor/current/abc"]).into(),
+            ts("Voltages (V)", &["motor/voltage"]).into(),
         ])
         .into(),
         Horizontal::new([
             ts("Speed (rpm)", &["motor/speed"]).into(),
             ts("Ballscrew torques (N m)", &["ballscrew/friction_torque", "ballscrew/load_torque"]).into(),
             ts("Nut position (m)", &["ballscrew/position"]).into(),
+            ts("Motor torques (N m)", &["motor/torque"]).into(),
+            ts("Power (W)", &["motor/power"]).into(),
         ])
         .into(),
         Horizontal::new([
@@ -233,6 +237,10 @@ impl Recorder {
         style("ballscrew/friction_torque", &["friction"], &[COLOURS[0]]);
         style("ballscrew/load_torque", &["load"], &[COLOURS[1]]);
         style("ballscrew/position", &["position"], &[COLOURS[2]]);
+        style("motor/voltage/dq", &["vd", "vq"], &[COLOURS[0], COLOURS[1]]);
+        style("motor/current/iq_ref", &["iq*"], &[[128, 128, 128]]);
+        style("motor/torque", &["electromagnetic", "motor viscous"], &[COLOURS[0], COLOURS[1]]);
+        style("motor/power", &["input", "copper loss", "mechanical"], &COLOURS);
         style(
             "health/votes",
             &["Healthy", "Degrading", "Faulty"],
@@ -301,6 +309,10 @@ impl Recorder {
         let _ = rec.log("ballscrew/friction_torque", &Scalars::single(s.friction_torque_nm));
         let _ = rec.log("ballscrew/load_torque", &Scalars::single(s.load_torque_nm));
         let _ = rec.log("ballscrew/position", &Scalars::single(s.position_m));
+        let _ = rec.log("motor/voltage/dq", &Scalars::new([s.v_dq.x, s.v_dq.y]));
+        let _ = rec.log("motor/current/iq_ref", &Scalars::single(s.iq_ref_a));
+        let _ = rec.log("motor/torque", &Scalars::new([s.torque_nm, s.motor_viscous_nm]));
+        let _ = rec.log("motor/power", &Scalars::new([s.input_power_w, s.copper_loss_w, s.mech_power_w]));
     }
 
     /// Takes the health monitor's state and the fused verdict at display time `t_s` (s): the

@@ -57,6 +57,16 @@ pub struct Sample {
     pub iq_ref_a: f64,
     /// Electromagnetic torque, N m.
     pub torque_nm: f64,
+    /// The motor's own viscous torque B w, N m.
+    pub motor_viscous_nm: f64,
+    /// Electrical power into the windings, 1.5 v.i, W.
+    pub input_power_w: f64,
+    /// Copper loss, 1.5 Rs |i|^2, W.
+    pub copper_loss_w: f64,
+    /// Mechanical power at the shaft, Te w, W.
+    pub mech_power_w: f64,
+    /// Magnetic energy in the windings, J.
+    pub stored_energy_j: f64,
     /// Friction torque at the motor, N m.
     pub friction_torque_nm: f64,
     /// External-load torque at the motor, N m.
@@ -239,6 +249,11 @@ impl Twin {
             v_dq: cmd.v_dq,
             iq_ref_a: cmd.iq_ref_a,
             torque_nm: self.motor.torque_nm(&self.i),
+            motor_viscous_nm: self.viscous_nm_s_per_rad * self.omega,
+            input_power_w: self.motor.input_power_w(&cmd.v_dq, &self.i),
+            copper_loss_w: self.motor.copper_loss_w(&self.i),
+            mech_power_w: self.motor.torque_nm(&self.i) * self.omega,
+            stored_energy_j: self.motor.stored_energy_j(&self.i),
             friction_torque_nm: load0.friction_nm,
             load_torque_nm: load0.external_nm,
             position_m: self.screw.position_m(self.theta),
