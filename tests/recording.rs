@@ -202,7 +202,7 @@ fn a_panic_still_closes_the_recording() {
         let mut twin = Twin::new(sc.config);
         for _ in 0..5_000 {
             let s = twin.step();
-            rec.sample(s.t_s, &s, &[false; 4], None);
+            rec.sample(s.t_s, &s, &[false; ema_twin::analysis::alarms::ALARMS], None);
         }
         panic!("simulated failure with the recording open");
     });

@@ -5,11 +5,21 @@
 use crate::twin::Sample;
 use serde::Serialize;
 
-/// Speed error that counts as a tracking alarm: this fraction of the demand plus a floor.
-const TRACKING_FRACTION: f64 = 0.1;
-const TRACKING_FLOOR_RAD_S: f64 = 10.0;
+/// Speed error that counts as a tracking alarm: this fraction of the demand ...
+const TRACKING_FRACTION: f64 = 0.05;
+/// ... plus this band, rad/s (50 rpm: the paper drive's lag behind its 3000 rpm/s ramps is
+/// 46 rpm, which is not a fault).
+const TRACKING_FLOOR_RAD_S: f64 = 50.0 * std::f64::consts::PI / 30.0;
 /// How long the error must last before the alarm rises, s.
-const TRACKING_DELAY_S: f64 = 0.2;
+const TRACKING_DELAY_S: f64 = 0.15;
+/// Over-speed: the speed beyond this multiple of the largest demand so far ...
+const OVERSPEED_FACTOR: f64 = 1.2;
+/// ... plus this band, rad/s (100 rpm), raises the alarm at once.
+const OVERSPEED_FLOOR_RAD_S: f64 = 100.0 * std::f64::consts::PI / 30.0;
+/// Stall: the speed below this fraction of a demand of at least [`STALL_MIN_DEMAND_RAD_S`] ...
+const STALL_ALARM_FRACTION: f64 = 0.05;
+/// ... for this long, s, whatever the current.
+const STALL_ALARM_S: f64 = 0.2;
 /// A stall at the current limit this long raises the jam alarm, s.
 pub const STALL_S: f64 = 0.03;
 /// Below this fraction of the demand the motor counts as stalled ...
@@ -39,12 +49,25 @@ pub enum AlarmKind {
     /// Tracking lost while at the current limit, or stalled there: the motor cannot overcome
     /// its load.
     Jam,
+    /// Faster than the demand allows: a runaway.
+    OverSpeed,
+    /// Not turning although asked to, at any current.
+    Stall,
 }
+
+/// Number of alarm kinds.
+pub const ALARMS: usize = 6;
 
 impl AlarmKind {
     /// All kinds, in index order.
-    pub const ALL: [AlarmKind; 4] =
-        [AlarmKind::CurrentLimit, AlarmKind::VoltageSaturation, AlarmKind::SpeedTracking, AlarmKind::Jam];
+    pub const ALL: [AlarmKind; ALARMS] = [
+        AlarmKind::CurrentLimit,
+        AlarmKind::VoltageSaturation,
+        AlarmKind::SpeedTracking,
+        AlarmKind::Jam,
+        AlarmKind::OverSpeed,
+        AlarmKind::Stall,
+    ];
 
     /// Position in [`AlarmKind::ALL`] and in [`AlarmFlags`].
     pub fn index(self) -> usize {
@@ -58,12 +81,14 @@ impl AlarmKind {
             AlarmKind::VoltageSaturation => "voltage saturation",
             AlarmKind::SpeedTracking => "speed tracking",
             AlarmKind::Jam => "jam detected",
+            AlarmKind::OverSpeed => "over-speed",
+            AlarmKind::Stall => "stall",
         }
     }
 }
 
 /// Which alarms are up for one sample, in [`AlarmKind::ALL`] order.
-pub type AlarmFlags = [bool; 4];
+pub type AlarmFlags = [bool; ALARMS];
 
 /// Streaming alarm detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,12 +96,14 @@ pub struct AlarmMonitor {
     ts: f64,
     tracking_run_s: f64,
     stall_s: f64,
+    still_s: f64,
+    max_demand_rad_s: f64,
 }
 
 impl AlarmMonitor {
     /// A monitor for samples `ts` (s) apart.
     pub fn new(ts: f64) -> Self {
-        Self { ts, tracking_run_s: 0.0, stall_s: 0.0 }
+        Self { ts, tracking_run_s: 0.0, stall_s: 0.0, still_s: 0.0, max_demand_rad_s: 0.0 }
     }
 
     /// The alarms up at sample `s`.
@@ -92,6 +119,78 @@ impl AlarmMonitor {
         let stall = stalled(s.current_limited, s.speed_ref_rad_s, s.speed_meas_rad_s);
         self.stall_s = if stall { self.stall_s + self.ts } else { 0.0 };
         let jam = (tracking && s.current_limited) || self.stall_s >= STALL_S;
-        [s.current_limited, s.voltage_saturated, tracking, jam]
+        self.max_demand_rad_s = self.max_demand_rad_s.max(s.speed_ref_rad_s.abs());
+        let overspeed =
+            s.speed_meas_rad_s.abs() > OVERSPEED_FACTOR * self.max_demand_rad_s + OVERSPEED_FLOOR_RAD_S;
+        let still = s.speed_ref_rad_s.abs() >= STALL_MIN_DEMAND_RAD_S
+            && s.speed_meas_rad_s.abs() < STALL_ALARM_FRACTION * s.speed_ref_rad_s.abs();
+        self.still_s = if still { self.still_s + self.ts } else { 0.0 };
+        let stall = self.still_s >= STALL_ALARM_S;
+        [s.current_limited, s.voltage_saturated, tracking, jam, overspeed, stall]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(demand_rpm: f64, speed_rpm: f64, limited: bool) -> Sample {
+        let k = std::f64::consts::PI / 30.0;
+        Sample {
+            speed_ref_rad_s: demand_rpm * k,
+            speed_rad_s: speed_rpm * k,
+            speed_meas_rad_s: speed_rpm * k,
+            current_limited: limited,
+            ..Sample::default()
+        }
+    }
+
+    /// Feeds `s` for `seconds` at 10 kHz; returns when (s) each alarm first rose.
+    fn feed(m: &mut AlarmMonitor, s: &Sample, seconds: f64) -> [Option<f64>; ALARMS] {
+        let mut first = [None; ALARMS];
+        for k in 0..(seconds * 1e4).round() as u64 {
+            for (f, up) in first.iter_mut().zip(m.push(s)) {
+                if up && f.is_none() {
+                    *f = Some(k as f64 * 1e-4);
+                }
+            }
+        }
+        first
+    }
+
+    #[test]
+    fn tracking_band_is_five_percent_plus_fifty_rpm_for_150_ms() {
+        let i = AlarmKind::SpeedTracking.index();
+        // 3000 rpm: the band is 200 rpm. 190 rpm short never alarms; 210 rpm short does, after
+        // 150 ms.
+        let mut m = AlarmMonitor::new(1e-4);
+        assert_eq!(feed(&mut m, &sample(3000.0, 2810.0, false), 1.0)[i], None);
+        let mut m = AlarmMonitor::new(1e-4);
+        let t = feed(&mut m, &sample(3000.0, 2790.0, false), 1.0)[i].unwrap();
+        assert!((t - 0.15).abs() < 2e-4, "{t}");
+    }
+
+    #[test]
+    fn over_speed_and_stall() {
+        let mut m = AlarmMonitor::new(1e-4);
+        feed(&mut m, &sample(1000.0, 1000.0, false), 0.1);
+        // 1.2 x 1000 + 100 rpm = 1300 rpm: 1290 is tolerated, 1310 is a runaway, at once.
+        assert_eq!(feed(&mut m, &sample(1000.0, 1290.0, false), 0.1)[AlarmKind::OverSpeed.index()], None);
+        assert_eq!(
+            feed(&mut m, &sample(1000.0, 1310.0, false), 0.1)[AlarmKind::OverSpeed.index()],
+            Some(0.0)
+        );
+        // Not turning (under 5 % of the demand) for 0.2 s is a stall at any current; at the
+        // current limit it is also the jam alarm, after 30 ms.
+        let mut m = AlarmMonitor::new(1e-4);
+        let f = feed(&mut m, &sample(1000.0, 10.0, false), 0.5);
+        assert!((f[AlarmKind::Stall.index()].unwrap() - 0.2).abs() < 2e-4);
+        assert_eq!(f[AlarmKind::Jam.index()], None);
+        let mut m = AlarmMonitor::new(1e-4);
+        let f = feed(&mut m, &sample(1000.0, 10.0, true), 0.5);
+        assert!((f[AlarmKind::Jam.index()].unwrap() - STALL_S).abs() < 2e-4);
+        // A slow but turning motor (10 % of the demand) is no stall.
+        let mut m = AlarmMonitor::new(1e-4);
+        assert_eq!(feed(&mut m, &sample(1000.0, 100.0, false), 0.5)[AlarmKind::Stall.index()], None);
     }
 }

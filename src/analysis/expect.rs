@@ -286,6 +286,8 @@ pub fn alarm_name(kind: AlarmKind) -> &'static str {
         AlarmKind::VoltageSaturation => "voltage_saturation",
         AlarmKind::SpeedTracking => "speed_tracking",
         AlarmKind::Jam => "jam",
+        AlarmKind::OverSpeed => "over_speed",
+        AlarmKind::Stall => "stall",
     }
 }
 
@@ -625,7 +627,7 @@ mod tests {
             let t = k as f64 * TS;
             let mut s = Sample { t_s: t, ..Sample::default() };
             s.i_dq_meas.y = 10.0 * t;
-            let alarms = [false, false, false, t >= 0.45];
+            let alarms = [false, false, false, t >= 0.45, false, false];
             c.push(&s, &alarms, live, None);
         }
         c.finish()
@@ -674,10 +676,10 @@ mod tests {
             [Stat::All, Stat::Max, Stat::Min, Stat::Mean].map(|st| iq(w, st, None, Some(1.0))).into();
         let mut c = Checker::new(&e, TS, 1.0);
         let mut s = Sample::default();
-        c.push(&s, &[false; 4], None, None);
+        c.push(&s, &[false; crate::analysis::alarms::ALARMS], None, None);
         s.t_s = 0.1;
         s.i_dq_meas.y = f64::NAN;
-        c.push(&s, &[false; 4], None, None);
+        c.push(&s, &[false; crate::analysis::alarms::ALARMS], None, None);
         for o in c.finish() {
             assert!(!o.pass && o.measured == "1 non-finite samples, the first at 0.1000 s", "{o:?}");
         }

@@ -73,7 +73,7 @@ pub struct SummaryBuilder {
     steps: u64,
     monitor: AlarmMonitor,
     /// (first time, steps up) per alarm kind, in [`AlarmKind::ALL`] order.
-    alarms: [(f64, u64); 4],
+    alarms: [(f64, u64); crate::analysis::alarms::ALARMS],
 }
 
 impl SummaryBuilder {
@@ -89,7 +89,7 @@ impl SummaryBuilder {
             last: Sample::default(),
             steps: 0,
             monitor: AlarmMonitor::new(ts),
-            alarms: [(f64::NAN, 0); 4],
+            alarms: [(f64::NAN, 0); crate::analysis::alarms::ALARMS],
         }
     }
 

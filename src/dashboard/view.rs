@@ -13,6 +13,9 @@ use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Sparkline, Wrap};
 
+/// Rows of the alarm panel: one per alarm and the border.
+const ALARM_ROWS: u16 = crate::analysis::alarms::ALARMS as u16 + 2;
+
 /// Smallest terminal the layout fits.
 pub const MIN_SIZE: (u16, u16) = (80, 24);
 
@@ -48,7 +51,8 @@ pub fn draw(frame: &mut Frame, app: &App) {
     ])
     .areas(left);
     let [health, alarms, log] =
-        Layout::vertical([Constraint::Length(10), Constraint::Length(6), Constraint::Min(3)]).areas(right);
+        Layout::vertical([Constraint::Length(10), Constraint::Length(ALARM_ROWS), Constraint::Min(3)])
+            .areas(right);
 
     draw_currents(frame, app, currents);
     draw_chart(

@@ -413,7 +413,7 @@ pub fn simulate(c: &Condition) -> Row {
     let inertia = total_inertia_kg_m2(&p.motor, &p.ballscrew);
     let mut twin = Twin::new(cfg);
     let mut alarms = AlarmMonitor::new(ts);
-    let mut raised = [false; 4];
+    let mut raised = [false; crate::analysis::alarms::ALARMS];
     let mut features = FeatureExtractor::new(windows, ts, kt, inertia);
     // Nothing after the steady window enters a feature: the ramp down is not simulated.
     let end_s = windows.steady_s.1.min(duration);

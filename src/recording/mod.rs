@@ -202,7 +202,7 @@ impl Recorder {
             every: opts.every.max(1),
             count: 0,
             class: None,
-            alarms: [false; 4],
+            alarms: [false; crate::analysis::alarms::ALARMS],
             verdict: None,
             detectors: [false; DETECTORS],
             monitor_count: 0,
