@@ -10,8 +10,20 @@ pub fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> R {
     if v >= lo && v <= hi {
         Ok(())
     } else {
+        let (lo, hi) = (tidy(lo), tidy(hi));
         Err((field.to_string(), format!("{v} is outside the allowed range {lo} to {hi} {unit}")))
     }
+}
+
+/// `v` rounded to 10 significant digits, so that a bound computed from other fields (5 x 1e-6)
+/// prints as 0.000005, not 0.0000049999999999999996.
+fn tidy(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(9 - v.abs().log10().floor() as i32);
+    let r = (v * scale).round() / scale;
+    if r.is_finite() { r } else { v }
 }
 
 /// Checks that `v` is a whole number within lo..=hi.
@@ -47,12 +59,27 @@ pub struct ParamRange {
 pub fn param_ranges(p: &Params) -> Vec<ParamRange> {
     let mut out = Vec::with_capacity(48);
     let mut add = |field: &str, value: f64, lo: f64, hi: f64, unit: &'static str| {
-        out.push(ParamRange { field: format!("params.{field}"), value, lo, hi, unit, integer: false });
+        out.push(ParamRange {
+            field: format!("params.{field}"),
+            value,
+            lo: tidy(lo),
+            hi: tidy(hi),
+            unit,
+            integer: false,
+        });
     };
     let m = &p.motor;
     add("motor.resistance_ohm", m.resistance_ohm, 1e-4, 100.0, "ohm");
     add("motor.inductance_d_h", m.ld_h, 1e-6, 1.0, "H");
-    add("motor.inductance_q_h", m.lq_h, 1e-6, 1.0, "H");
+    // Saliency within what machines have (an interior-magnet motor reaches Lq/Ld of 3 to 4):
+    // far outside it the d and q loops, tuned alike, no longer converge with the step.
+    add(
+        "motor.inductance_q_h",
+        m.lq_h,
+        (0.2 * m.ld_h).max(1e-6),
+        (5.0 * m.ld_h).min(1.0),
+        "H (0.2 to 5 x inductance_d_h)",
+    );
     add("motor.pole_pairs", f64::from(m.pole_pairs), 1.0, 50.0, "pole pairs");
     add("motor.flux_linkage_wb", m.flux_linkage_wb, 1e-4, 10.0, "Wb");
     add("motor.inertia_kg_m2", m.inertia_kg_m2, 1e-7, 100.0, "kg m^2");
