@@ -17,7 +17,7 @@ use std::process::Command;
 #[test]
 fn healthy_units_raise_no_detector() {
     // A third of 150 runs: 50 units with their own friction spread, noise and gusts.
-    let healthy = trials::healthy(150, 2018);
+    let healthy = trials::healthy(150, 2018, || {});
     assert!(healthy.len() >= 45, "{}", healthy.len());
     for o in &healthy {
         let raised: Vec<&str> = Detector::ALL

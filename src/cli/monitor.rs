@@ -25,13 +25,24 @@ fn verdict(s: &MonitorState) -> String {
 /// Runs the trials and prints them.
 pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
     eprintln!("monitor: healthy units of a {runs}-run realistic dataset (seed {seed}) ...");
-    let healthy = trials::healthy(runs, seed);
+    let bar = super::classify::progress_bar(runs.div_ceil(3) as u64, "healthy units");
+    let healthy = trials::healthy(runs, seed, || bar.inc(1));
+    bar.finish_and_clear();
     let grid = trials::grid();
     eprintln!("monitor: {} fault cases ...", grid.len());
+    let bar = super::classify::progress_bar(grid.len() as u64, "fault cases");
     let faults: Vec<Outcome> = {
         use rayon::prelude::*;
-        grid.par_iter().enumerate().map(|(i, c)| trials::fault(c, i as u64 + 1)).collect()
+        grid.par_iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let o = trials::fault(c, i as u64 + 1);
+                bar.inc(1);
+                o
+            })
+            .collect()
     };
+    bar.finish_and_clear();
     let mut out = std::io::stdout().lock();
     if json {
         let v = serde_json::json!({ "healthy": healthy, "faults": faults });

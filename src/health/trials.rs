@@ -90,8 +90,9 @@ pub fn run(case: String, cfg: TwinConfig, nominal: &Params, duration_s: f64, fau
 }
 
 /// The healthy runs of the realistic dataset (`runs` runs seeded `seed`, envelope speeds):
-/// each against its own nominal model, without the unit's friction spread.
-pub fn healthy(runs: usize, seed: u64) -> Vec<Outcome> {
+/// each against its own nominal model, without the unit's friction spread; `progress` is
+/// called once per finished run (from any thread).
+pub fn healthy(runs: usize, seed: u64, progress: impl Fn() + Sync) -> Vec<Outcome> {
     let conds: Vec<_> = dataset::conditions(runs, seed, Speeds::Envelope, Measurement::Realistic)
         .into_iter()
         .filter(|c| c.subtype == Subtype::Healthy)
@@ -101,7 +102,9 @@ pub fn healthy(runs: usize, seed: u64) -> Vec<Outcome> {
         .map(|c| {
             let (cfg, nominal, duration, _) = dataset::setup(c);
             let case = format!("healthy run {} (x{} load)", c.run, c.load_factor);
-            run(case, cfg, &nominal, duration, f64::INFINITY)
+            let o = run(case, cfg, &nominal, duration, f64::INFINITY);
+            progress();
+            o
         })
         .collect()
 }
