@@ -5,15 +5,17 @@
 //! low speed than at high). Allocation-free per sample. See docs/health.md.
 //!
 //! Pipeline, from what the drive measures (speed demand, measured speed, measured Iq):
-//! 1. every 1 ms the reference is evaluated at the mean measured speed;
+//! 1. every 1 ms the reference is evaluated at the millisecond's middle speed;
 //! 2. every 20 ms block gives the excess load torque dT = Kt mean(Iq) - J dw/dt - expected;
 //! 3. the last [`WINDOW_BLOCKS`] valid blocks (100 ms) give the residual and its z-score
 //!    against the healthy spread, which the `excess` detector compares with its threshold;
-//! 4. the windows since the last detected change are fitted, weighted by their spread, as
+//! 4. the blocks since the last detected change are fitted, weighted by their spread, as
 //!    dT = a T_screw + b_nut L_nut + b_screw L_screw (a free, b >= 0), the excess read as a
-//!    proportional rise a (efficiency eta0 / (1 + a), or a gust) and jam severities b; a
-//!    window the fit does not predict is a `change`, which restarts the fit;
-//! 5. a stall at the current limit is a `seizure` after [`STALL_S`].
+//!    proportional rise a (efficiency eta0 / (1 + a), or a gust) and jam severities b; windows
+//!    the fit does not predict are a `change`, which restarts the fit;
+//! 5. a stall at the current limit is a `seizure` after [`STALL_S`];
+//! 6. each start's breakaway peak, over the running load's rise, against the first start's is
+//!    the `breakaway` detector (a risen Stribeck friction).
 
 use super::class::HealthClass;
 use super::reference::{Expected, Reference};
