@@ -5,7 +5,7 @@
 
 use super::alarms::{AlarmFlags, AlarmKind};
 use crate::health::class::HealthClass;
-use crate::health::monitor::{Detector, MonitorState, fuse};
+use crate::health::monitor::{ClassSet, Detector, MonitorState, fuse};
 use crate::health::stream::LiveState;
 use crate::twin::Sample;
 use serde::Serialize;
@@ -334,6 +334,8 @@ struct Acc {
     non_finite: (u64, f64),
     /// Whether an `At` expectation has seen its sample.
     done: bool,
+    /// The last verdict that broke a verdict expectation.
+    verdict: ClassSet,
 }
 
 impl Default for Acc {
@@ -349,6 +351,7 @@ impl Default for Acc {
             bad: 0,
             non_finite: (0, f64::NAN),
             done: false,
+            verdict: ClassSet::NONE,
         }
     }
 }
@@ -456,7 +459,7 @@ impl Checker {
                     if let Some(bad) = v.classes.classes().find(|c| !within.contains(c)) {
                         acc.bad += 1;
                         acc.first_bad.get_or_insert((t, bad.index() as f64));
-                        acc.lo = f64::from(v.classes.bits());
+                        acc.verdict = v.classes;
                     }
                 }
                 Check::Alarm { kind, .. } => {
@@ -510,7 +513,7 @@ fn outcome(e: &Expectation, a: &Acc, label: &str, ts: f64) -> Outcome {
             if a.n == 0 {
                 (false, "no verdict (nothing judged: standstill all along)".to_string())
             } else if let Some((t, _)) = a.first_bad {
-                let seen = crate::health::monitor::ClassSet::from_bits(a.lo as u8).label();
+                let seen = a.verdict.label();
                 let share = 100.0 * a.bad as f64 / a.n as f64;
                 match e.when {
                     When::At(_) => (false, seen),

@@ -134,14 +134,6 @@ impl ClassSet {
     /// No class (nothing judged yet).
     pub const NONE: ClassSet = ClassSet(0);
 
-    /// The set's bits (bit i: class i of [`HealthClass::ALL`]).
-    pub fn bits(self) -> u8 {
-        self.0
-    }
-    /// The set of `bits` (see [`ClassSet::bits`]).
-    pub fn from_bits(bits: u8) -> Self {
-        ClassSet(bits & 0b111)
-    }
     /// The set holding `c` alone.
     pub fn of(c: HealthClass) -> Self {
         ClassSet(1 << c.index())
