@@ -238,6 +238,7 @@ impl Twin {
         let cmd = self.foc.step(speed_ref, meas.speed_rad_s, &meas.i_dq, pp * meas.speed_rad_s);
 
         let load0 = self.screw.torque(self.omega);
+        let te = self.motor.torque_nm(&self.i);
         let sample = Sample {
             t_s: t,
             speed_ref_rad_s: speed_ref,
@@ -248,11 +249,11 @@ impl Twin {
             theta_e_rad: theta_e,
             v_dq: cmd.v_dq,
             iq_ref_a: cmd.iq_ref_a,
-            torque_nm: self.motor.torque_nm(&self.i),
+            torque_nm: te,
             motor_viscous_nm: self.viscous_nm_s_per_rad * self.omega,
             input_power_w: self.motor.input_power_w(&cmd.v_dq, &self.i),
             copper_loss_w: self.motor.copper_loss_w(&self.i),
-            mech_power_w: self.motor.torque_nm(&self.i) * self.omega,
+            mech_power_w: te * self.omega,
             stored_energy_j: self.motor.stored_energy_j(&self.i),
             friction_torque_nm: load0.friction_nm,
             load_torque_nm: load0.external_nm,
