@@ -14,6 +14,7 @@ use ratatui::crossterm::event::{self, Event, KeyEventKind};
 use std::io;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 /// Target frame period (30 frames per second).
@@ -52,6 +53,30 @@ pub fn run(app: &mut App, frames: Option<u64>) -> io::Result<FrameReport> {
     result
 }
 
+/// Reads terminal events on a thread of its own and hands them over a channel (`None` once
+/// input ends or the terminal fails). The frame loop then never waits inside the terminal
+/// library: when the terminal goes away under it, crossterm's poll may never return
+/// (crossterm issue 793), and the loop must still see its stop flag and end.
+fn spawn_input() -> io::Result<Receiver<Option<Event>>> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::Builder::new().name("input".into()).spawn(move || {
+        loop {
+            match event::read() {
+                Ok(e) => {
+                    if tx.send(Some(e)).is_err() {
+                        return;
+                    }
+                }
+                Err(_) => {
+                    let _ = tx.send(None);
+                    return;
+                }
+            }
+        }
+    })?;
+    Ok(rx)
+}
+
 fn event_loop(
     terminal: &mut ratatui::DefaultTerminal,
     app: &mut App,
@@ -66,6 +91,8 @@ fn event_loop(
     let mut drawn = 0u64;
     let mut idle = Duration::ZERO;
     let (mut window_t, mut window_frames, mut window_sim) = (Instant::now(), 0u32, app.sim_time_s());
+    let input = spawn_input()?;
+    let mut input_gone = false;
     while !app.quitting() && !stop.load(Ordering::Relaxed) && frames.is_none_or(|n| drawn < n) {
         let now = Instant::now();
         let wall = (now - last).min(Duration::from_secs_f64(MAX_CATCH_UP_S));
@@ -96,23 +123,29 @@ fn event_loop(
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             let t0 = Instant::now();
-            if !event::poll(left)? {
-                idle += t0.elapsed();
-                break;
-            }
+            let got = input.recv_timeout(left);
             idle += t0.elapsed();
-            match event::read()? {
-                Event::Key(k) if k.kind != KeyEventKind::Release => {
+            match got {
+                Ok(Some(Event::Key(k))) if k.kind != KeyEventKind::Release => {
                     if let Some(cmd) = keys::command(k) {
                         app.handle(cmd);
                     }
                 }
                 // Resizes are picked up by the next draw.
-                _ => {}
+                Ok(Some(_)) => {}
+                Err(RecvTimeoutError::Timeout) => break,
+                // End of input or an unusable terminal: the session is over.
+                Ok(None) | Err(RecvTimeoutError::Disconnected) => {
+                    input_gone = true;
+                    break;
+                }
             }
-            if app.quitting() {
+            if app.quitting() || Instant::now() >= deadline || stop.load(Ordering::Relaxed) {
                 break;
             }
+        }
+        if input_gone {
+            break;
         }
     }
     let wall_s = start.elapsed().as_secs_f64();
