@@ -252,7 +252,8 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
+            // Not eprintln: with the terminal gone, a failed print must not become a panic.
+            let _ = writeln!(std::io::stderr(), "error: {e}");
             ExitCode::from(2)
         }
     }
@@ -604,12 +605,20 @@ fn cmd_tui(
     if continuous {
         app.handle(crate::dashboard::app::Command::ToggleContinuous);
     }
-    let report = crate::dashboard::run(&mut app, bench_frames);
+    // A terminal that vanished under the dashboard makes even its restoration fail, and
+    // ratatui reports that with a print that panics on the dead terminal: the panic is caught
+    // so that the recording is still closed and renamed into place.
+    let report = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        crate::dashboard::run(&mut app, bench_frames)
+    }));
     // The recording is closed whatever ended the loop, before any error is reported.
     let recorded = app.finish_recording();
-    let report = report?;
+    let report = match report {
+        Ok(r) => r?,
+        Err(_) => return Err("the terminal failed under the dashboard".into()),
+    };
     if let Some(p) = recorded? {
-        eprintln!("recorded {:.3} s to {}", app.sim_time_s(), p.display());
+        let _ = writeln!(std::io::stderr(), "recorded {:.3} s to {}", app.sim_time_s(), p.display());
     }
     if bench_frames.is_some() {
         println!(

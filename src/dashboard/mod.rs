@@ -49,7 +49,13 @@ pub fn run(app: &mut App, frames: Option<u64>) -> io::Result<FrameReport> {
     // try_init installs a panic hook that restores the terminal before the panic message.
     let mut terminal = ratatui::try_init()?;
     let result = event_loop(&mut terminal, app, &stop, frames);
-    ratatui::try_restore()?;
+    let restored = ratatui::try_restore();
+    if restored.is_err() {
+        // The terminal is gone (a closed window, a killed tmux): the Terminal's drop would try
+        // to show the cursor on it and report the failure with a print that panics.
+        std::mem::forget(terminal);
+    }
+    restored?;
     result
 }
 
