@@ -630,5 +630,6 @@ fn cmd_tui(
             100.0 * report.busy_fraction
         );
     }
-    Ok(ExitCode::SUCCESS)
+    // Ended by a signal, not by the operator: the status says so, as `run` and `check` do.
+    Ok(if report.interrupted { ExitCode::from(130) } else { ExitCode::SUCCESS })
 }

@@ -37,6 +37,8 @@ pub struct FrameReport {
     pub realtime_factor: f64,
     /// Share of one core the loop kept busy (not waiting for input or the next frame), 0-1.
     pub busy_fraction: f64,
+    /// The session was ended by SIGINT, SIGTERM or SIGHUP, not by the operator.
+    pub interrupted: bool,
 }
 
 /// Runs the dashboard until the operator quits, SIGINT/SIGTERM arrives or `frames` frames have
@@ -161,5 +163,6 @@ fn event_loop(
         fps: drawn as f64 / wall_s,
         realtime_factor: (app.sim_time_s() - sim_start) / wall_s,
         busy_fraction: 1.0 - idle.as_secs_f64() / wall_s,
+        interrupted: stop.load(Ordering::Relaxed),
     })
 }
