@@ -410,7 +410,8 @@ fn live_classifier_turns_faulty_when_jam_onset_is_injected() {
     let (mut cfg, _, _) = paper_cycle(1500.0);
     cfg.sensors = SensorConfig::realistic(cfg.params.drive.sample_time_s());
     let mut twin = Twin::new(cfg);
-    let mut live = LiveClassifier::for_twin(&dataset::envelope_dataset(), &twin);
+    let mut live =
+        LiveClassifier::for_drive(&dataset::envelope_dataset(), twin.params(), twin.sample_time_s());
     let mut before = None;
     for k in 0..180_000u32 {
         if k == 80_000 {

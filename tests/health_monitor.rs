@@ -7,7 +7,7 @@ use ema_twin::analysis::alarms::{AlarmKind, AlarmMonitor};
 use ema_twin::analysis::reproduce::paper_cycle;
 use ema_twin::health::class::HealthClass;
 use ema_twin::health::monitor::{Detector, HealthMonitor, JAM_FAULTY};
-use ema_twin::health::trace::{TraceAnalyser, phases_of};
+use ema_twin::health::trace::TraceAnalyser;
 use ema_twin::health::trials;
 use ema_twin::twin::faults::{Fault, FaultKind};
 use ema_twin::twin::sensors::SensorConfig;
@@ -130,7 +130,7 @@ fn a_seizure_raises_the_jam_alarm_within_100_ms_at_any_speed() {
 fn phase_csv(samples: &[Sample], every: usize) -> String {
     let mut s = String::from("time_s,theta_e_rad,ia_a,ib_a,ic_a,speed_rpm,speed_demand_rpm\n");
     for x in samples.iter().step_by(every) {
-        let p = phases_of(x.i_dq_meas.y, x.i_dq_meas.x, x.theta_e_rad);
+        let p = x.phase_currents();
         let rpm = 30.0 / std::f64::consts::PI;
         s += &format!(
             "{:.6},{:.9},{:.5},{:.5},{:.5},{:.4},{:.4}\n",

@@ -4,10 +4,8 @@
 //! verdict means the same wherever it is shown.
 
 use super::dataset::Row;
-use super::knn::TieRule;
 use super::monitor::{HealthMonitor, MonitorState, Verdict, fuse};
 use super::stream::{LiveClassifier, LiveState};
-use crate::model::mechanics::total_inertia_kg_m2;
 use crate::model::params::Params;
 
 /// k-NN and monitor side by side.
@@ -21,10 +19,8 @@ impl HealthPipeline {
     /// A pipeline for an actuator with nominal parameters `nominal`, sampled `ts` s apart, its
     /// k-NN trained on `training` with the dashboard's settings (5 neighbours, MATLAB's ties).
     pub fn new(nominal: &Params, ts: f64, training: &[Row]) -> Self {
-        let kt = nominal.motor.torque_constant_nm_per_a();
-        let inertia = total_inertia_kg_m2(&nominal.motor, &nominal.ballscrew);
         Self {
-            live: LiveClassifier::new(training, 5, TieRule::Smallest, ts, kt, inertia),
+            live: LiveClassifier::for_drive(training, nominal, ts),
             monitor: HealthMonitor::new(nominal, ts),
         }
     }

@@ -126,19 +126,12 @@ impl LiveClassifier {
         }
     }
 
-    /// A classifier for `twin`'s drive (its sample time, torque constant and inertia), trained
-    /// on `rows` with the dashboard's settings (5 neighbours, MATLAB's tie rule).
-    pub fn for_twin(rows: &[Row], twin: &crate::twin::Twin) -> Self {
-        let p = twin.params();
+    /// A classifier for a drive with parameters `p` sampled `ts` s apart (its torque constant
+    /// and inertia), trained on `rows` with the dashboard's settings (5 neighbours, MATLAB's
+    /// tie rule).
+    pub fn for_drive(rows: &[Row], p: &crate::model::params::Params, ts: f64) -> Self {
         let inertia = crate::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew);
-        Self::new(
-            rows,
-            5,
-            TieRule::Smallest,
-            twin.sample_time_s(),
-            p.motor.torque_constant_nm_per_a(),
-            inertia,
-        )
+        Self::new(rows, 5, TieRule::Smallest, ts, p.motor.torque_constant_nm_per_a(), inertia)
     }
 
     /// The latest state.

@@ -18,8 +18,8 @@ use super::monitor::{MonitorReport, Verdict};
 use super::pipeline::HealthPipeline;
 use super::stream::LiveState;
 use crate::model::params::Params;
-use crate::model::park::{park, phase_currents};
-use nalgebra::{Vector2, Vector3};
+use crate::model::park::park;
+use nalgebra::Vector3;
 use serde::Serialize;
 
 const RPM: f64 = std::f64::consts::PI / 30.0;
@@ -287,9 +287,4 @@ impl TraceAnalyser {
             residual_max_abs_z: (self.judged > 0).then_some(self.max_z),
         })
     }
-}
-
-/// Phase currents of dq currents at an electrical angle, for writing test traces.
-pub fn phases_of(iq_a: f64, id_a: f64, theta_e_rad: f64) -> Vector3<f64> {
-    phase_currents(&Vector2::new(id_a, iq_a), theta_e_rad)
 }
