@@ -215,22 +215,22 @@ fn voltage_saturation_is_reported_on_a_small_dc_link() {
 
 #[test]
 fn field_weakening_settles_on_the_voltage_ellipse() {
-    // The paper motor on 600 V at a steady 3000 rpm: field weakening must hold |v| at the
-    // margin, 0.95 x 600 / sqrt(3) = 329.1 V. Solving the steady dq equations (4)-(5) for id at
-    // the twin's own iq by hand gives the d-current it must settle at.
+    // The paper motor on 600 V at a steady 3000 rpm: field weakening must hold the rotational
+    // voltage we |psi| at the margin, 0.9 x 600 / sqrt(3) = 311.8 V, so the flux is
+    // |psi| = 311.8 V / we. With psi = (psi_f + L id, L iq), the d-current it must settle at
+    // follows by hand at the twin's own iq; motulator 0.18 (k_u = 0.9) gives -4.39 A.
     let (sum, s) = run_cycle(3000.0, vec![], |c| c.params.drive.dc_link_v = 600.0);
     assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
     let id = mean(&s, 10.0, 18.0, |x| x.i_dq.x);
     let iq = mean(&s, 10.0, 18.0, |x| x.i_dq.y);
-    let (r, l, psi, we) = (1.1, 7.4e-3, 0.355556, 3.0 * 3000.0 * RPM);
-    let target = 0.95 * 600.0 / 3f64.sqrt();
-    // |v|^2 = (R id - we L iq)^2 + (R iq + we (psi + L id))^2 = target^2, a quadratic in id.
-    let (a1, b1) = (r, -we * l * iq);
-    let (a2, b2) = (we * l, r * iq + we * psi);
-    let (qa, qb, qc) = (a1 * a1 + a2 * a2, 2.0 * (a1 * b1 + a2 * b2), b1 * b1 + b2 * b2 - target * target);
-    let hand = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+    let (l, psi, we) = (7.4e-3, 0.355556, 3.0 * 3000.0 * RPM);
+    let psi_max = 0.9 * 600.0 / 3f64.sqrt() / we;
+    let hand = (((psi_max * psi_max) - (l * iq) * (l * iq)).sqrt() - psi) / l;
     assert!((id - hand).abs() < 0.01 * hand.abs(), "id {id} A, by hand {hand} A");
-    assert!((-3.6..-3.4).contains(&id), "{id}");
+    assert!((-4.6..-4.2).contains(&id), "{id}");
+    // The whole voltage, resistive drop included, stays inside the limit with room to spare.
+    let v = max(&s, 10.0, 18.0, |x| x.v_dq.norm());
+    assert!(v < 0.95 * 600.0 / 3f64.sqrt(), "|v| {v} V");
     // The speed and the torque are the 1100 V run's: field weakening costs no tracking.
     let (_, base) = run_cycle(3000.0, vec![], |_| {});
     assert!((iq - mean(&base, 10.0, 18.0, |x| x.i_dq.y)).abs() < 1e-3);

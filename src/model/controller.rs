@@ -5,21 +5,24 @@ use super::params::DriveParams;
 use super::pmsm::Pmsm;
 use nalgebra::Vector2;
 
-/// A discrete PI controller (forward-Euler integral).
+/// A discrete PI controller (forward-Euler integral), with reference weighting on its
+/// proportional path: u = kp (b r - y) + ki ∫(r - y). b = 1 is the classic 1DOF PI.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pi {
     /// Proportional gain.
     pub kp: f64,
     /// Integral gain, per second.
     pub ki: f64,
+    /// Weight b of the reference in the proportional path (dimensionless, 0-1).
+    pub b: f64,
     /// Integrator state, in the output's unit.
     pub integral: f64,
 }
 
 impl Pi {
-    /// A PI with gains `kp`, `ki` and an empty integrator.
+    /// A 1DOF PI with gains `kp`, `ki` and an empty integrator.
     pub fn new(kp: f64, ki: f64) -> Self {
-        Self { kp, ki, integral: 0.0 }
+        Self { kp, ki, b: 1.0, integral: 0.0 }
     }
 
     /// The output for error `e` if the integrator advanced by one period `ts`, and that new
@@ -28,6 +31,14 @@ impl Pi {
     fn propose(&self, e: f64, ts: f64) -> (f64, f64) {
         let integral = self.integral + self.ki * ts * e;
         (self.kp * e + integral, integral)
+    }
+
+    /// [`Pi::propose`] for reference `r` and feedback `y`, with the reference weighted by `b`
+    /// in the proportional path only, so the integral still removes every steady error.
+    #[inline]
+    fn propose_weighted(&self, r: f64, y: f64, ts: f64) -> (f64, f64) {
+        let integral = self.integral + self.ki * ts * (r - y);
+        (self.kp * (self.b * r - y) + integral, integral)
     }
 }
 
@@ -59,7 +70,7 @@ pub struct Foc {
     voltage_limit_v: f64,
     /// Field weakening on.
     field_weakening: bool,
-    /// Voltage field weakening regulates to, V.
+    /// Rotational voltage (we |psi|) field weakening regulates to, V.
     fw_voltage_v: f64,
     /// d-current reference, A (<= 0; the field-weakening integrator).
     pub id_ref_a: f64,
@@ -82,8 +93,10 @@ impl Foc {
         let ws = drive.speed_bandwidth_rad_s;
         let kt = 1.5 * motor.pole_pairs * motor.flux_wb;
         let kp_w = inertia_kg_m2 * ws / kt;
+        let speed =
+            Pi { b: drive.speed_reference_weight, ..Pi::new(kp_w, kp_w * ws * drive.speed_pi_zero_ratio) };
         Self {
-            speed: Pi::new(kp_w, kp_w * ws * drive.speed_pi_zero_ratio),
+            speed,
             d: Pi::new(motor.ld_h * wc, motor.rs_ohm * wc),
             q: Pi::new(motor.lq_h * wc, motor.rs_ohm * wc),
             motor,
@@ -99,16 +112,17 @@ impl Foc {
     /// One control period: speed reference and measured speed (mechanical, rad/s), measured dq
     /// currents (A) and electrical speed (rad/s) in, the voltage to apply out.
     ///
-    /// id* is 0 below base speed. Above it, field weakening integrates the voltage's excess
-    /// over `voltage_margin` x the limit into a negative id* (voltage feedback, the scheme of
-    /// most servo drives), and the q-current limit shrinks to what the current circle leaves.
+    /// id* is 0 below base speed. Above it, field weakening integrates the excess of the
+    /// rotational voltage we |psi| (the command less the resistive drop) over
+    /// `voltage_margin` x the limit into a negative id* (voltage feedback, the scheme of most
+    /// servo drives), and the q-current limit shrinks to what the current circle leaves.
     /// Anti-windup runs through the cascade: the current PIs hold while the voltage saturates,
     /// and so does the speed PI, which would otherwise wind up against a voltage it cannot get.
     #[inline]
     pub fn step(&mut self, speed_ref: f64, speed: f64, i_dq: &Vector2<f64>, omega_e: f64) -> Command {
         let id_ref = self.id_ref_a;
         let lim = (self.current_limit_a * self.current_limit_a - id_ref * id_ref).max(0.0).sqrt();
-        let (iq_raw, speed_int) = self.speed.propose(speed_ref - speed, self.ts);
+        let (iq_raw, speed_int) = self.speed.propose_weighted(speed_ref, speed, self.ts);
         let iq_ref = iq_raw.clamp(-lim, lim);
         // The limit is reached when the loop asks for more and the current is there: under a
         // voltage limit the loop may ask for more than the current it can get, which is not
@@ -138,9 +152,13 @@ impl Foc {
             self.speed.integral = speed_int;
         }
         if self.field_weakening {
+            // The flux's share of the voltage, we |psi| = |v - Rs i|: regulating it rather than
+            // |v| leaves the resistive drop and the loops' transients the rest of the limit
+            // (motulator's voltage utilisation factor k_u means the same).
+            let rotational = (v - i_dq * m.rs_ohm).norm();
             // d|v|/d id is about we Ld at speed: this gain gives the loop FW_BANDWIDTH_RAD_S.
             let gain = FW_BANDWIDTH_RAD_S / (omega_e.abs().max(FW_MIN_SPEED_RAD_S) * m.ld_h);
-            let id = id_ref + gain * self.ts * (self.fw_voltage_v - norm);
+            let id = id_ref + gain * self.ts * (self.fw_voltage_v - rotational);
             // Never magnetising, never beyond the current limit (or the flux it takes to
             // cancel the magnet, past which weakening only costs current).
             let deepest = (m.flux_wb / m.ld_h).min(self.current_limit_a);

@@ -99,10 +99,17 @@ pub struct DriveParams {
     pub speed_bandwidth_rad_s: f64,
     /// Speed PI zero as a fraction of the speed bandwidth (dimensionless).
     pub speed_pi_zero_ratio: f64,
+    /// Weight of the speed reference in the speed PI's proportional path (dimensionless,
+    /// 0-1): 1 is the classic 1DOF PI, 0.5 motulator's 2DOF default.
+    pub speed_reference_weight: f64,
+    /// One control period of computation delay: the voltage computed from the samples at
+    /// t_k is applied over the next period (angle-compensated, as real drives do).
+    pub computation_delay: bool,
     /// Field weakening: a negative d-current that keeps the voltage inside the inverter's
     /// limit above base speed (voltage feedback); off keeps id* = 0.
     pub field_weakening: bool,
-    /// Fraction of the voltage limit field weakening regulates to, dimensionless.
+    /// Fraction of the voltage limit the rotational voltage we |psi| may use under field
+    /// weakening, dimensionless (motulator's k_u); the rest is left to the resistive drop.
     pub voltage_margin: f64,
 }
 

@@ -107,6 +107,7 @@ pub fn param_ranges(p: &Params) -> Vec<ParamRange> {
         "rad/s (up to current bandwidth / 4)",
     );
     add("drive.speed_pi_zero_ratio", d.speed_pi_zero_ratio, 0.01, 1.0, "(fraction of the speed bandwidth)");
+    add("drive.speed_reference_weight", d.speed_reference_weight, 0.0, 1.0, "(weight of the reference)");
     add("drive.voltage_margin", d.voltage_margin, 0.5, 1.0, "(fraction of the voltage limit)");
     let b = &p.ballscrew;
     add("ballscrew.lead_m", b.lead_m, 1e-4, 0.1, "m");

@@ -121,6 +121,10 @@ pub struct Twin {
     h: f64,
     /// The motor's current decay over one integration step ([`Pmsm::decay`]).
     decay: f64,
+    /// The drive's one-period computation delay is on.
+    delay: bool,
+    /// The voltage computed last period, waiting to go out (with the delay on), V.
+    v_pending: Vector2<f64>,
 }
 
 /// Periods between exact evaluations of the electrical angle's sin and cos.
@@ -155,6 +159,8 @@ impl Twin {
             track_rotor: cfg.sensors.needs_angle(),
             h: p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1)),
             decay: motor.decay(p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1))),
+            delay: p.drive.computation_delay,
+            v_pending: Vector2::zeros(),
             motor,
             params: p,
             k: 0,
@@ -236,6 +242,8 @@ impl Twin {
         }
         let meas = self.sensors.measure(&self.i, self.theta, self.rotor, self.omega, pp);
         let cmd = self.foc.step(speed_ref, meas.speed_rad_s, &meas.i_dq, pp * meas.speed_rad_s);
+        // With the delay, this period applies what was computed from the last samples.
+        let v = if self.delay { std::mem::replace(&mut self.v_pending, cmd.v_dq) } else { cmd.v_dq };
 
         let load0 = self.screw.torque(self.omega);
         let te = self.motor.torque_nm(&self.i);
@@ -247,11 +255,11 @@ impl Twin {
             i_dq: self.i,
             i_dq_meas: meas.i_dq,
             theta_e_rad: theta_e,
-            v_dq: cmd.v_dq,
+            v_dq: v,
             iq_ref_a: cmd.iq_ref_a,
             torque_nm: te,
             motor_viscous_nm: self.viscous_nm_s_per_rad * self.omega,
-            input_power_w: self.motor.input_power_w(&cmd.v_dq, &self.i),
+            input_power_w: self.motor.input_power_w(&v, &self.i),
             copper_loss_w: self.motor.copper_loss_w(&self.i),
             mech_power_w: te * self.omega,
             stored_energy_j: self.motor.stored_energy_j(&self.i),
@@ -268,7 +276,7 @@ impl Twin {
             if n > 0 {
                 load = self.screw.torque(self.omega);
             }
-            self.advance(&cmd.v_dq, &load, h);
+            self.advance(&v, &load, h);
         }
         self.k += 1;
         sample

@@ -1,0 +1,98 @@
+//! Drive options of issue 12: the 2DOF speed PI and the computation delay, against hand
+//! calculations (the shipped motulator comparison scenarios hold the peer's numbers).
+
+use std::path::Path;
+
+use ema_twin::scenario::Scenario;
+use ema_twin::twin::{Sample, Twin, TwinConfig};
+
+fn run(cfg: TwinConfig, duration_s: f64) -> Vec<Sample> {
+    let mut twin = Twin::new(cfg);
+    let n = (duration_s / twin.sample_time_s()).round() as usize;
+    (0..n).map(|_| twin.step()).collect()
+}
+
+fn motulator_case() -> Scenario {
+    Scenario::load(Path::new("scenarios/drive_motulator_viscous_1500rpm.toml")).unwrap()
+}
+
+/// The speed loop with an ideal torque source, J w' = u - B w, under the PI
+/// u = kp (b r - w) + ki \u222b(r - w), integrated by RK4 in 10 us steps: returns the largest
+/// torque over the run, N m.
+fn ideal_loop_peak_torque(
+    j: f64,
+    b_visc: f64,
+    kp: f64,
+    ki: f64,
+    b: f64,
+    r: impl Fn(f64) -> f64,
+    t_end: f64,
+) -> f64 {
+    let f = |t: f64, w: f64, x: f64| {
+        let u = kp * (b * r(t) - w) + ki * x;
+        ((u - b_visc * w) / j, r(t) - w, u)
+    };
+    let (h, mut t, mut w, mut x, mut peak) = (1e-5, 0.0, 0.0, 0.0, 0.0f64);
+    while t < t_end {
+        let (k1w, k1x, u) = f(t, w, x);
+        peak = peak.max(u);
+        let (k2w, k2x, _) = f(t + h / 2.0, w + h / 2.0 * k1w, x + h / 2.0 * k1x);
+        let (k3w, k3x, _) = f(t + h / 2.0, w + h / 2.0 * k2w, x + h / 2.0 * k2x);
+        let (k4w, k4x, _) = f(t + h, w + h * k3w, x + h * k3x);
+        w += h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w);
+        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        t += h;
+    }
+    peak
+}
+
+#[test]
+fn the_2dof_speed_pi_follows_the_ideal_loop_and_does_not_overshoot_a_ramp() {
+    let sc = motulator_case();
+    let p = &sc.config.params;
+    let j = ema_twin::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew);
+    let kt = 1.5 * f64::from(p.motor.pole_pairs) * p.motor.flux_linkage_wb;
+    let ws = p.drive.speed_bandwidth_rad_s;
+    let (kp, ki) = (j * ws, j * ws * ws * p.drive.speed_pi_zero_ratio);
+    let w_end = 1500.0 * std::f64::consts::PI / 30.0;
+    let ramp = |t: f64| w_end * t.min(1.0);
+    let peak_of = |b: f64| {
+        let mut cfg = sc.config.clone();
+        cfg.params.drive.speed_reference_weight = b;
+        let s = run(cfg, 3.0);
+        let iq = s.iter().map(|x| x.i_dq.y).fold(f64::NEG_INFINITY, f64::max);
+        let over = s.iter().map(|x| x.speed_rad_s).fold(f64::NEG_INFINITY, f64::max) - w_end;
+        (iq, over)
+    };
+    for b in [0.5, 1.0] {
+        let hand = ideal_loop_peak_torque(j, p.motor.viscous_nm_s_per_rad, kp, ki, b, ramp, 3.0) / kt;
+        let (twin, _) = peak_of(b);
+        // The current loop (1257 rad/s) and the delay are the only differences.
+        assert!((twin / hand - 1.0).abs() < 0.005, "b = {b}: twin {twin} A, ideal loop {hand} A");
+    }
+    // With b = 0.5 the reference sees the first-order closed loop alpha / (s + alpha) with
+    // alpha = ws / 2: a ramp is followed with a constant lag and no overshoot; the 1DOF PI's
+    // extra zero overshoots (by 1 %, 15 rpm).
+    let (_, over_2dof) = peak_of(0.5);
+    let (_, over_1dof) = peak_of(1.0);
+    assert!(over_2dof < 0.01, "2DOF overshoot {over_2dof} rad/s");
+    assert!(over_1dof > 1.0, "1DOF overshoot {over_1dof} rad/s");
+}
+
+#[test]
+fn the_computation_delay_applies_each_voltage_one_period_late() {
+    // Both drives see the same plant state and samples at t = 0, so they compute the same first
+    // voltage; the delayed one applies nothing over the first period and that voltage over the
+    // second.
+    let mut cfg = motulator_case().config;
+    cfg.profile = ema_twin::model::profile::SpeedProfile::new(vec![(0.0, 50.0), (1.0, 50.0)]).unwrap();
+    cfg.params.drive.computation_delay = false;
+    let prompt = run(cfg.clone(), 0.01);
+    cfg.params.drive.computation_delay = true;
+    let late = run(cfg, 0.01);
+    assert!(prompt[0].v_dq.norm() > 1.0, "{:?}", prompt[0].v_dq);
+    assert_eq!(late[0].v_dq.norm(), 0.0);
+    assert_eq!(late[1].v_dq, prompt[0].v_dq);
+    // And the delay changes what follows (it is not a relabelled sample).
+    assert!((late[20].i_dq - prompt[20].i_dq).norm() > 1e-6);
+}
