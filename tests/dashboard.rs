@@ -17,7 +17,8 @@ fn app() -> App {
 }
 
 fn press(app: &mut App, c: char) {
-    let cmd = keys::command(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)).expect("bound key");
+    let cmd =
+        keys::command(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE), app.help()).expect("bound key");
     app.handle(cmd);
 }
 
@@ -129,7 +130,11 @@ fn a_jam_mid_cycle_turns_the_health_panel_faulty_and_raises_the_current_alarm() 
     a.advance(4.0);
     assert_eq!(a.health().class(), Some(HealthClass::Faulty), "{:?}", a.health());
     assert!(a.alarm(AlarmKind::CurrentLimit));
-    assert!(a.events().any(|e| e.contains("ALARM current limit")));
+    // The limit flag flickers period by period while the drive fights the jam; the log shows
+    // the alarm as the operator sees it, one raise (and a clear only after it stays down).
+    let raised = a.events().filter(|e| e.contains("ALARM current limit raised")).count();
+    let cleared = a.events().filter(|e| e.contains("alarm current limit cleared")).count();
+    assert!(raised >= 1 && raised <= cleared + 1 && raised <= 3, "{raised} raised, {cleared} cleared");
     let s = screen(&a, 120, 40);
     assert!(s.contains("FAULTY") && s.contains("CURRENT LIMIT"), "{s}");
 }
@@ -161,4 +166,17 @@ fn small_terminal_snapshot() {
     let s = screen(&a, 60, 15);
     assert!(s.contains("Terminal too small: 60x15"));
     insta::assert_snapshot!("small_terminal", s);
+}
+
+#[test]
+fn restart_resumes_a_finished_cycle_and_paste_is_never_typed() {
+    let mut a = app();
+    a.advance(25.0); // past the end of the 20 s cycle: paused there
+    assert!(a.paused());
+    press(&mut a, 'r');
+    assert!(!a.paused(), "r runs the cycle again");
+    // A paste arrives whole (bracketed paste) and is only logged, even with a q in it.
+    a.pasted(1024);
+    assert!(!a.quitting());
+    assert!(a.events().last().unwrap().contains("paste ignored (1024 characters)"));
 }

@@ -289,3 +289,36 @@ fn electrical_input_is_copper_loss_plus_mechanical_power_plus_stored_energy() {
         assert!(err < 0.005, "{a}-{b} s: in {e_in} J, out {e_out} J, stored {stored} J: {err}");
     }
 }
+
+#[test]
+fn the_stick_model_holds_the_screw_at_rest_and_breaks_away_at_the_breakaway_torque() {
+    use ema_twin::model::params::Standstill;
+    let (_, stick) = run_cycle(1500.0, vec![], |c| c.params.friction.standstill = Standstill::Stick);
+    let (_, smooth) = run_cycle(1500.0, vec![], |_| {});
+    // After the ramp down (19.25 s) the drive holds what its speed integrator kept.
+    let rest = |s: &[ema_twin::twin::Sample], f: fn(&ema_twin::twin::Sample) -> f64| {
+        let v: Vec<f64> = s.iter().filter(|x| x.t_s > 19.5).map(f).collect();
+        v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - v.iter().cloned().fold(f64::INFINITY, f64::min)
+    };
+    assert_eq!(max(&stick, 19.5, 20.0, |x| x.speed_rad_s.abs()), 0.0);
+    assert_eq!(rest(&stick, |x| x.position_m), 0.0);
+    assert!(rest(&stick, |x| x.i_dq.y) < 1e-9, "the standstill current settles");
+    assert!(max(&stick, 19.5, 20.0, |x| x.i_dq.y.abs()) > 1.0, "under a torque, not at zero current");
+    // The smooth law creeps under the same torque.
+    assert!(max(&smooth, 19.5, 20.0, |x| x.speed_rad_s.abs()) > 1e-3);
+    assert!(rest(&smooth, |x| x.position_m) > 1e-7);
+    // Breakaway by hand: every contact at its breakaway force with its conformity factor at
+    // 40 deg, plus the pre-load drag, reflected through L / (2 pi eta) at 80 %.
+    let force = 0.01 * 941.0 + 14850.0 * (1.0 + 0.02340 * 4.0) + 8727.0 * (1.0 + 0.02583 * 1.25);
+    let breakaway = 0.005 / (2.0 * std::f64::consts::PI * 0.8) * force;
+    // A sample's speed is the one its period starts with: the screw broke away in the period
+    // before the first sample that moves, and held in every one before that.
+    let first = stick.iter().position(|x| x.speed_rad_s != 0.0).unwrap() - 1;
+    let held = stick[..first].iter().map(|x| x.torque_nm).fold(f64::NEG_INFINITY, f64::max);
+    assert!(held <= breakaway, "held {held} N m against a breakaway of {breakaway} N m");
+    let at = stick[first].torque_nm;
+    assert!(at >= 0.97 * breakaway, "moved at {at} N m, breakaway {breakaway} N m");
+    // Where the smooth law starts creeping at once.
+    let creep = smooth.iter().position(|x| x.speed_rad_s != 0.0).unwrap();
+    assert!(smooth[creep].torque_nm < 0.1 * breakaway);
+}

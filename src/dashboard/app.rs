@@ -21,6 +21,8 @@ use std::time::{Duration, Instant};
 pub const SPEEDS: [f64; 10] = [0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0];
 /// Index of 1x in [`SPEEDS`].
 const REAL_TIME: usize = 3;
+/// Fault markers kept for the charts (older ones have scrolled off them anyway).
+const MARKERS: usize = 64;
 /// An alarm stays shown this long after it last fired, s (simulated).
 const ALARM_HOLD_S: f64 = 0.2;
 /// The class history strip takes one entry this often, s (simulated) ...
@@ -112,8 +114,12 @@ pub struct App {
     help: bool,
     quit: bool,
     events: VecDeque<String>,
+    /// Operator actions on the time axis of the charts: (session time s, an injection).
+    markers: VecDeque<(f64, bool)>,
     alarm_last_s: [f64; crate::analysis::alarms::ALARMS],
     alarm_was_up: AlarmFlags,
+    /// When each shown alarm was raised, s (session time).
+    alarm_raised_s: [f64; crate::analysis::alarms::ALARMS],
     class_history: Ring<Option<HealthClass>>,
     next_class_s: f64,
     last: Sample,
@@ -151,8 +157,10 @@ impl App {
             help: false,
             quit: false,
             events: VecDeque::with_capacity(EVENTS),
+            markers: VecDeque::with_capacity(MARKERS),
             alarm_last_s: [f64::NEG_INFINITY; crate::analysis::alarms::ALARMS],
             alarm_was_up: [false; crate::analysis::alarms::ALARMS],
+            alarm_raised_s: [0.0; crate::analysis::alarms::ALARMS],
             class_history: Ring::new(CLASS_HISTORY),
             next_class_s: 0.0,
             last: Sample::default(),
@@ -275,6 +283,16 @@ impl App {
         self.events.push_back(format!("{t:8.3} s  {text}"));
     }
 
+    /// The operator's injections (`true`) and clearings, with their session times, s.
+    pub fn markers(&self) -> impl Iterator<Item = &(f64, bool)> {
+        self.markers.iter()
+    }
+
+    /// Pasted text (`chars` characters) arrived: it is ignored, and the log says so.
+    pub fn pasted(&mut self, chars: usize) {
+        self.log(format!("paste ignored ({chars} characters): keys act one at a time"));
+    }
+
     /// Applies an operator command.
     pub fn handle(&mut self, cmd: Command) {
         match cmd {
@@ -306,7 +324,11 @@ impl App {
                     }
                 };
             }
-            Command::Restart => self.restart(true),
+            Command::Restart => {
+                // A restart means "run it again": it resumes a run paused at the end of a cycle.
+                self.paused = false;
+                self.restart(true);
+            }
             Command::Profile(p) => {
                 self.profile = p;
                 self.direction = 1.0;
@@ -333,6 +355,10 @@ impl App {
 
     fn act(&mut self, action: &Action) {
         let n = self.twin.apply(action);
+        if self.markers.len() == MARKERS {
+            self.markers.pop_front();
+        }
+        self.markers.push_back((self.sim_time_s(), matches!(action, Action::Inject { .. })));
         if let Action::Inject { kind, .. } = action {
             self.last_family = Some(FaultClass::of(kind));
         }
@@ -410,7 +436,9 @@ impl App {
             TwinConfig { profile, faults: carried, actions: Vec::new(), ..self.scenario.config.clone() }
         };
         self.time_offset_s += now;
-        self.position_offset_m += self.last.position_m;
+        // Continuous cycles carry the nut's travel over (extend, then retract back); a fresh
+        // restart starts the stroke again, as the scenario does.
+        self.position_offset_m = if fresh { 0.0 } else { self.position_offset_m + self.last.position_m };
         self.twin = Twin::new(cfg);
         if fresh {
             self.health = self.fresh_health.clone();
@@ -436,7 +464,7 @@ impl App {
             self.restart(false);
         } else {
             self.paused = true;
-            self.log("end of cycle: paused (r restarts, l runs cycles continuously)".to_string());
+            self.log("cycle done, paused: r again, l loop".to_string());
         }
     }
 
@@ -448,13 +476,20 @@ impl App {
         let t = self.time_offset_s + s.t_s;
         let flags = self.alarms.push(&s);
         for (k, up) in flags.into_iter().enumerate() {
+            // The log follows the alarm as shown (held ALARM_HOLD_S after it last fired), so a
+            // flag that flickers every period is one raise and one clear, not hundreds.
             if up {
                 self.alarm_last_s[k] = t;
                 if !self.alarm_was_up[k] {
-                    self.log(format!("ALARM {}", AlarmKind::ALL[k].label()));
+                    self.alarm_was_up[k] = true;
+                    self.alarm_raised_s[k] = t;
+                    self.log(format!("ALARM {} raised", AlarmKind::ALL[k].label()));
                 }
+            } else if self.alarm_was_up[k] && t - self.alarm_last_s[k] > ALARM_HOLD_S {
+                self.alarm_was_up[k] = false;
+                let lasted = self.alarm_last_s[k] - self.alarm_raised_s[k];
+                self.log(format!("alarm {} cleared (up {lasted:.2} s)", AlarmKind::ALL[k].label()));
             }
-            self.alarm_was_up[k] = up;
         }
         self.history.record(t, &s, self.position_offset_m);
         if let Some(r) = &mut self.recorder {

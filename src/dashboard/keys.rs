@@ -34,7 +34,7 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
             ("c / C", "clear the last fault's kind / all faults"),
         ],
     ),
-    ("Screen", &[("?", "this help"), ("q / Esc / Ctrl-C", "quit")]),
+    ("Screen", &[("?", "this help (? / Esc / q close it)"), ("q / Esc / Ctrl-C", "quit")]),
 ];
 
 /// The footer: the keys an operator needs most.
@@ -86,10 +86,24 @@ pub mod faults {
     }
 }
 
-/// The command a key press asks for, if any.
-pub fn command(key: KeyEvent) -> Option<Command> {
-    if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
+/// The command a key press asks for, if any, with the help overlay open or not.
+///
+/// Ctrl-C always quits. Other Ctrl and Alt chords do nothing (Ctrl-Q must not quit, Ctrl-S
+/// must not inject a fault). While the help is open it is modal: `?`, Esc and `q` close it and
+/// every other key is ignored, so reading the help never changes the run.
+pub fn command(key: KeyEvent, help_open: bool) -> Option<Command> {
+    let chord = key.modifiers.intersects(KeyModifiers::CONTROL | KeyModifiers::ALT | KeyModifiers::SUPER);
+    if key.modifiers.contains(KeyModifiers::CONTROL) && matches!(key.code, KeyCode::Char('c' | 'C')) {
         return Some(Command::Quit);
+    }
+    if chord {
+        return None;
+    }
+    if help_open {
+        return match key.code {
+            KeyCode::Char('?' | 'q') | KeyCode::Esc => Some(Command::ToggleHelp),
+            _ => None,
+        };
     }
     let act = |a: Action| Some(Command::Act(a));
     match key.code {
@@ -135,15 +149,35 @@ mod tests {
                 for part in k.split([' ', '/']).filter(|p| p.chars().count() == 1) {
                     let c = part.chars().next().unwrap();
                     let ev = KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE);
-                    assert!(command(ev).is_some() || c == ' ', "key {c:?} in the help does nothing");
+                    assert!(command(ev, false).is_some() || c == ' ', "key {c:?} in the help does nothing");
                 }
             }
         }
         let ctrl_c = KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL);
-        assert_eq!(command(ctrl_c), Some(Command::Quit));
+        assert_eq!(command(ctrl_c, false), Some(Command::Quit));
+        assert_eq!(command(ctrl_c, true), Some(Command::Quit));
         assert_eq!(
-            command(KeyEvent::new(KeyCode::Char(' '), KeyModifiers::NONE)),
+            command(KeyEvent::new(KeyCode::Char(' '), KeyModifiers::NONE), false),
             Some(Command::TogglePause)
         );
+    }
+
+    #[test]
+    fn chords_do_nothing_and_the_help_is_modal() {
+        let key = |c: char, m: KeyModifiers| KeyEvent::new(KeyCode::Char(c), m);
+        for c in ['q', 's', 'j', 'e', ' ', 'r'] {
+            assert_eq!(command(key(c, KeyModifiers::CONTROL), false), None, "Ctrl-{c}");
+            assert_eq!(command(key(c, KeyModifiers::ALT), false), None, "Alt-{c}");
+        }
+        // Shift is how capitals arrive: N and S keep their meaning.
+        assert!(command(key('N', KeyModifiers::SHIFT), false).is_some());
+        // With the help open, no key acts on the run; ?, Esc and q close the help, not the app.
+        for c in ['j', 'e', ' ', 'r', '1', 'C', 'm', '+'] {
+            assert_eq!(command(key(c, KeyModifiers::NONE), true), None, "{c:?} in the help");
+        }
+        for k in [KeyCode::Char('?'), KeyCode::Char('q'), KeyCode::Esc] {
+            assert_eq!(command(KeyEvent::new(k, KeyModifiers::NONE), true), Some(Command::ToggleHelp));
+        }
+        assert_eq!(command(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE), false), Some(Command::Quit));
     }
 }

@@ -10,7 +10,7 @@ pub mod keys;
 pub mod view;
 
 use app::{App, Stats};
-use ratatui::crossterm::event::{self, Event, KeyEventKind};
+use ratatui::crossterm::event::{self, DisableBracketedPaste, EnableBracketedPaste, Event, KeyEventKind};
 use std::io;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -50,7 +50,9 @@ pub fn run(app: &mut App, frames: Option<u64>) -> io::Result<FrameReport> {
     }
     // try_init installs a panic hook that restores the terminal before the panic message.
     let mut terminal = ratatui::try_init()?;
-    let result = event_loop(&mut terminal, app, &stop, frames);
+    let result = ratatui::crossterm::execute!(io::stdout(), EnableBracketedPaste)
+        .and_then(|()| event_loop(&mut terminal, app, &stop, frames));
+    let _ = ratatui::crossterm::execute!(io::stdout(), DisableBracketedPaste);
     let restored = ratatui::try_restore();
     if restored.is_err() {
         // The terminal is gone (a closed window, a killed tmux): the Terminal's drop would try
@@ -135,10 +137,12 @@ fn event_loop(
             idle += t0.elapsed();
             match got {
                 Ok(Some(Event::Key(k))) if k.kind != KeyEventKind::Release => {
-                    if let Some(cmd) = keys::command(k) {
+                    if let Some(cmd) = keys::command(k, app.help()) {
                         app.handle(cmd);
                     }
                 }
+                // Bracketed paste delivers pasted text whole: it is never typed as commands.
+                Ok(Some(Event::Paste(text))) => app.pasted(text.chars().count()),
                 // Resizes are picked up by the next draw.
                 Ok(Some(_)) => {}
                 Err(RecvTimeoutError::Timeout) => break,

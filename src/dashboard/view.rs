@@ -11,7 +11,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Sparkline, Wrap};
+use ratatui::widgets::{Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Wrap};
 
 /// Rows of the alarm panel: one per alarm and the border.
 const ALARM_ROWS: u16 = crate::analysis::alarms::ALARMS as u16 + 2;
@@ -43,32 +43,40 @@ pub fn draw(frame: &mut Frame, app: &App) {
         Layout::vertical([Constraint::Min(10), Constraint::Length(1), Constraint::Length(1)]).areas(area);
     let [left, right] =
         Layout::horizontal([Constraint::Percentage(64), Constraint::Percentage(36)]).areas(main);
-    let [currents, phases, speed, mech] = Layout::vertical([
-        Constraint::Length(7),
-        Constraint::Percentage(50),
-        Constraint::Percentage(50),
-        Constraint::Length(3),
-    ])
-    .areas(left);
+    // Under 30 rows the phase waveforms would get two rows each, too few to read: the space
+    // goes to the currents and the speed instead.
+    let roomy = area.height >= 30;
+    let (currents_rows, phase_rows) = if roomy {
+        (Constraint::Length(7), Constraint::Percentage(50))
+    } else {
+        (Constraint::Percentage(50), Constraint::Length(0))
+    };
+    let [currents, phases, speed, mech] =
+        Layout::vertical([currents_rows, phase_rows, Constraint::Percentage(50), Constraint::Length(3)])
+            .areas(left);
     let [health, alarms, log] =
         Layout::vertical([Constraint::Length(10), Constraint::Length(ALARM_ROWS), Constraint::Min(3)])
             .areas(right);
 
     draw_currents(frame, app, currents);
+    if roomy {
+        draw_chart(
+            frame,
+            app,
+            phases,
+            " Phase currents (A vs s) ",
+            &[
+                ("ia", Color::Cyan, app.history.phases.iter().map(|p| (p.0, p.1)).collect()),
+                ("ib", Color::Magenta, app.history.phases.iter().map(|p| (p.0, p.2)).collect()),
+                ("ic", Color::Yellow, app.history.phases.iter().map(|p| (p.0, p.3)).collect()),
+            ],
+        );
+    }
     draw_chart(
         frame,
-        phases,
-        " Phase currents (A) ",
-        &[
-            ("ia", Color::Cyan, app.history.phases.iter().map(|p| (p.0, p.1)).collect()),
-            ("ib", Color::Magenta, app.history.phases.iter().map(|p| (p.0, p.2)).collect()),
-            ("ic", Color::Yellow, app.history.phases.iter().map(|p| (p.0, p.3)).collect()),
-        ],
-    );
-    draw_chart(
-        frame,
+        app,
         speed,
-        " Speed: demand and actual (rpm) ",
+        &speed_title(app),
         &[
             ("demand", Color::Gray, collect(&app.history.speed_ref)),
             ("actual", Color::Green, collect(&app.history.speed)),
@@ -95,31 +103,37 @@ fn collect(r: &Ring<Point>) -> Vec<Point> {
 fn draw_currents(frame: &mut Frame, app: &App, area: Rect) {
     let iq = app.history.iq.last().map_or(0.0, |p| p.1);
     let id = app.history.id.last().map_or(0.0, |p| p.1);
-    let (lo, hi) =
-        app.history.iq.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    let range = if lo.is_finite() { format!("{lo:.2}..{hi:.2}") } else { "-".to_string() };
     // A value that rounds to zero is shown as 0.000, not flickering between signs.
     let shown = |x: f64| if x.abs() < 5e-4 { 0.0 } else { x };
-    let title = format!(" Iq {:7.3} A (6 s: {range})   Id {:6.3} A ", shown(iq), shown(id));
-    let block = Block::bordered().title(title);
-    let inner = block.inner(area);
-    frame.render_widget(block, area);
-    let [q, d] = Layout::vertical([Constraint::Min(1), Constraint::Length(1)]).areas(inner);
-    // Sparklines take whole numbers: centi-amps, the 6 s window squeezed to the width by taking
-    // each bucket's largest value, on a common scale so that the start-up spike stays visible.
-    let buckets = |r: &Ring<Point>, width: u16, f: fn(f64) -> f64| -> Vec<u64> {
-        let v: Vec<f64> = r.iter().map(|p| f(p.1)).collect();
-        let per = v.len().div_ceil(width.max(1) as usize).max(1);
-        v.chunks(per).map(|c| (c.iter().copied().fold(0.0, f64::max) * 100.0).round() as u64).collect()
-    };
-    let iq_bars = buckets(&app.history.iq, q.width, |x| x.max(0.0));
-    let id_bars = buckets(&app.history.id, d.width, f64::abs);
-    let top = iq_bars.iter().chain(&id_bars).copied().max().unwrap_or(1).max(1);
-    frame.render_widget(Sparkline::default().data(iq_bars).max(top).style(Style::new().fg(Color::Cyan)), q);
-    frame.render_widget(Sparkline::default().data(id_bars).max(top).style(Style::new().fg(Color::Blue)), d);
+    let title = format!(" Iq {:7.3} A  Id {:6.3} A  (A vs s) ", shown(iq), shown(id));
+    draw_chart(
+        frame,
+        app,
+        area,
+        &title,
+        &[("iq", Color::Cyan, collect(&app.history.iq)), ("id", Color::Blue, collect(&app.history.id))],
+    );
 }
 
-fn draw_chart(frame: &mut Frame, area: Rect, title: &str, series: &[(&str, Color, Vec<Point>)]) {
+/// Axis bounds on a 1-2-5 grid that cover [lo, hi] in an even number of steps, so that the
+/// three labels (ends and middle) all fall on round values.
+pub fn nice_bounds(lo: f64, hi: f64) -> (f64, f64) {
+    let span = (hi - lo).max(1e-9);
+    let raw = span / 4.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag);
+    let a = (lo / step).floor();
+    let mut b = (hi / step).ceil();
+    if b <= a {
+        b = a + 1.0;
+    }
+    if (b - a) as i64 % 2 == 1 {
+        b += 1.0;
+    }
+    (a * step, b * step)
+}
+
+fn draw_chart(frame: &mut Frame, app: &App, area: Rect, title: &str, series: &[(&str, Color, Vec<Point>)]) {
     let all = series.iter().flat_map(|s| s.2.iter());
     let (mut x0, mut x1, mut y0, mut y1) =
         (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
@@ -129,28 +143,80 @@ fn draw_chart(frame: &mut Frame, area: Rect, title: &str, series: &[(&str, Color
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (0.0, 1.0, -1.0, 1.0);
     }
-    let pad = ((y1 - y0) * 0.05).max(0.5);
-    let (y0, y1) = (y0 - pad, y1 + pad);
+    let (y0, y1) = nice_bounds(y0.min(0.0).min(y1 - 0.5), y1.max(0.0).max(y0 + 0.5));
     let x1 = x1.max(x0 + 1e-3);
-    let datasets = series
-        .iter()
-        .map(|(name, c, pts)| {
+    let mut datasets: Vec<Dataset> = Vec::new();
+    // The zero line first, so the signals draw over it.
+    let zero = [(x0, 0.0), (x1, 0.0)];
+    datasets.push(
+        Dataset::default()
+            .marker(Marker::Braille)
+            .graph_type(GraphType::Line)
+            .style(Style::new().fg(Color::DarkGray))
+            .data(&zero),
+    );
+    // Fault markers: a vertical line at each injection (red) and clearing (green) in view.
+    let marks: Vec<([(f64, f64); 2], bool)> = app
+        .markers()
+        .filter(|(t, _)| *t >= x0 && *t <= x1)
+        .map(|&(t, inj)| ([(t, y0), (t, y1)], inj))
+        .collect();
+    for (line, inj) in &marks {
+        let c = if *inj { Color::Red } else { Color::Green };
+        datasets.push(
+            Dataset::default()
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(Style::new().fg(c))
+                .data(line),
+        );
+    }
+    for (name, c, pts) in series {
+        datasets.push(
             Dataset::default()
                 .name(*name)
                 .marker(Marker::Braille)
                 .graph_type(GraphType::Line)
                 .style(Style::new().fg(*c))
-                .data(pts)
-        })
-        .collect();
-    let axis_labels = |a: f64, b: f64, digits: usize| {
-        vec![Span::raw(format!("{a:.digits$}")), Span::raw(format!("{b:.digits$}"))]
+                .data(pts),
+        );
+    }
+    // Three labels (ends and middle) where the axis has room, else only the ends; enough
+    // decimals to tell the labels apart.
+    let labels = |a: f64, b: f64, room: bool| {
+        let digits = match b - a {
+            d if d >= 20.0 => 0,
+            d if d >= 2.0 => 1,
+            d if d >= 0.2 => 2,
+            _ => 3,
+        };
+        let m = 0.5 * (a + b);
+        let mut v = vec![Span::raw(format!("{a:.digits$}"))];
+        if room {
+            v.push(Span::raw(format!("{m:.digits$}")));
+        }
+        v.push(Span::raw(format!("{b:.digits$}")));
+        v
     };
+    let rows = area.height.saturating_sub(3);
     let chart = Chart::new(datasets)
         .block(Block::bordered().title(title.to_string()))
-        .x_axis(Axis::default().bounds([x0, x1]).labels(axis_labels(x0, x1, 2)))
-        .y_axis(Axis::default().bounds([y0, y1]).labels(axis_labels(y0, y1, 1)));
+        .legend_position(Some(ratatui::widgets::LegendPosition::TopLeft))
+        .hidden_legend_constraints((Constraint::Percentage(50), Constraint::Percentage(60)))
+        .x_axis(Axis::default().bounds([x0, x1]).labels(labels(x0, x1, area.width >= 40)))
+        .y_axis(Axis::default().bounds([y0, y1]).labels(labels(y0, y1, rows >= 5)));
     frame.render_widget(chart, area);
+}
+
+fn speed_title(app: &App) -> String {
+    let s = app.last();
+    let rpm = 30.0 / std::f64::consts::PI;
+    let err = (s.speed_ref_rad_s - s.speed_rad_s) * rpm;
+    format!(
+        " Speed {:6.0} rpm, error {:+5.0} rpm (rpm vs s) ",
+        s.speed_rad_s * rpm,
+        if err.abs() < 0.5 { 0.0 } else { err }
+    )
 }
 
 fn draw_mechanics(frame: &mut Frame, app: &App, area: Rect) {

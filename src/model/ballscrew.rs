@@ -200,6 +200,12 @@ impl Ballscrew {
         }
     }
 
+    /// The torque it takes to start the screw from rest, N m at the motor: the friction's
+    /// limit at zero speed (every contact at its breakaway force).
+    pub fn breakaway_nm(&self) -> f64 {
+        self.load_factor * self.lead_per_rad / self.efficiency * self.end_friction_n(0.0)
+    }
+
     /// Nut travel for a screw rotation of `theta_m_rad`, m.
     pub fn position_m(&self, theta_m_rad: f64) -> f64 {
         self.lead_per_rad * theta_m_rad

@@ -172,10 +172,25 @@ pub struct BallscrewParams {
 pub struct FrictionParams {
     /// Motor speed below which the friction direction is blended smoothly, rad/s.
     pub regularisation_speed_rad_s: f64,
+    /// What happens at rest: a smooth sign only (the calibration's default), or a stick band
+    /// that holds the screw still under any torque below breakaway.
+    pub standstill: Standstill,
     /// Ball-nut contact.
     pub nut: ContactFriction,
     /// Ball-screw contact.
     pub screw: ContactFriction,
+}
+
+/// How friction behaves at standstill.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Standstill {
+    /// Direction blended through zero speed: never sticks, creeps at a few mrad/s under a
+    /// torque below breakaway (what the paper's tables were calibrated with).
+    Smooth,
+    /// Karnopp stick band: at rest, or crossing zero, the screw holds while the driving torque
+    /// is below breakaway; above it, it breaks away on the smooth law.
+    Stick,
 }
 
 /// Stribeck friction law (equation 1) of one contact and its contact-angle sensitivity.

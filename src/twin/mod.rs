@@ -8,7 +8,7 @@ pub mod sensors;
 use crate::model::ballscrew::{Ballscrew, Condition};
 use crate::model::controller::Foc;
 use crate::model::mechanics::total_inertia_kg_m2;
-use crate::model::params::Params;
+use crate::model::params::{Params, Standstill};
 use crate::model::park::phase_currents;
 use crate::model::pmsm::Pmsm;
 use crate::model::profile::SpeedProfile;
@@ -123,9 +123,15 @@ pub struct Twin {
     decay: f64,
     /// The drive's one-period computation delay is on.
     delay: bool,
+    /// Torque the screw holds at rest under the stick model, N m; 0 without it.
+    stick_nm: f64,
     /// The voltage computed last period, waiting to go out (with the delay on), V.
     v_pending: Vector2<f64>,
 }
+
+/// Speed under which the stick model counts the screw as at rest, rad/s: well under the
+/// smooth law's creep (the regularisation speed, 0.05 rad/s) and over one step's rounding.
+const STICK_BAND_RAD_S: f64 = 1e-3;
 
 /// Periods between exact evaluations of the electrical angle's sin and cos.
 const RESYNC_STEPS: u64 = 1024;
@@ -160,6 +166,7 @@ impl Twin {
             h: p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1)),
             decay: motor.decay(p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1))),
             delay: p.drive.computation_delay,
+            stick_nm: 0.0,
             v_pending: Vector2::zeros(),
             motor,
             params: p,
@@ -168,6 +175,20 @@ impl Twin {
             omega: 0.0,
             theta: 0.0,
         }
+        .with_stick()
+    }
+
+    /// Caches the stick model's holding torque for the present condition.
+    fn with_stick(mut self) -> Self {
+        self.refresh_stick();
+        self
+    }
+
+    fn refresh_stick(&mut self) {
+        self.stick_nm = match self.params.friction.standstill {
+            Standstill::Smooth => 0.0,
+            Standstill::Stick => self.screw.breakaway_nm(),
+        };
     }
 
     /// The parameters the twin was built with.
@@ -233,6 +254,7 @@ impl Twin {
         {
             self.condition = c;
             self.screw = Ballscrew::new(&self.params.ballscrew, &self.params.friction, &c);
+            self.refresh_stick();
         }
         let pp = self.motor.pole_pairs;
         let speed_ref = self.profile.at(t);
@@ -298,7 +320,15 @@ impl Twin {
         // Only the stabilising (positive) part of the slope is taken implicitly; the Stribeck
         // fall's negative slope stays explicit so the denominator never drops below 1.
         let stiff = (load.slope_nm_s_per_rad + b).max(0.0) / self.inertia_kg_m2;
-        let omega1 = self.omega + h * accel / (1.0 + h * stiff);
+        let mut omega1 = self.omega + h * accel / (1.0 + h * stiff);
+        // Karnopp stick band: ending the step at (or through) rest while the drive's torque
+        // is below breakaway, the screw holds: friction takes up that torque exactly.
+        if self.stick_nm > 0.0
+            && (self.omega == 0.0 || omega1.abs() < STICK_BAND_RAD_S || omega1 * self.omega < 0.0)
+            && (te - load.external_nm - b * self.omega).abs() <= self.stick_nm
+        {
+            omega1 = 0.0;
+        }
         let dtheta = 0.5 * h * (self.omega + omega1);
         self.theta += dtheta;
         if self.track_rotor {
