@@ -195,6 +195,28 @@ fn draw(lo: f64, hi: f64, u: f64, integer: bool) -> f64 {
     if integer { v.round().clamp(lo, hi) } else { v }
 }
 
+/// The parameters of `table` with enough substeps for the validator's electromechanical rule,
+/// or `None` when even 100 are too few.
+fn fit_the_step(table: &mut toml::Table) -> Option<Params> {
+    let p = Params::with_overrides(table).unwrap();
+    let tem = ema_twin::scenario::validate::electromechanical_time_s(&p);
+    let need = (ema_twin::scenario::validate::STEPS_PER_ELECTROMECHANICAL_TIME
+        / (tem * p.drive.sample_rate_hz))
+        .ceil();
+    if need > 100.0 {
+        return None;
+    }
+    let substeps = f64::from(p.drive.substeps).max(need);
+    set(table, "drive.substeps", toml::Value::Integer(substeps as i64));
+    Some(Params::with_overrides(table).unwrap())
+}
+
+/// The fastest profile speed the validator allows at `p`'s sample rate, rpm (just under it).
+fn top_rpm(p: &Params) -> f64 {
+    let max = ema_twin::scenario::validate::MAX_ELECTRICAL_ANGLE_PER_PERIOD_RAD;
+    0.999 * max * p.drive.sample_rate_hz / f64::from(p.motor.pole_pairs) * 30.0 / std::f64::consts::PI
+}
+
 /// Sets dotted `path` (`motor.resistance_ohm`) in `table`.
 fn set(table: &mut toml::Table, path: &str, v: toml::Value) {
     let (head, key) = path.rsplit_once('.').unwrap_or(("", path));
@@ -269,11 +291,13 @@ proptest! {
             let v = draw(r.lo, r.hi, ui, r.integer);
             set(&mut table, r.field.trim_start_matches("params."), number(v, r.integer));
         }
-        let p = Params::with_overrides(&table).unwrap();
+        let p = fit_the_step(&mut table);
+        prop_assume!(p.is_some(), "no allowed step fits this motor");
+        let p = p.unwrap();
         // A run of 2000 periods, the paper's shape squeezed into it.
         let ts = 1.0 / p.drive.sample_rate_hz;
         let duration = (2000.0 * ts).max(0.001);
-        let speed = -10_000.0 + 20_000.0 * profile.0;
+        let speed = (-10_000.0 + 20_000.0 * profile.0).clamp(-top_rpm(&p), top_rpm(&p));
         let accel_min = (2.0 * speed.abs() / duration).max(1.0);
         let accel = if accel_min >= 1e6 { 1e6 } else { draw(accel_min, 1e6, profile.1, false) };
         let speed = speed.clamp(-0.5 * accel * duration, 0.5 * accel * duration);
@@ -398,4 +422,103 @@ fn out_of_range_values_outside_params_are_refused_by_name_and_range() {
         assert!(e.message.contains(&format!("is outside the allowed range {range}")), "{src}\n{e}");
         assert!(e.line.is_some(), "{e}");
     }
+}
+
+/// Halving the integration step moves a run's peak current by under 0.1 % (of the peak, or of
+/// 1 % of the current limit where the run barely draws current) for at least 97 % of the
+/// parameter sets drawn across the validator's ranges, each given the substeps the validator
+/// asks for and a profile speed its sampling rule allows. Before the electromechanical rule, 75
+/// of 1500 draws failed, most with a step longer than a fiftieth of that time constant. Over
+/// 4996 simulated draws (SEED = 3, 5, 11, 99 with N = 1500) 53, about 1 %, still do, in no
+/// single corner of the range: docs/model.md, section 7, says so.
+#[test]
+fn halving_the_step_converges_the_peak_current_for_nearly_every_accepted_parameter_set() {
+    use rand_chacha::ChaCha8Rng;
+    use rand_chacha::rand_core::{Rng, SeedableRng};
+    let mut rng = ChaCha8Rng::seed_from_u64(std::env::var("SEED").map_or(7, |s| s.parse().unwrap()));
+    let n = std::env::var("N").map_or(400, |s| s.parse().unwrap());
+    let (mut checked, mut failed) = (0, Vec::new());
+    for case in 0..n {
+        let u: Vec<f64> = (0..48).map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64).collect();
+        let mut table = toml::Table::new();
+        let nr = param_ranges(&Params::default()).len();
+        for (i, &ui) in u.iter().enumerate().take(nr) {
+            let p = Params::with_overrides(&table).unwrap();
+            let r = param_ranges(&p).swap_remove(i);
+            set(
+                &mut table,
+                r.field.trim_start_matches("params."),
+                number(draw(r.lo, r.hi, ui, r.integer), r.integer),
+            );
+        }
+        let Some(p) = fit_the_step(&mut table) else { continue };
+        let ts = 1.0 / p.drive.sample_rate_hz;
+        let duration = 2000.0 * ts;
+        let accel = (2.0 * 3000.0 * u[47] / duration).clamp(1.0, 1e6);
+        let speed = (3000.0 * u[47]).min(0.5 * accel * duration).min(top_rpm(&p));
+        let mut doc = toml::Table::new();
+        doc.insert("params".into(), toml::Value::Table(table));
+        let mut prof = toml::Table::new();
+        prof.insert("kind".into(), "trapezoid".into());
+        prof.insert("speed_rpm".into(), toml::Value::Float(speed));
+        prof.insert("start_s".into(), toml::Value::Float(0.0));
+        prof.insert("accel_rpm_per_s".into(), toml::Value::Float(accel));
+        prof.insert("decel_start_s".into(), toml::Value::Float(duration));
+        prof.insert("duration_s".into(), toml::Value::Float(duration));
+        doc.insert("profile".into(), toml::Value::Table(prof));
+        let src = toml::to_string(&doc).unwrap();
+        let sc = Scenario::parse(&src, Path::new(FILE))
+            .unwrap_or_else(|e| panic!("case {case} refused: {e}\n{src}"));
+        // The finer run may need more than the 100 substeps a file may ask for.
+        let peak = |substeps: u32| {
+            let mut cfg = sc.config.clone();
+            cfg.params.drive.substeps = substeps;
+            let mut twin = Twin::new(cfg);
+            (0..2000).fold((0.0f64, false), |(m, lim), _| {
+                let s = twin.step();
+                (m.max(s.i_dq.norm()), lim || s.current_limited)
+            })
+        };
+        let s = p.drive.substeps;
+        let ((a, la), (b, lb)) = (peak(s), peak(2 * s));
+        // Relative to the peak, or to 1 % of the current limit for a run that barely draws any.
+        let rel = (a - b).abs() / a.max(1e-2 * p.drive.current_limit_a);
+        checked += 1;
+        if rel.is_nan() || rel >= 1e-3 {
+            failed.push(format!(
+                "case {case}{}: {a} -> {b} A",
+                if la || lb { " (at the current limit)" } else { "" }
+            ));
+        }
+    }
+    println!("{checked} sets checked, {} not converged to 0.1 %: {failed:#?}", failed.len());
+    assert!(failed.len() * 100 <= 3 * checked, "{} of {checked} not converged: {failed:#?}", failed.len());
+    assert!(checked > n / 2, "{checked} of {n} drawn sets could be simulated");
+}
+
+#[test]
+fn steps_the_integration_cannot_follow_are_refused_with_the_fix() {
+    // The paper motor at 1 kHz: tau_em = J R / (1.5 (p psi)^2) = 0.013815 x 1.1 / (1.5 x 1.0667^2)
+    // = 8.90 ms spans 8.9 steps of 1 ms, not 50: 6 substeps make it 53.
+    let src = |extra: &str| {
+        format!(
+            "[params.drive]\nsample_rate_hz = 1000\ncurrent_bandwidth_rad_s = 400\nspeed_bandwidth_rad_s = 50\n{extra}[profile]\nkind = \"trapezoid\"\nspeed_rpm = 100\n"
+        )
+    };
+    let e = Scenario::parse(&src(""), Path::new(FILE)).unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("drive.substeps"), "{e}");
+    assert!(e.message.contains("0.00890 s") && e.message.contains("substeps to 6 or more"), "{e}");
+    assert!(Scenario::parse(&src("substeps = 5\n"), Path::new(FILE)).is_err());
+    assert!(Scenario::parse(&src("substeps = 6\n"), Path::new(FILE)).is_ok());
+    // 50 pole pairs at 3000 rpm turn 15 708 rad/s electrical: at 20 kHz that is 0.785 rad per
+    // period, over 2 pi / 10; 25 kHz makes it 0.628.
+    let fast = |hz: u32| {
+        format!(
+            "[params.motor]\npole_pairs = 50\n[params.drive]\nsample_rate_hz = {hz}\nsubsteps = 100\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 3000\n"
+        )
+    };
+    let e = Scenario::parse(&fast(20_000), Path::new(FILE)).unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("drive.sample_rate_hz"), "{e}");
+    assert!(e.message.contains("use 25000 Hz or more"), "{e}");
+    assert!(Scenario::parse(&fast(25_000), Path::new(FILE)).is_ok());
 }

@@ -4,7 +4,7 @@
 
 pub mod error;
 mod expect;
-mod validate;
+pub mod validate;
 
 pub use validate::{ParamRange, param_ranges};
 
@@ -322,6 +322,8 @@ impl Scenario {
 
         let (profile, duration_s, default_windows) =
             build_profile(&raw.profile).map_err(|(f, m)| err(Some(f), m))?;
+        let top = profile.points().iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+        validate::sampling_fits_the_speed(&params, top).map_err(|(f, m)| err(Some(f), m))?;
         let windows = match raw.windows {
             Some(w) => {
                 Windows { start_s: (w.start_s[0], w.start_s[1]), steady_s: (w.steady_s[0], w.steady_s[1]) }

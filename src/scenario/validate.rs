@@ -26,6 +26,19 @@ fn tidy(v: f64) -> f64 {
     if r.is_finite() { r } else { v }
 }
 
+/// `v` to 3 significant digits for a message, in plain notation between 0.001 and 1e6.
+fn sig(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    if (1e-3..1e6).contains(&v.abs()) {
+        let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+        format!("{v:.digits$}")
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
 /// Checks that `v` is a whole number within lo..=hi.
 pub fn integer(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> R {
     range(field, v, lo, hi, unit)?;
@@ -141,12 +154,84 @@ pub fn param_ranges(p: &Params) -> Vec<ParamRange> {
     out
 }
 
-/// Checks every model parameter.
+/// Integration steps the electromechanical time constant must span for the peak current to
+/// converge (halving the step moves it by under 0.1 %; `tests/robustness.rs`).
+pub const STEPS_PER_ELECTROMECHANICAL_TIME: f64 = 50.0;
+/// Electrical angle the rotor may turn in one control period at the profile's top speed, rad:
+/// 10 periods per electrical revolution, the least a sampled current loop follows.
+pub const MAX_ELECTRICAL_ANGLE_PER_PERIOD_RAD: f64 = std::f64::consts::TAU / 10.0;
+
+/// Checks every model parameter, then the combinations the integration cannot follow.
 pub fn params(p: &Params) -> R {
     for r in param_ranges(p) {
         range(&r.field, r.value, r.lo, r.hi, r.unit)?;
     }
-    Ok(())
+    step_fits_the_motor(p)
+}
+
+/// The electromechanical time constant J R / (1.5 (p psi)^2), s: how fast the back-EMF
+/// couples speed and current. The plant takes the speed as frozen over a step, so the step must
+/// be a small fraction of it.
+pub fn electromechanical_time_s(p: &Params) -> f64 {
+    let m = &p.motor;
+    let j = crate::model::mechanics::total_inertia_kg_m2(m, &p.ballscrew);
+    let k = f64::from(m.pole_pairs) * m.flux_linkage_wb;
+    j * m.resistance_ohm / (1.5 * k * k)
+}
+
+fn step_fits_the_motor(p: &Params) -> R {
+    let d = &p.drive;
+    let tem = electromechanical_time_s(p);
+    let h = 1.0 / (d.sample_rate_hz * f64::from(d.substeps));
+    if h * STEPS_PER_ELECTROMECHANICAL_TIME <= tem {
+        return Ok(());
+    }
+    let need = (STEPS_PER_ELECTROMECHANICAL_TIME / (tem * d.sample_rate_hz)).ceil();
+    let rate = STEPS_PER_ELECTROMECHANICAL_TIME / (tem * 100.0);
+    let fix = if need <= 100.0 {
+        format!("set drive.substeps to {need} or more")
+    } else if rate <= 1e6 {
+        format!(
+            "even 100 substeps are too few: raise drive.sample_rate_hz to {} Hz or more, with 100 substeps",
+            sig(rate)
+        )
+    } else {
+        "no step the drive allows (1 MHz x 100 substeps) is that short: more inertia or resistance, or less pole_pairs x flux_linkage_wb, make a motor that can be simulated".to_string()
+    };
+    Err((
+        "drive.substeps".into(),
+        format!(
+            "the integration step 1 / (sample_rate_hz x substeps) = {} s is too long for this motor: its electromechanical time constant J R / (1.5 (pole_pairs x flux_linkage_wb)^2) = {} s needs {STEPS_PER_ELECTROMECHANICAL_TIME} steps; {fix}",
+            sig(h),
+            sig(tem)
+        ),
+    ))
+}
+
+/// The drive samples fast enough for the electrical frequency at `top_speed_rad_s` (the
+/// profile's largest speed, mechanical rad/s).
+pub fn sampling_fits_the_speed(p: &Params, top_speed_rad_s: f64) -> R {
+    let d = &p.drive;
+    let per_period = f64::from(p.motor.pole_pairs) * top_speed_rad_s / d.sample_rate_hz;
+    if per_period <= MAX_ELECTRICAL_ANGLE_PER_PERIOD_RAD {
+        return Ok(());
+    }
+    let rate = f64::from(p.motor.pole_pairs) * top_speed_rad_s / MAX_ELECTRICAL_ANGLE_PER_PERIOD_RAD;
+    let fix = if rate <= 1e6 {
+        format!("use {} Hz or more", sig(rate.ceil()))
+    } else {
+        "even 1 MHz is too slow: fewer pole pairs or a slower profile".to_string()
+    };
+    Err((
+        "drive.sample_rate_hz".into(),
+        format!(
+            "{} Hz is too slow for the profile's top speed of {} rpm: the electrical angle would turn {} rad per control period, more than the {} rad (10 periods per electrical revolution) a sampled current loop can follow; {fix}",
+            d.sample_rate_hz,
+            sig(top_speed_rad_s * 30.0 / std::f64::consts::PI),
+            sig(per_period),
+            sig(MAX_ELECTRICAL_ANGLE_PER_PERIOD_RAD)
+        ),
+    ))
 }
 
 /// Checks the feature windows against the run's length.
