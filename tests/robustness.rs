@@ -195,6 +195,22 @@ fn draw(lo: f64, hi: f64, u: f64, integer: bool) -> f64 {
     if integer { v.round().clamp(lo, hi) } else { v }
 }
 
+/// A scenario document with `params` and a start-up ramp at `accel` (rpm/s) to `speed` (rpm)
+/// that lasts the whole run of `duration` (s).
+fn start_up(params: toml::Table, speed: f64, accel: f64, duration: f64) -> toml::Table {
+    let mut doc = toml::Table::new();
+    doc.insert("params".into(), toml::Value::Table(params));
+    let mut prof = toml::Table::new();
+    prof.insert("kind".into(), "trapezoid".into());
+    prof.insert("speed_rpm".into(), toml::Value::Float(speed));
+    prof.insert("start_s".into(), toml::Value::Float(0.0));
+    prof.insert("accel_rpm_per_s".into(), toml::Value::Float(accel));
+    prof.insert("decel_start_s".into(), toml::Value::Float(duration));
+    prof.insert("duration_s".into(), toml::Value::Float(duration));
+    doc.insert("profile".into(), toml::Value::Table(prof));
+    doc
+}
+
 /// The parameters of `table` with enough substeps for the validator's electromechanical rule,
 /// or `None` when even 100 are too few.
 fn fit_the_step(table: &mut toml::Table) -> Option<Params> {
@@ -301,16 +317,7 @@ proptest! {
         let accel_min = (2.0 * speed.abs() / duration).max(1.0);
         let accel = if accel_min >= 1e6 { 1e6 } else { draw(accel_min, 1e6, profile.1, false) };
         let speed = speed.clamp(-0.5 * accel * duration, 0.5 * accel * duration);
-        let mut doc = toml::Table::new();
-        doc.insert("params".into(), toml::Value::Table(table));
-        let mut prof = toml::Table::new();
-        prof.insert("kind".into(), "trapezoid".into());
-        prof.insert("speed_rpm".into(), toml::Value::Float(speed));
-        prof.insert("start_s".into(), toml::Value::Float(0.0));
-        prof.insert("accel_rpm_per_s".into(), toml::Value::Float(accel));
-        prof.insert("decel_start_s".into(), toml::Value::Float(duration));
-        prof.insert("duration_s".into(), toml::Value::Float(duration));
-        doc.insert("profile".into(), toml::Value::Table(prof));
+        let mut doc = start_up(table, speed, accel, duration);
         let at = duration * profile.2;
         doc.insert("faults".into(), toml::Value::Array(vec![toml::Value::Table(fault(fault_kind, fault_u, at))]));
         let mut nz = toml::Table::new();
@@ -456,16 +463,7 @@ fn halving_the_step_converges_the_peak_current_for_nearly_every_accepted_paramet
         let duration = 2000.0 * ts;
         let accel = (2.0 * 3000.0 * u[47] / duration).clamp(1.0, 1e6);
         let speed = (3000.0 * u[47]).min(0.5 * accel * duration).min(top_rpm(&p));
-        let mut doc = toml::Table::new();
-        doc.insert("params".into(), toml::Value::Table(table));
-        let mut prof = toml::Table::new();
-        prof.insert("kind".into(), "trapezoid".into());
-        prof.insert("speed_rpm".into(), toml::Value::Float(speed));
-        prof.insert("start_s".into(), toml::Value::Float(0.0));
-        prof.insert("accel_rpm_per_s".into(), toml::Value::Float(accel));
-        prof.insert("decel_start_s".into(), toml::Value::Float(duration));
-        prof.insert("duration_s".into(), toml::Value::Float(duration));
-        doc.insert("profile".into(), toml::Value::Table(prof));
+        let doc = start_up(table, speed, accel, duration);
         let src = toml::to_string(&doc).unwrap();
         let sc = Scenario::parse(&src, Path::new(FILE))
             .unwrap_or_else(|e| panic!("case {case} refused: {e}\n{src}"));
