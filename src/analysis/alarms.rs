@@ -53,10 +53,12 @@ pub enum AlarmKind {
     OverSpeed,
     /// Not turning although asked to, at any current.
     Stall,
+    /// The nut is pressed into an end stop of the stroke.
+    EndStop,
 }
 
 /// Number of alarm kinds.
-pub const ALARMS: usize = 6;
+pub const ALARMS: usize = 7;
 
 impl AlarmKind {
     /// All kinds, in index order.
@@ -67,6 +69,7 @@ impl AlarmKind {
         AlarmKind::Jam,
         AlarmKind::OverSpeed,
         AlarmKind::Stall,
+        AlarmKind::EndStop,
     ];
 
     /// Position in [`AlarmKind::ALL`] and in [`AlarmFlags`].
@@ -83,6 +86,7 @@ impl AlarmKind {
             AlarmKind::Jam => "jam detected",
             AlarmKind::OverSpeed => "over-speed",
             AlarmKind::Stall => "stall",
+            AlarmKind::EndStop => "end stop",
         }
     }
 }
@@ -126,7 +130,7 @@ impl AlarmMonitor {
             && s.speed_meas_rad_s.abs() < STALL_ALARM_FRACTION * s.speed_ref_rad_s.abs();
         self.still_s = if still { self.still_s + self.ts } else { 0.0 };
         let stall = self.still_s >= STALL_ALARM_S;
-        [s.current_limited, s.voltage_saturated, tracking, jam, overspeed, stall]
+        [s.current_limited, s.voltage_saturated, tracking, jam, overspeed, stall, s.at_end_stop]
     }
 }
 

@@ -32,6 +32,8 @@ pub enum Signal {
     LoadTorque,
     /// Nut position, m.
     Position,
+    /// |position demand - position|, m (mm in files); 0 without position control.
+    PositionError,
     /// Friction torque the live identification predicts at the present speed, N m.
     FrictionEstimate,
     /// Identified Coulomb friction, N m.
@@ -44,7 +46,7 @@ pub enum Signal {
 
 impl Signal {
     /// Every signal, in the order the docs list them.
-    pub const ALL: [Signal; 12] = [
+    pub const ALL: [Signal; 13] = [
         Signal::Iq,
         Signal::Id,
         Signal::PhaseCurrent,
@@ -53,6 +55,7 @@ impl Signal {
         Signal::FrictionTorque,
         Signal::LoadTorque,
         Signal::Position,
+        Signal::PositionError,
         Signal::FrictionEstimate,
         Signal::CoulombEstimate,
         Signal::ViscousEstimate,
@@ -70,6 +73,7 @@ impl Signal {
             Signal::FrictionTorque => "friction_torque_nm",
             Signal::LoadTorque => "load_torque_nm",
             Signal::Position => "position_m",
+            Signal::PositionError => "position_error_mm",
             Signal::FrictionEstimate => "friction_estimate_nm",
             Signal::CoulombEstimate => "coulomb_estimate_nm",
             Signal::ViscousEstimate => "viscous_estimate_nm_s_per_rad",
@@ -92,6 +96,7 @@ impl Signal {
             | Signal::FrictionEstimate
             | Signal::CoulombEstimate => "N m",
             Signal::Position => "m",
+            Signal::PositionError => "mm",
             Signal::ViscousEstimate => "N m s/rad",
             Signal::EfficiencyEstimate => "%",
         }
@@ -102,6 +107,7 @@ impl Signal {
         match self {
             Signal::Speed | Signal::TrackingError => 1.0 / RAD_S_PER_RPM,
             Signal::EfficiencyEstimate => 100.0,
+            Signal::PositionError => 1e3,
             _ => 1.0,
         }
     }
@@ -130,6 +136,7 @@ impl Signal {
             Signal::FrictionTorque => Some(s.friction_torque_nm),
             Signal::LoadTorque => Some(s.load_torque_nm),
             Signal::Position => Some(s.position_m),
+            Signal::PositionError => Some((s.position_demand_m - s.position_m).abs()),
             Signal::FrictionEstimate => estimate().map(|f| f.torque_nm(s.speed_meas_rad_s.abs())),
             Signal::CoulombEstimate => estimate().map(|f| f.coulomb_nm),
             Signal::ViscousEstimate => estimate().map(|f| f.viscous_nm_s_per_rad),
@@ -288,6 +295,7 @@ pub fn alarm_name(kind: AlarmKind) -> &'static str {
         AlarmKind::Jam => "jam",
         AlarmKind::OverSpeed => "over_speed",
         AlarmKind::Stall => "stall",
+        AlarmKind::EndStop => "end_stop",
     }
 }
 
@@ -630,7 +638,8 @@ mod tests {
             let t = k as f64 * TS;
             let mut s = Sample { t_s: t, ..Sample::default() };
             s.i_dq_meas.y = 10.0 * t;
-            let alarms = [false, false, false, t >= 0.45, false, false];
+            let mut alarms = [false; crate::analysis::alarms::ALARMS];
+            alarms[AlarmKind::Jam.index()] = t >= 0.45;
             c.push(&s, &alarms, live, None);
         }
         c.finish()

@@ -137,6 +137,7 @@ pub fn paper_cycle(rpm: f64) -> (TwinConfig, f64, Windows) {
     let config = TwinConfig {
         params: Params::default(),
         profile,
+        position: None,
         faults: Vec::new(),
         sensors: SensorConfig::IDEAL,
         seed: 0,

@@ -430,15 +430,28 @@ impl App {
             .filter(|f| f.weight(now) > 0.0)
             .map(|f| Fault { at_s: 0.0, ramp_s: 0.0, until_s: None, ..*f })
             .collect();
+        // The paper cycles are speed demands: they leave a position-controlled scenario's loop out.
+        let position = match self.profile {
+            ProfileChoice::Scenario => self.scenario.config.position.clone(),
+            ProfileChoice::Paper(_) => None,
+        };
         let cfg = if fresh {
-            TwinConfig { profile, ..self.scenario.config.clone() }
+            TwinConfig { profile, position, ..self.scenario.config.clone() }
         } else {
-            TwinConfig { profile, faults: carried, actions: Vec::new(), ..self.scenario.config.clone() }
+            TwinConfig {
+                profile,
+                position,
+                faults: carried,
+                actions: Vec::new(),
+                ..self.scenario.config.clone()
+            }
         };
         self.time_offset_s += now;
         // Continuous cycles carry the nut's travel over (extend, then retract back); a fresh
         // restart starts the stroke again, as the scenario does.
-        self.position_offset_m = if fresh { 0.0 } else { self.position_offset_m + self.last.position_m };
+        let start_m = self.scenario.config.params.ballscrew.initial_position_m;
+        self.position_offset_m =
+            if fresh { 0.0 } else { self.position_offset_m + self.last.position_m - start_m };
         self.twin = Twin::new(cfg);
         if fresh {
             self.health = self.fresh_health.clone();

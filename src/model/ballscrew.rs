@@ -171,6 +171,29 @@ pub struct Ballscrew {
     regularisation_rad_s: f64,
     /// Damping of a seizure at the motor, N m s/rad.
     lock_nm_s_per_rad: f64,
+    /// Nut position at zero screw angle, m.
+    initial_position_m: f64,
+    /// The stroke's ends when end stops are fitted, m.
+    stops_m: Option<(f64, f64)>,
+}
+
+/// End-stop stiffness, N/m: a steel stop that the paper motor's largest thrust (about 46 kN at
+/// 28.7 A) compresses by about 46 um.
+pub const END_STOP_STIFFNESS_N_PER_M: f64 = 1e9;
+/// End-stop damping, N s/m: critical for the paper's motor inertia seen at the nut
+/// (J / (L / 2 pi)^2 = 21.8 t), so a hit does not bounce.
+pub const END_STOP_DAMPING_N_S_PER_M: f64 = 9.3e6;
+
+/// What the end stops do to the motor at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EndStopLoad {
+    /// How far the nut is pressed into a stop, m (positive past the far end, negative past the
+    /// near end, 0 off the stops).
+    pub penetration_m: f64,
+    /// Stiffness the stop puts on the motor angle, N m/rad (0 off the stops).
+    pub stiffness_nm_per_rad: f64,
+    /// Damping the stop puts on the motor speed, N m s/rad (0 off the stops).
+    pub damping_nm_s_per_rad: f64,
 }
 
 impl Ballscrew {
@@ -197,6 +220,35 @@ impl Ballscrew {
             external_force_n: c.external_force_n,
             regularisation_rad_s: f.regularisation_speed_rad_s,
             lock_nm_s_per_rad: c.seized * SEIZED_DAMPING_NM_S_PER_RAD,
+            initial_position_m: p.initial_position_m,
+            stops_m: p.end_stops.then_some((0.0, p.length_m)),
+        }
+    }
+
+    /// Lead over 2 pi: nut travel per motor radian, m/rad.
+    pub fn lead_per_rad(&self) -> f64 {
+        self.lead_per_rad
+    }
+
+    /// The end stops' hold on the nut at screw angle `theta_m_rad` (rad); all zero without
+    /// stops or off them. The stop force is K x + C v on the nut, L / 2 pi times that at the
+    /// motor (a stop carries the nut directly, with no screw efficiency in between).
+    #[inline]
+    pub fn end_stop(&self, theta_m_rad: f64) -> EndStopLoad {
+        let Some((lo, hi)) = self.stops_m else { return EndStopLoad::default() };
+        let x = self.position_m(theta_m_rad);
+        let penetration_m = if x > hi {
+            x - hi
+        } else if x < lo {
+            x - lo
+        } else {
+            return EndStopLoad::default();
+        };
+        let l2 = self.lead_per_rad * self.lead_per_rad;
+        EndStopLoad {
+            penetration_m,
+            stiffness_nm_per_rad: END_STOP_STIFFNESS_N_PER_M * l2,
+            damping_nm_s_per_rad: END_STOP_DAMPING_N_S_PER_M * l2,
         }
     }
 
@@ -206,9 +258,9 @@ impl Ballscrew {
         self.load_factor * self.lead_per_rad / self.efficiency * self.end_friction_n(0.0)
     }
 
-    /// Nut travel for a screw rotation of `theta_m_rad`, m.
+    /// Nut position after a screw rotation of `theta_m_rad` from the start, m.
     pub fn position_m(&self, theta_m_rad: f64) -> f64 {
-        self.lead_per_rad * theta_m_rad
+        self.initial_position_m + self.lead_per_rad * theta_m_rad
     }
 
     /// Friction force magnitude summed over the contacts and pre-load at motor speed

@@ -7,4 +7,5 @@ pub mod mechanics;
 pub mod params;
 pub mod park;
 pub mod pmsm;
+pub mod position;
 pub mod profile;

@@ -164,6 +164,11 @@ pub struct BallscrewParams {
     pub external_force_n: f64,
     /// Load factor on the whole reflected load (the paper's gust x1.2), dimensionless.
     pub load_factor: f64,
+    /// Nut position at t = 0, m from the retracted end of the stroke (0 to `length_m`).
+    pub initial_position_m: f64,
+    /// Hard stops at both ends of the stroke (0 and `length_m`): stiff, damped, with an alarm.
+    /// Off by default: the paper's speed cycles travel metres on a 0.3 m screw.
+    pub end_stops: bool,
 }
 
 /// Friction at both ball contacts.

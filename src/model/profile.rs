@@ -86,6 +86,20 @@ impl SpeedProfile {
         self.points[self.points.len() - 1].0
     }
 
+    /// Slope of the segment at time `t_s` (per second; 0 before the first and after the
+    /// last point): the demand's own rate, for feed-forward. Call after [`SpeedProfile::at`]
+    /// for the same time, which moves the cursor there.
+    #[inline]
+    pub fn slope_at(&self, t_s: f64) -> f64 {
+        let p = &self.points;
+        let (t0, w0) = p[self.cursor];
+        if self.cursor + 1 == p.len() || t_s < t0 {
+            return 0.0;
+        }
+        let (t1, w1) = p[self.cursor + 1];
+        (w1 - w0) / (t1 - t0)
+    }
+
     /// Demand at time `t_s`, rad/s.
     #[inline]
     pub fn at(&mut self, t_s: f64) -> f64 {

@@ -13,6 +13,7 @@ pub use error::ScenarioError;
 use crate::analysis::expect::Expectation;
 use crate::analysis::summary::Windows;
 use crate::model::params::Params;
+use crate::model::position::PositionLoop;
 use crate::model::profile::{SpeedProfile, paper_cycle};
 use crate::twin::TwinConfig;
 use crate::twin::actions::{Action, FaultClass, TimedAction};
@@ -77,6 +78,49 @@ enum ProfileFile {
         #[serde(default = "d_repeat")]
         repeat: u32,
     },
+    /// Position control: [time s, nut position mm] pairs, followed by the position loop.
+    Position {
+        points: Vec<[f64; 2]>,
+        #[serde(default = "d_repeat")]
+        repeat: u32,
+        /// Position-loop bandwidth, rad/s.
+        #[serde(default = "d_position_bandwidth")]
+        bandwidth_rad_s: f64,
+        /// Speed limit of the position loop, rpm.
+        #[serde(default = "d_position_max_speed")]
+        max_speed_rpm: f64,
+        /// Acceleration limit of the position loop, rpm/s.
+        #[serde(default = "d_position_accel")]
+        max_accel_rpm_per_s: f64,
+    },
+    /// Position control on a sine: offset +- amplitude (mm) at frequency_hz, for `cycles`
+    /// periods from start_s, held at the offset before and after.
+    PositionSine {
+        offset_mm: f64,
+        amplitude_mm: f64,
+        frequency_hz: f64,
+        cycles: f64,
+        #[serde(default = "d_start")]
+        start_s: f64,
+        #[serde(default = "d_start")]
+        hold_s: f64,
+        #[serde(default = "d_position_bandwidth")]
+        bandwidth_rad_s: f64,
+        #[serde(default = "d_position_max_speed")]
+        max_speed_rpm: f64,
+        #[serde(default = "d_position_accel")]
+        max_accel_rpm_per_s: f64,
+    },
+}
+
+fn d_position_bandwidth() -> f64 {
+    20.0
+}
+fn d_position_max_speed() -> f64 {
+    3000.0
+}
+fn d_position_accel() -> f64 {
+    15_000.0
 }
 
 fn d_start() -> f64 {
@@ -320,9 +364,13 @@ impl Scenario {
         })?;
         validate::params(&params).map_err(|(f, m)| err(Some(f), m))?;
 
-        let (profile, duration_s, default_windows) =
-            build_profile(&raw.profile).map_err(|(f, m)| err(Some(f), m))?;
-        let top = profile.points().iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+        let (profile, duration_s, default_windows, position) =
+            build_profile(&raw.profile, &params).map_err(|(f, m)| err(Some(f), m))?;
+        // A position loop may ask for its speed limit whatever the demand's own speed.
+        let top = match &position {
+            Some(l) => l.max_speed_rad_s,
+            None => profile.points().iter().map(|p| p.1.abs()).fold(0.0, f64::max),
+        };
         validate::sampling_fits_the_speed(&params, top).map_err(|(f, m)| err(Some(f), m))?;
         let windows = match raw.windows {
             Some(w) => {
@@ -373,7 +421,7 @@ impl Scenario {
             file: file.to_path_buf(),
             name,
             description: raw.description.unwrap_or_default(),
-            config: TwinConfig { params, profile, faults, sensors, seed: raw.seed, actions },
+            config: TwinConfig { params, profile, position, faults, sensors, seed: raw.seed, actions },
             duration_s,
             windows,
             output: raw.output,
@@ -455,7 +503,11 @@ fn one_line(s: &str) -> String {
 
 type FieldError = (String, String);
 
-fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldError> {
+/// What a profile table builds: the speed demand, the run's length (s), the default feature
+/// windows and, for a position profile, the position loop.
+type BuiltProfile = (SpeedProfile, f64, Windows, Option<PositionLoop>);
+
+fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, FieldError> {
     use validate::range;
     match *p {
         ProfileFile::Trapezoid { speed_rpm, start_s, accel_rpm_per_s, decel_start_s, duration_s } => {
@@ -482,7 +534,7 @@ fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldE
             )
             .map_err(|e| ("profile".to_string(), e.to_string()))?;
             let w = Windows::for_trapezoid(start_s, ramp, decel_start_s);
-            Ok((prof, duration_s, w))
+            Ok((prof, duration_s, w, None))
         }
         ProfileFile::Points { ref points, repeat } => {
             for (i, pt) in points.iter().enumerate() {
@@ -498,9 +550,122 @@ fn build_profile(p: &ProfileFile) -> Result<(SpeedProfile, f64, Windows), FieldE
             let start = points.iter().find(|p| p[1] != 0.0).map_or(0.0, |p| p[0]);
             let settle = (start + paper_cycle::SETTLE_S).min(end);
             let w = Windows { start_s: (0.0, settle), steady_s: (settle, end) };
-            Ok((prof, end, w))
+            Ok((prof, end, w, None))
+        }
+        ProfileFile::Position { ref points, repeat, bandwidth_rad_s, max_speed_rpm, max_accel_rpm_per_s } => {
+            let stroke_mm = params.ballscrew.length_m * 1e3;
+            for (i, pt) in points.iter().enumerate() {
+                range(&format!("profile.points[{i}]"), pt[0], 0.0, 86_400.0, "s (time)")?;
+                range(
+                    &format!("profile.points[{i}]"),
+                    pt[1],
+                    0.0,
+                    stroke_mm,
+                    "mm (position, inside the stroke 0 to ballscrew.length_m)",
+                )?;
+            }
+            let mut pts: Vec<(f64, f64)> = points.iter().map(|p| (p[0], p[1] * 1e-3)).collect();
+            if repeat != 1 {
+                repeat_points(&mut pts, repeat)?;
+            }
+            position_profile(pts, (bandwidth_rad_s, max_speed_rpm, max_accel_rpm_per_s), params)
+        }
+        ProfileFile::PositionSine {
+            offset_mm,
+            amplitude_mm,
+            frequency_hz,
+            cycles,
+            start_s,
+            hold_s,
+            bandwidth_rad_s,
+            max_speed_rpm,
+            max_accel_rpm_per_s,
+        } => {
+            let stroke_mm = params.ballscrew.length_m * 1e3;
+            range(
+                "profile.offset_mm",
+                offset_mm,
+                0.0,
+                stroke_mm,
+                "mm (inside the stroke 0 to ballscrew.length_m)",
+            )?;
+            let room = offset_mm.min(stroke_mm - offset_mm);
+            range(
+                "profile.amplitude_mm",
+                amplitude_mm,
+                0.0,
+                room,
+                "mm (offset +- amplitude inside the stroke)",
+            )?;
+            range("profile.frequency_hz", frequency_hz, 1e-3, 100.0, "Hz")?;
+            range("profile.cycles", cycles, 0.0, 1e5, "periods")?;
+            range("profile.start_s", start_s, 0.0, 86_400.0, "s")?;
+            range("profile.hold_s", hold_s, 0.0, 86_400.0, "s")?;
+            range(
+                "profile.cycles",
+                start_s + cycles / frequency_hz + hold_s,
+                0.0,
+                86_400.0,
+                "periods (the run, start_s + cycles / frequency_hz + hold_s, within a day)",
+            )?;
+            // 64 chords per period follow the sine to 0.12 % of its amplitude.
+            let n = (64.0 * cycles).ceil().max(1.0) as usize;
+            let (x0, a) = (offset_mm * 1e-3, amplitude_mm * 1e-3);
+            let mut pts = vec![(0.0, x0)];
+            if start_s > 0.0 {
+                pts.push((start_s, x0));
+            }
+            let end = start_s + cycles / frequency_hz;
+            for k in 1..=n {
+                let t = (start_s + k as f64 / (64.0 * frequency_hz)).min(end);
+                pts.push((t, x0 + a * (std::f64::consts::TAU * frequency_hz * (t - start_s)).sin()));
+            }
+            if hold_s > 0.0 {
+                pts.push((end + hold_s, pts[pts.len() - 1].1));
+            }
+            pts.dedup_by(|b, a| a.0 == b.0);
+            position_profile(pts, (bandwidth_rad_s, max_speed_rpm, max_accel_rpm_per_s), params)
         }
     }
+}
+
+/// The position loop through `pts` (time s, position m), and the run it makes.
+/// `limits` are the loop's bandwidth (rad/s), speed limit (rpm) and acceleration limit (rpm/s).
+fn position_profile(
+    pts: Vec<(f64, f64)>,
+    limits: (f64, f64, f64),
+    params: &Params,
+) -> Result<BuiltProfile, FieldError> {
+    use validate::range;
+    let (bandwidth_rad_s, max_speed_rpm, max_accel_rpm_per_s) = limits;
+    let ws = params.drive.speed_bandwidth_rad_s;
+    range(
+        "profile.bandwidth_rad_s",
+        bandwidth_rad_s,
+        0.1,
+        ws / 2.0,
+        "rad/s (up to half the speed bandwidth)",
+    )?;
+    range("profile.max_speed_rpm", max_speed_rpm, 1.0, 10_000.0, "rpm")?;
+    range("profile.max_accel_rpm_per_s", max_accel_rpm_per_s, 1.0, 1e6, "rpm/s")?;
+    let demand = SpeedProfile::new(pts).map_err(|e| ("profile.points".to_string(), e.to_string()))?;
+    let end = demand.end_s();
+    // The speed profile is the demand's own speed, for what reads one (the sampling check, the
+    // dashboard's cycle); the loop adds its correction to it.
+    let lead = params.ballscrew.lead_m / std::f64::consts::TAU;
+    let limit = max_speed_rpm * RPM;
+    let p = demand.points();
+    let mut speed: Vec<(f64, f64)> = Vec::with_capacity(p.len());
+    for w in p.windows(2) {
+        let v = ((w[1].1 - w[0].1) / (w[1].0 - w[0].0) / lead).clamp(-limit, limit);
+        speed.push((w[0].0, v));
+    }
+    speed.push((end, 0.0));
+    let profile = SpeedProfile::new(speed).map_err(|e| ("profile.points".to_string(), e.to_string()))?;
+    let settle = paper_cycle::SETTLE_S.min(end);
+    let w = Windows { start_s: (0.0, settle), steady_s: (settle, end) };
+    let accel = max_accel_rpm_per_s * RPM;
+    Ok((profile, end, w, Some(PositionLoop::new(demand, bandwidth_rad_s, limit, accel))))
 }
 
 /// Appends `repeat - 1` copies of one cycle of `pts` (SI), each shifted by the cycle's length.

@@ -138,6 +138,7 @@ pub fn param_ranges(p: &Params) -> Vec<ParamRange> {
     add("ballscrew.efficiency_pct", b.efficiency * 100.0, 1.0, 100.0, "%");
     add("ballscrew.external_force_n", b.external_force_n, -1e6, 1e6, "N");
     add("ballscrew.load_factor", b.load_factor, 0.0, 10.0, "");
+    add("ballscrew.initial_position_m", b.initial_position_m, 0.0, b.length_m, "m (0 to length_m)");
     add("friction.regularisation_speed_rad_s", p.friction.regularisation_speed_rad_s, 1e-4, 10.0, "rad/s");
     for (name, c) in [("nut", &p.friction.nut), ("screw", &p.friction.screw)] {
         let f = |n: &str| format!("friction.{name}.{n}");

@@ -11,6 +11,7 @@ use crate::model::mechanics::total_inertia_kg_m2;
 use crate::model::params::{Params, Standstill};
 use crate::model::park::phase_currents;
 use crate::model::pmsm::Pmsm;
+use crate::model::position::PositionLoop;
 use crate::model::profile::SpeedProfile;
 use actions::{Action, FaultClass, TimedAction};
 use faults::{Fault, FaultSchedule};
@@ -22,8 +23,10 @@ use sensors::{SensorConfig, Sensors};
 pub struct TwinConfig {
     /// Model parameters.
     pub params: Params,
-    /// Speed demand.
+    /// Speed demand (ignored while `position` is set).
     pub profile: SpeedProfile,
+    /// Position control of the nut: when set, its loop gives the speed demand.
+    pub position: Option<PositionLoop>,
     /// Scheduled faults.
     pub faults: Vec<Fault>,
     /// How the drive measures currents and speed.
@@ -73,6 +76,10 @@ pub struct Sample {
     pub load_torque_nm: f64,
     /// Nut position, m.
     pub position_m: f64,
+    /// Position demand, m (the nut's own position without position control).
+    pub position_demand_m: f64,
+    /// The nut is pressed into an end stop.
+    pub at_end_stop: bool,
     /// Speed loop held at the current limit this period.
     pub current_limited: bool,
     /// Inverter voltage limit reached this period.
@@ -96,6 +103,7 @@ pub struct Twin {
     base: Condition,
     condition: Condition,
     profile: SpeedProfile,
+    position: Option<PositionLoop>,
     faults: FaultSchedule,
     actions: Vec<TimedAction>,
     next_action: usize,
@@ -155,6 +163,7 @@ impl Twin {
             base,
             condition,
             profile: cfg.profile,
+            position: cfg.position,
             faults,
             sensors: Sensors::new(cfg.sensors, cfg.seed, p.drive.sample_time_s()),
             inertia_kg_m2: inertia,
@@ -257,7 +266,12 @@ impl Twin {
             self.refresh_stick();
         }
         let pp = self.motor.pole_pairs;
-        let speed_ref = self.profile.at(t);
+        // The nut's position from the screw angle (an ideal multi-turn encoder).
+        let position_m = self.screw.position_m(self.theta);
+        let (speed_ref, position_demand_m) = match &mut self.position {
+            Some(l) => (l.speed_demand(t, position_m, self.screw.lead_per_rad(), self.ts), l.position_m(t)),
+            None => (self.profile.at(t), position_m),
+        };
         let theta_e = pp * self.theta;
         if self.track_rotor && self.k.is_multiple_of(RESYNC_STEPS) {
             self.rotor = theta_e.sin_cos();
@@ -287,7 +301,9 @@ impl Twin {
             stored_energy_j: self.motor.stored_energy_j(&self.i),
             friction_torque_nm: load0.friction_nm,
             load_torque_nm: load0.external_nm,
-            position_m: self.screw.position_m(self.theta),
+            position_m,
+            position_demand_m,
+            at_end_stop: self.screw.end_stop(self.theta).penetration_m != 0.0,
             current_limited: cmd.current_limited,
             voltage_saturated: cmd.voltage_saturated,
         };
@@ -316,10 +332,20 @@ impl Twin {
 
         let te = m.torque_nm(&((i0 + i1) * 0.5));
         let b = self.viscous_nm_s_per_rad;
-        let accel = (te - load.friction_nm - load.external_nm - b * self.omega) / self.inertia_kg_m2;
+        // An end stop is a spring and damper on the nut, taken implicitly (the spring through
+        // the angle the step is about to cover), so any stiffness is stable at any step.
+        let stop = self.screw.end_stop(self.theta);
+        let lead = self.screw.lead_per_rad();
+        let stop_nm = stop.stiffness_nm_per_rad * (stop.penetration_m / lead + h * self.omega)
+            + stop.damping_nm_s_per_rad * self.omega;
+        let accel =
+            (te - load.friction_nm - load.external_nm - b * self.omega - stop_nm) / self.inertia_kg_m2;
         // Only the stabilising (positive) part of the slope is taken implicitly; the Stribeck
         // fall's negative slope stays explicit so the denominator never drops below 1.
-        let stiff = (load.slope_nm_s_per_rad + b).max(0.0) / self.inertia_kg_m2;
+        let stiff = ((load.slope_nm_s_per_rad + b).max(0.0)
+            + stop.damping_nm_s_per_rad
+            + h * stop.stiffness_nm_per_rad)
+            / self.inertia_kg_m2;
         let mut omega1 = self.omega + h * accel / (1.0 + h * stiff);
         // Karnopp stick band: ending the step at (or through) rest while the drive's torque
         // is below breakaway, the screw holds: friction takes up that torque exactly.

@@ -1,0 +1,98 @@
+//! Position control of the nut: the outer loop that turns a position demand into the speed
+//! loop's demand, as an aircraft EMA is flown (the paper's cycles are speed demands instead).
+
+use super::profile::SpeedProfile;
+
+/// Share of the acceleration limit the braking curve plans with.
+const BRAKE_SHARE: f64 = 0.5;
+
+/// A position loop with speed feed-forward around the drive's speed loop: proportional near
+/// the target, the braking curve sqrt(2 a |e|) far from it, so that a step is a trapezoid in
+/// speed within the acceleration limit and stops on the target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PositionLoop {
+    /// The nut position demand, piecewise linear: (time s, position m).
+    pub demand: SpeedProfile,
+    /// Position-loop bandwidth (its proportional gain), rad/s.
+    pub bandwidth_rad_s: f64,
+    /// Largest motor speed the loop asks for, rad/s.
+    pub max_speed_rad_s: f64,
+    /// Largest rate of change of the speed it asks for, motor rad/s^2.
+    pub max_accel_rad_s2: f64,
+    /// The speed demand it gave last, rad/s.
+    last_rad_s: f64,
+}
+
+impl PositionLoop {
+    /// The loop following `demand` (time s, nut position m) at `bandwidth_rad_s`, never asking
+    /// for more than `max_speed_rad_s` or changing its demand faster than `max_accel_rad_s2`
+    /// (motor, rad/s and rad/s^2).
+    pub fn new(
+        demand: SpeedProfile,
+        bandwidth_rad_s: f64,
+        max_speed_rad_s: f64,
+        max_accel_rad_s2: f64,
+    ) -> Self {
+        Self { demand, bandwidth_rad_s, max_speed_rad_s, max_accel_rad_s2, last_rad_s: 0.0 }
+    }
+
+    /// Demanded position at `t_s`, m.
+    #[inline]
+    pub fn position_m(&mut self, t_s: f64) -> f64 {
+        self.demand.at(t_s)
+    }
+
+    /// Motor speed demand (rad/s) at `t_s` for a nut measured at `position_m`, on a screw of
+    /// `lead_per_rad` (m of travel per motor radian), `dt_s` after the last call: the demand's
+    /// own speed fed forward plus the correction for the position error, within the speed and
+    /// acceleration limits.
+    #[inline]
+    pub fn speed_demand(&mut self, t_s: f64, position_m: f64, lead_per_rad: f64, dt_s: f64) -> f64 {
+        let x = self.demand.at(t_s);
+        let v = self.demand.slope_at(t_s);
+        let e = x - position_m;
+        // Proportional near the target; far from it, the speed from which half the
+        // acceleration limit stops the nut on the target (the other half is the speed loop's
+        // margin to follow the braking demand without overshoot).
+        let brake = (2.0 * BRAKE_SHARE * self.max_accel_rad_s2 * lead_per_rad * e.abs()).sqrt();
+        let correction = e.signum() * (self.bandwidth_rad_s * e.abs()).min(brake);
+        let w = ((v + correction) / lead_per_rad).clamp(-self.max_speed_rad_s, self.max_speed_rad_s);
+        let dw = self.max_accel_rad_s2 * dt_s;
+        self.last_rad_s = w.clamp(self.last_rad_s - dw, self.last_rad_s + dw);
+        self.last_rad_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn feed_forward_plus_proportional_correction() {
+        let lead = 0.005 / std::f64::consts::TAU;
+        // 0 to 100 mm over 1 s: 0.1 m/s, 125.7 rad/s at the motor.
+        let d = SpeedProfile::new(vec![(0.0, 0.0), (1.0, 0.1), (2.0, 0.1)]).unwrap();
+        // No acceleration limit to speak of: the loop's own law.
+        let mut l = PositionLoop::new(d, 20.0, 1000.0, 1e12);
+        assert!((l.speed_demand(0.5, 0.05, lead, 1e-4) - 0.1 / lead).abs() < 1e-9);
+        // 1 mm behind: 20 /s x 1 mm = 20 mm/s more.
+        assert!((l.speed_demand(0.5, 0.049, lead, 1e-4) - 0.12 / lead).abs() < 1e-9);
+        // Holding after the ramp: only the correction.
+        assert!((l.speed_demand(1.5, 0.101, lead, 1e-4) + 0.02 / lead).abs() < 1e-9);
+        // Far off: the speed limit.
+        assert_eq!(l.speed_demand(1.5, 0.0, lead, 1e-4), 1000.0);
+        // With an acceleration limit of 600 rad/s^2 the demand changes by 0.06 rad/s per 100 us,
+        // and far from the target it follows the braking curve at half that: 20 mm off it is
+        // sqrt(2 x 300 x 20 mm / lead) = 434 rad/s, under the 20 /s x 20 mm = 503 rad/s of the
+        // proportional law; 0.2 mm off the proportional law's 5.0 rad/s is the smaller.
+        let d = SpeedProfile::new(vec![(0.0, 0.1), (2.0, 0.1)]).unwrap();
+        let mut l = PositionLoop::new(d, 20.0, 1000.0, 600.0);
+        assert!((l.speed_demand(0.0, 0.0, lead, 1e-4) - 0.06).abs() < 1e-9);
+        let settle = |l: &mut PositionLoop, x: f64| {
+            (0..20_000).map(|_| l.speed_demand(1.0, x, lead, 1e-4)).last().unwrap()
+        };
+        let brake = (2.0 * 300.0 * 0.02 / lead).sqrt();
+        assert!((settle(&mut l, 0.08) - brake).abs() < 1e-6, "{brake}");
+        assert!((settle(&mut l, 0.0998) - 20.0 * 0.0002 / lead).abs() < 1e-6);
+    }
+}

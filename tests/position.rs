@@ -1,0 +1,90 @@
+//! Position control and end stops (issue 12, item 8), on the shipped scenario files.
+
+use std::path::Path;
+
+use ema_twin::scenario::Scenario;
+use ema_twin::twin::{Sample, Twin};
+
+const RPM: f64 = std::f64::consts::PI / 30.0;
+
+fn run(file: &str) -> (Scenario, Vec<Sample>) {
+    let sc = Scenario::load(Path::new(file)).unwrap();
+    let mut twin = Twin::new(sc.config.clone());
+    let n = (sc.duration_s / twin.sample_time_s()).round() as usize;
+    let s = (0..n).map(|_| twin.step()).collect();
+    (sc, s)
+}
+
+#[test]
+fn a_position_step_is_a_speed_trapezoid_within_the_limits_that_stops_on_the_target() {
+    let (sc, s) = run("scenarios/position_steps.toml");
+    let ts = 1.0 / sc.config.params.drive.sample_rate_hz;
+    // The loop's limits as the file sets them by default: 3000 rpm, 15 000 rpm/s.
+    let (vmax, amax) = (3000.0 * RPM, 15_000.0 * RPM);
+    for w in s.windows(2) {
+        assert!(w[1].speed_ref_rad_s.abs() <= vmax + 1e-9);
+        let rate = (w[1].speed_ref_rad_s - w[0].speed_ref_rad_s).abs() / ts;
+        assert!(rate <= amax * (1.0 + 1e-9), "demand changes at {rate} rad/s^2 at {} s", w[1].t_s);
+    }
+    // Both steps reach the speed limit's neighbourhood (they are long enough to cruise) ...
+    let fastest = s.iter().map(|x| x.speed_rad_s.abs()).fold(0.0, f64::max);
+    assert!(fastest > 0.9 * vmax, "{} rpm", fastest / RPM);
+    // ... and stop on the target: 200 mm with under 0.1 mm of overshoot, then 100 mm.
+    let over = s.iter().map(|x| x.position_m).fold(0.0, f64::max);
+    assert!(over > 0.2 && over < 0.2001, "{over}");
+    let end = s.last().unwrap();
+    assert!((end.position_m - 0.1).abs() < 2e-5, "{}", end.position_m);
+    assert!(end.speed_rad_s.abs() < 1.0);
+}
+
+#[test]
+fn the_end_stop_holds_the_nut_with_the_whole_thrust_and_raises_its_alarm() {
+    use ema_twin::analysis::alarms::{AlarmKind, AlarmMonitor};
+    let (sc, s) = run("scenarios/end_stop_overrun.toml");
+    let p = &sc.config.params;
+    // Stalled at the current limit against the stop: the stop carries Kt I_max / (L / 2 pi),
+    // friction at rest being zero, so the nut sits F / K into it.
+    let kt = 1.5 * f64::from(p.motor.pole_pairs) * p.motor.flux_linkage_wb;
+    let lead = p.ballscrew.lead_m / std::f64::consts::TAU;
+    let force = kt * p.drive.current_limit_a / lead;
+    let hand = p.ballscrew.length_m + force / ema_twin::model::ballscrew::END_STOP_STIFFNESS_N_PER_M;
+    let held: Vec<&Sample> = s.iter().filter(|x| x.t_s > 5.0 && x.t_s < 18.0).collect();
+    let mean = held.iter().map(|x| x.position_m).sum::<f64>() / held.len() as f64;
+    assert!((mean - hand).abs() < 0.02 * (hand - p.ballscrew.length_m), "{mean} m, by hand {hand} m");
+    // Not a teleport: the nut never moves further in a period than its speed allows.
+    let ts = 1.0 / p.drive.sample_rate_hz;
+    for w in s.windows(2) {
+        let step = (w[1].position_m - w[0].position_m).abs();
+        let allowed = lead * ts * w[0].speed_rad_s.abs().max(w[1].speed_rad_s.abs()) * 1.01 + 1e-12;
+        assert!(step <= allowed, "jump of {step} m at {} s", w[1].t_s);
+    }
+    // The alarm rises when the nut reaches 300 mm and not before.
+    let mut m = AlarmMonitor::new(ts);
+    let first = s.iter().find(|x| m.push(x)[AlarmKind::EndStop.index()]).unwrap();
+    assert!(first.position_m > p.ballscrew.length_m && first.position_m < p.ballscrew.length_m + 1e-3);
+    assert!(s.iter().take_while(|x| x.t_s < first.t_s).all(|x| x.position_m <= p.ballscrew.length_m));
+}
+
+#[test]
+fn end_stops_are_off_by_default_so_the_paper_cycles_travel_as_published() {
+    use ema_twin::analysis::reproduce::paper_cycle;
+    let (cfg, duration, _) = paper_cycle(3000.0);
+    assert!(!cfg.params.ballscrew.end_stops);
+    let mut twin = Twin::new(cfg);
+    let n = (duration / twin.sample_time_s()).round() as usize;
+    let last = (0..n).map(|_| twin.step()).last().unwrap();
+    // 3000 rpm for about 18.5 s at 5 mm a turn: 4.6 m on a 0.3 m screw.
+    assert!(last.position_m > 4.0, "{}", last.position_m);
+}
+
+#[test]
+fn a_position_outside_the_stroke_is_refused_with_the_range() {
+    let src = "[profile]\nkind = \"position\"\npoints = [[0.0, 0.0], [1.0, 350.0]]\n";
+    let e = Scenario::parse(src, Path::new("p.toml")).unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("profile.points[1]"), "{e}");
+    assert!(e.message.contains("0 to 300 mm"), "{e}");
+    let src = "[profile]\nkind = \"position_sine\"\noffset_mm = 280\namplitude_mm = 30\nfrequency_hz = 1\ncycles = 1\n";
+    let e = Scenario::parse(src, Path::new("p.toml")).unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("profile.amplitude_mm"), "{e}");
+    assert!(e.message.contains("0 to 20 mm"), "{e}");
+}
