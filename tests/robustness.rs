@@ -436,8 +436,9 @@ fn out_of_range_values_outside_params_are_refused_by_name_and_range() {
 /// parameter sets drawn across the validator's ranges, each given the substeps the validator
 /// asks for and a profile speed its sampling rule allows. Before the electromechanical rule, 75
 /// of 1500 draws failed, most with a step longer than a fiftieth of that time constant. Over
-/// 4996 simulated draws (SEED = 3, 5, 11, 99 with N = 1500) 53, about 1 %, still do, in no
-/// single corner of the range: docs/model.md, section 7, says so.
+/// 4996 simulated draws (SEED = 3, 5, 11, 99 with N = 1500) 53, about 1 %, still do, nearly
+/// all of them motors that cannot break their screw away at the current limit: docs/model.md,
+/// section 7.
 #[test]
 fn halving_the_step_converges_the_peak_current_for_nearly_every_accepted_parameter_set() {
     use rand_chacha::ChaCha8Rng;
