@@ -180,3 +180,30 @@ fn restart_resumes_a_finished_cycle_and_paste_is_never_typed() {
     assert!(!a.quitting());
     assert!(a.events().last().unwrap().contains("paste ignored (1024 characters)"));
 }
+
+#[test]
+fn layouts_at_80x24_and_160x45_keep_the_essentials() {
+    let mut a = app();
+    a.advance(3.0);
+    press(&mut a, 'j');
+    a.advance(1.0);
+    for (w, h) in [(80, 24), (120, 40), (160, 45)] {
+        let s = screen(&a, w, h);
+        let last_two: Vec<&str> = s.lines().rev().take(2).collect();
+        let (footer, status) = (last_two[0], last_two[1]);
+        // Help and quit hints, the time, the speed factor and the recording state, whatever the size.
+        assert!(footer.contains("? help") && footer.contains("q quit"), "{w}x{h}: {footer}");
+        assert!(
+            status.contains("t ") && status.contains("x1") && status.contains("rec off"),
+            "{w}x{h}: {status}"
+        );
+        // Every alarm is named and the mechanics keep efficiency and jam severity.
+        for k in ema_twin::analysis::alarms::AlarmKind::ALL {
+            assert!(s.contains(k.label()) || s.contains(k.short_label()), "{w}x{h}: {} missing", k.label());
+        }
+        assert!(s.contains("eta 80 %") && s.contains("jam 0.33/0.00"), "{w}x{h}:\n{s}");
+        assert!(s.contains("inject jam onset"), "{w}x{h}: the operator's action is in the log");
+    }
+    insta::assert_snapshot!("layout_80x24", screen(&a, 80, 24));
+    insta::assert_snapshot!("layout_160x45", screen(&a, 160, 45));
+}

@@ -77,6 +77,16 @@ impl AlarmKind {
         self as usize
     }
 
+    /// At most 13 characters, for narrow displays.
+    pub fn short_label(self) -> &'static str {
+        match self {
+            AlarmKind::VoltageSaturation => "voltage sat.",
+            AlarmKind::SpeedTracking => "tracking",
+            AlarmKind::Jam => "jam",
+            other => other.label(),
+        }
+    }
+
     /// Short label for displays.
     pub fn label(self) -> &'static str {
         match self {

@@ -13,8 +13,10 @@ use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Wrap};
 
-/// Rows of the alarm panel: one per alarm and the border.
-const ALARM_ROWS: u16 = crate::analysis::alarms::ALARMS as u16 + 2;
+/// Rows of the alarm panel with one alarm a row, and two a row (under 30 terminal rows, so that
+/// the event log keeps a few lines), borders included.
+const ALARM_ROWS: (u16, u16) =
+    (crate::analysis::alarms::ALARMS as u16 + 2, (crate::analysis::alarms::ALARMS as u16).div_ceil(2) + 2);
 
 /// Smallest terminal the layout fits.
 pub const MIN_SIZE: (u16, u16) = (80, 24);
@@ -42,7 +44,9 @@ pub fn draw(frame: &mut Frame, app: &App) {
     let [main, status, footer] =
         Layout::vertical([Constraint::Min(10), Constraint::Length(1), Constraint::Length(1)]).areas(area);
     let [left, right] =
-        Layout::horizontal([Constraint::Percentage(64), Constraint::Percentage(36)]).areas(main);
+        // The side panels need about 36 columns for their lines; at 80 that is 45 %, from about
+        // 100 columns on the 36 % they get anyway.
+        Layout::horizontal([Constraint::Min(40), Constraint::Length((area.width * 36 / 100).max(36))]).areas(main);
     // Under 30 rows the phase waveforms would get two rows each, too few to read: the space
     // goes to the currents and the speed instead.
     let roomy = area.height >= 30;
@@ -52,11 +56,15 @@ pub fn draw(frame: &mut Frame, app: &App) {
         (Constraint::Percentage(50), Constraint::Length(0))
     };
     let [currents, phases, speed, mech] =
-        Layout::vertical([currents_rows, phase_rows, Constraint::Percentage(50), Constraint::Length(3)])
+        // The mechanics line wraps onto a second row where the left column is narrow.
+        Layout::vertical([currents_rows, phase_rows, Constraint::Percentage(50), Constraint::Length(if left.width < 100 { 4 } else { 3 })])
             .areas(left);
-    let [health, alarms, log] =
-        Layout::vertical([Constraint::Length(10), Constraint::Length(ALARM_ROWS), Constraint::Min(3)])
-            .areas(right);
+    let [health, alarms, log] = Layout::vertical([
+        Constraint::Length(10),
+        Constraint::Length(if roomy { ALARM_ROWS.0 } else { ALARM_ROWS.1 }),
+        Constraint::Min(3),
+    ])
+    .areas(right);
 
     draw_currents(frame, app, currents);
     if roomy {
@@ -84,13 +92,14 @@ pub fn draw(frame: &mut Frame, app: &App) {
     );
     draw_mechanics(frame, app, mech);
     draw_health(frame, app, health);
-    draw_alarms(frame, app, alarms);
+    draw_alarms(frame, app, alarms, if roomy { 1 } else { 2 });
     draw_log(frame, app, log);
     frame.render_widget(
-        Paragraph::new(status_line(app)).style(Style::new().bg(Color::Blue).fg(Color::White)),
+        Paragraph::new(status_line(app, status.width)).style(Style::new().bg(Color::Blue).fg(Color::White)),
         status,
     );
-    frame.render_widget(Paragraph::new(FOOTER).style(Style::new().fg(Color::Gray)), footer);
+    frame
+        .render_widget(Paragraph::new(fit(FOOTER, footer.width)).style(Style::new().fg(Color::Gray)), footer);
     if app.help() {
         draw_help(frame, area);
     }
@@ -213,7 +222,7 @@ fn speed_title(app: &App) -> String {
     let rpm = 30.0 / std::f64::consts::PI;
     let err = (s.speed_ref_rad_s - s.speed_rad_s) * rpm;
     format!(
-        " Speed {:6.0} rpm, error {:+5.0} rpm (rpm vs s) ",
+        " Speed {:.0} rpm, error {:+.0} rpm (rpm vs s) ",
         s.speed_rad_s * rpm,
         if err.abs() < 0.5 { 0.0 } else { err }
     )
@@ -222,18 +231,22 @@ fn speed_title(app: &App) -> String {
 fn draw_mechanics(frame: &mut Frame, app: &App, area: Rect) {
     let s = app.last();
     let c = app.twin().condition();
+    // What faults change first, so that a narrow screen keeps it.
     let text = format!(
-        "friction {:6.2} N m  load {:6.2} N m  nut {:8.1} mm  eta {:3.0} %  angles {:.1}/{:.1} deg  jam {:.2}/{:.2}",
-        s.friction_torque_nm,
-        s.load_torque_nm,
-        app.history.position.last().map_or(0.0, |p| p.1),
+        "eta {:.0} %  jam {:.2}/{:.2}  angles {:.1}/{:.1} deg  nut {:.1} mm  friction {:.2} N m  load {:.2} N m",
         c.efficiency * 100.0,
-        c.contact_angle_nut_rad.to_degrees(),
-        c.contact_angle_screw_rad.to_degrees(),
         c.jam_nut,
         c.jam_screw,
+        c.contact_angle_nut_rad.to_degrees(),
+        c.contact_angle_screw_rad.to_degrees(),
+        app.history.position.last().map_or(0.0, |p| p.1),
+        s.friction_torque_nm,
+        s.load_torque_nm,
     );
-    frame.render_widget(Paragraph::new(text).block(Block::bordered().title(" Mechanics ")), area);
+    frame.render_widget(
+        Paragraph::new(text).wrap(Wrap { trim: true }).block(Block::bordered().title(" Mechanics ")),
+        area,
+    );
 }
 
 fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
@@ -294,7 +307,12 @@ fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     lines.push(Line::raw(knn));
     // A value the data do not determine is shown as "-", with why, never as a number.
     let eta = h.efficiency_est_pct.map_or_else(|| "-".to_string(), |e| format!("{e:.0} %"));
+    let narrow = area.width < 46;
     let friction = match (h.friction, h.friction_reason, h.efficiency_reason) {
+        // Narrow, the efficiency is left to the monitor's eta~ above.
+        (Some(f), _, _) if narrow => {
+            format!(" b {:.4} Nms/rad  Fc {:.2} Nm", f.viscous_nm_s_per_rad, f.coulomb_nm)
+        }
         (Some(f), _, None) => {
             format!(" b {:.4} N m s/rad  Fc {:.2} N m  eta {eta}", f.viscous_nm_s_per_rad, f.coulomb_nm)
         }
@@ -320,31 +338,34 @@ fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
-fn draw_alarms(frame: &mut Frame, app: &App, area: Rect) {
+fn draw_alarms(frame: &mut Frame, app: &App, area: Rect, per_row: usize) {
+    let width = (area.width.saturating_sub(2) as usize / per_row).max(1);
+    let cell = |k: AlarmKind| {
+        let label = if k.label().len() + 3 > width { k.short_label() } else { k.label() };
+        if app.alarm(k) {
+            let text = format!(" ■ {}", label.to_uppercase());
+            Span::styled(format!("{text:<width$}"), Style::new().fg(Color::Red).add_modifier(Modifier::BOLD))
+        } else {
+            let text = format!(" · {label}");
+            Span::styled(format!("{text:<width$}"), Style::new().fg(Color::DarkGray))
+        }
+    };
     let lines: Vec<Line> = AlarmKind::ALL
-        .iter()
-        .map(|&k| {
-            if app.alarm(k) {
-                Line::styled(
-                    format!(" ■ {}", k.label().to_uppercase()),
-                    Style::new().fg(Color::Red).add_modifier(Modifier::BOLD),
-                )
-            } else {
-                Line::styled(format!(" · {}", k.label()), Style::new().fg(Color::DarkGray))
-            }
-        })
+        .chunks(per_row)
+        .map(|row| Line::from(row.iter().map(|&k| cell(k)).collect::<Vec<_>>()))
         .collect();
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Alarms ")), area);
 }
 
 fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
     let rows = area.height.saturating_sub(2) as usize;
-    let mut lines: Vec<Line> = app.events().rev().take(rows).map(|e| Line::raw(e.clone())).collect();
+    let mut lines: Vec<Line> =
+        app.events().rev().take(rows).map(|e| Line::raw(e.trim_start().to_string())).collect();
     lines.reverse();
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Events ")), area);
 }
 
-fn status_line(app: &App) -> String {
+fn status_line(app: &App, width: u16) -> String {
     let pace = match app.pace() {
         Pace::Times(i) => format!("x{}", SPEEDS[i]),
         Pace::Max => "max".to_string(),
@@ -357,15 +378,58 @@ fn status_line(app: &App) -> String {
         ProfileChoice::Paper(rpm) => format!("paper {rpm} rpm"),
     };
     let rec = app.recording.as_deref().unwrap_or("off");
-    format!(
-        " t {:9.3} s | cycle {} {dir}{cont} {:6.2}/{:.0} s | {profile} | {state} {pace} (achieved {:.1}x) | {:.0} fps | rec {rec}",
-        app.sim_time_s(),
-        app.cycle(),
-        app.cycle_time_s(),
-        app.cycle_end_s(),
-        app.stats.realtime_factor,
-        app.stats.fps,
-    )
+    // (priority, text) in display order: time, run state and speed factor, and the recording
+    // are always shown; the rest as the width allows.
+    let parts = [
+        (0, format!(" t {:9.3} s", app.sim_time_s())),
+        (
+            3,
+            format!(
+                "cycle {} {dir}{cont} {:6.2}/{:.0} s",
+                app.cycle(),
+                app.cycle_time_s(),
+                app.cycle_end_s()
+            ),
+        ),
+        (4, profile),
+        (1, format!("{state} {pace}")),
+        (5, format!("achieved {:.1}x", app.stats.realtime_factor)),
+        (2, format!("{:.0} fps", app.stats.fps)),
+        (0, format!("rec {rec}")),
+    ];
+    let mut keep = [false; 7];
+    let mut used = 0;
+    for level in 0..=5 {
+        for (i, (p, text)) in parts.iter().enumerate() {
+            if *p == level && used + text.chars().count() + 3 <= width as usize {
+                keep[i] = true;
+                used += text.chars().count() + 3;
+            }
+        }
+    }
+    let shown: Vec<&str> = parts.iter().zip(keep).filter(|(_, k)| *k).map(|((_, t), _)| t.as_str()).collect();
+    shown.join(" | ")
+}
+
+/// The footer's key hints that fit in `width`: `? help` and `q quit` first, then the others in
+/// their order, as many as fit.
+fn fit(footer: &str, width: u16) -> String {
+    let hints: Vec<&str> = footer.split("  ").map(str::trim).filter(|h| !h.is_empty()).collect();
+    let essential = |h: &str| h.starts_with('?') || h.starts_with("q ");
+    let mut used = hints.iter().filter(|h| essential(h)).map(|h| h.chars().count() + 2).sum::<usize>() + 1;
+    let mut out = Vec::new();
+    for h in &hints {
+        if essential(h) {
+            continue;
+        }
+        if used + h.chars().count() + 2 > width as usize {
+            break;
+        }
+        used += h.chars().count() + 2;
+        out.push(*h);
+    }
+    out.extend(hints.iter().filter(|h| essential(h)));
+    format!(" {}", out.join("  "))
 }
 
 fn draw_help(frame: &mut Frame, area: Rect) {
