@@ -234,7 +234,7 @@ fn sigterm_mid_run_leaves_a_complete_recording_and_no_csv() {
     let pid = child.id().to_string();
     assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
     let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130), "interrupted runs exit 130");
+    assert_eq!(status.code(), Some(143), "a run ended by SIGTERM exits 128 + 15");
     assert!(!csv.exists(), "no partial CSV");
     // The recording is closed: it decodes to its end (the footer is there) with rows in it.
     let bytes = std::fs::read(&rrd).unwrap();
@@ -280,13 +280,13 @@ fn interrupted_commands_write_no_partial_output() {
     let os = |s: &'static str| std::ffi::OsStr::new(s);
     let xml = dir.path().join("check.xml");
     let out = terminate_after(&[os("check"), sc.as_os_str(), os("--junit"), xml.as_os_str()], 800);
-    assert_eq!(out.status.code(), Some(130));
+    assert_eq!(out.status.code(), Some(143));
     assert!(out.stdout.is_empty(), "no table from an interrupted check");
     assert!(String::from_utf8_lossy(&out.stderr).contains("no JUnit file written"));
     assert_eq!(listing(dir.path()), ["long.toml"]);
 
     let out = terminate_after(&[os("run"), os("--json"), sc.as_os_str()], 800);
-    assert_eq!(out.status.code(), Some(130));
+    assert_eq!(out.status.code(), Some(143));
     assert!(out.stdout.is_empty(), "no JSON summary of a partial run");
 
     let csv = dir.path().join("data.csv");
@@ -309,4 +309,34 @@ fn unwritable_outputs_are_errors_and_leave_nothing() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot write"), "{out:?}");
     assert_eq!(listing(dir.path()), ["a-file"]);
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+}
+
+/// Every signal a run ends on (hang-up from a closed SSH session, quit, the user signals, as
+/// well as interrupt and terminate) ends it cleanly: exit status 128 + the signal, no CSV, no
+/// temporary file beside it.
+#[test]
+fn each_handled_signal_ends_a_run_cleanly_with_its_own_status() {
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    let sc = dir.path().join("long.toml");
+    std::fs::write(&sc, "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\nduration_s = 3000.0\n").unwrap();
+    for (name, number) in [("HUP", 1), ("INT", 2), ("QUIT", 3), ("USR1", 10), ("USR2", 12), ("TERM", 15)] {
+        let csv = dir.path().join("out.csv");
+        let child = bin()
+            .arg("run")
+            .arg(&sc)
+            .arg("--csv")
+            .arg(&csv)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(400));
+        let pid = child.id().to_string();
+        assert!(Command::new("kill").args([&format!("-{name}"), &pid]).status().unwrap().success());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(128 + number), "SIG{name}: {out:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("no CSV written"), "SIG{name}");
+        assert_eq!(listing(dir.path()), ["long.toml"], "SIG{name} left a file");
+    }
 }

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 type CmdResult = Result<ExitCode, Box<dyn std::error::Error>>;
@@ -96,7 +96,7 @@ pub fn cmd_check(paths: &[PathBuf], junit: Option<&Path>, jobs: usize, verbose: 
     if files.is_empty() {
         return Err(format!("no scenario files (*.toml) under {}", show_paths(paths)).into());
     }
-    let stop = super::stop_flag()?;
+    let stop = super::stop::Stop::install()?;
     let training = crate::health::dataset::envelope_dataset();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let bar = progress_bar(files.len() as u64, "checking");
@@ -105,16 +105,16 @@ pub fn cmd_check(paths: &[PathBuf], junit: Option<&Path>, jobs: usize, verbose: 
         files
             .par_iter()
             .map(|f| {
-                let r = check_file(f, &training, &stop);
+                let r = check_file(f, &training, stop.flag());
                 bar.inc(1);
                 r
             })
             .collect()
     });
     bar.finish_and_clear();
-    if stop.load(Ordering::Relaxed) {
+    if stop.raised() {
         eprintln!("interrupted; no results reported and no JUnit file written");
-        return Ok(ExitCode::from(130));
+        return Ok(stop.exit_code());
     }
     let wall = t0.elapsed().as_secs_f64();
     let mut out = std::io::stdout().lock();

@@ -6,6 +6,7 @@ mod check;
 mod classify;
 mod monitor;
 mod plots;
+mod stop;
 mod trace;
 
 use crate::analysis::reproduce::{Reproduction, paper_cycle, reproduce};
@@ -306,15 +307,6 @@ fn load_scenario(path: Option<&std::path::Path>) -> Result<Scenario, crate::scen
     path.map_or_else(|| Ok(Scenario::builtin_default()), Scenario::load)
 }
 
-/// A flag set by SIGINT or SIGTERM, so that long runs end cleanly and close their outputs.
-fn stop_flag() -> std::io::Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, std::sync::Arc::clone(&stop))?;
-    }
-    Ok(stop)
-}
-
 fn cmd_run(
     path: Option<PathBuf>,
     csv_path: Option<PathBuf>,
@@ -323,7 +315,8 @@ fn cmd_run(
     rec: &RecordArgs,
 ) -> CmdResult {
     use crate::analysis::alarms::AlarmMonitor;
-    use std::sync::atomic::Ordering;
+    // Before any output exists, so that a signal at any moment finds a handler.
+    let stop = stop::Stop::install()?;
     let scenario = load_scenario(path.as_deref())?;
     let every = every.unwrap_or(scenario.output.csv_every);
     let mut twin = Twin::new(scenario.config.clone());
@@ -344,8 +337,7 @@ fn cmd_run(
         p.motor.torque_constant_nm_per_a(),
         crate::model::mechanics::total_inertia_kg_m2(&p.motor, &p.ballscrew),
     );
-    let stop = stop_flag()?;
-    let summary = run_until(&mut twin, scenario.duration_s, scenario.windows, &stop, |s| {
+    let summary = run_until(&mut twin, scenario.duration_s, scenario.windows, stop.flag(), |s| {
         features.push(s.t_s, s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
         health.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
         let verdict = health.verdict();
@@ -359,7 +351,7 @@ fn cmd_run(
             r.monitor(s.t_s, health.monitor(), &verdict);
         }
     });
-    let interrupted = stop.load(Ordering::Relaxed);
+    let interrupted = stop.raised();
     if let Some(r) = recorder {
         // Closed even when interrupted: the file holds every row logged up to here.
         if let Some(p) = r.finish()? {
@@ -372,7 +364,7 @@ fn cmd_run(
             "interrupted at {:.3} s of {:.3} s; no CSV written",
             summary.duration_s, scenario.duration_s
         );
-        return Ok(ExitCode::from(130));
+        return Ok(stop.exit_code());
     }
     if let Some(w) = writer {
         w.commit()?;
@@ -593,6 +585,7 @@ fn cmd_tui(
         }
         return Err("the dashboard needs a terminal (use `ema-twin run SCENARIO` for a headless run)".into());
     }
+    let stop = stop::Stop::install()?;
     let recorder = rec.start(&scenario)?;
     let mut app = crate::dashboard::app::App::new(scenario, &crate::health::dataset::envelope_dataset());
     if let Some(r) = recorder {
@@ -609,7 +602,7 @@ fn cmd_tui(
     // ratatui reports that with a print that panics on the dead terminal: the panic is caught
     // so that the recording is still closed and renamed into place.
     let report = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        crate::dashboard::run(&mut app, bench_frames)
+        crate::dashboard::run(&mut app, bench_frames, stop.flag())
     }));
     // The recording is closed whatever ended the loop, before any error is reported.
     let recorded = app.finish_recording();
@@ -630,6 +623,6 @@ fn cmd_tui(
             100.0 * report.busy_fraction
         );
     }
-    // Ended by a signal, not by the operator: the status says so, as `run` and `check` do.
-    Ok(if report.interrupted { ExitCode::from(130) } else { ExitCode::SUCCESS })
+    // Ended by a signal, not by the operator: the status says which, as `run` and `check` do.
+    Ok(if report.interrupted { stop.exit_code() } else { ExitCode::SUCCESS })
 }

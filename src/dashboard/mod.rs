@@ -12,7 +12,6 @@ pub mod view;
 use app::{App, Stats};
 use ratatui::crossterm::event::{self, DisableBracketedPaste, EnableBracketedPaste, Event, KeyEventKind};
 use std::io;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -41,17 +40,14 @@ pub struct FrameReport {
     pub interrupted: bool,
 }
 
-/// Runs the dashboard until the operator quits, SIGINT/SIGTERM arrives or `frames` frames have
-/// been drawn; the terminal is restored on every exit path, panics included.
-pub fn run(app: &mut App, frames: Option<u64>) -> io::Result<FrameReport> {
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT, signal_hook::consts::SIGHUP] {
-        signal_hook::flag::register(sig, Arc::clone(&stop))?;
-    }
+/// Runs the dashboard until the operator quits, `stop` is raised (the caller's signal
+/// handlers set it) or `frames` frames have been drawn; the terminal is restored on every exit
+/// path, panics included.
+pub fn run(app: &mut App, frames: Option<u64>, stop: &AtomicBool) -> io::Result<FrameReport> {
     // try_init installs a panic hook that restores the terminal before the panic message.
     let mut terminal = ratatui::try_init()?;
     let result = ratatui::crossterm::execute!(io::stdout(), EnableBracketedPaste)
-        .and_then(|()| event_loop(&mut terminal, app, &stop, frames));
+        .and_then(|()| event_loop(&mut terminal, app, stop, frames));
     let _ = ratatui::crossterm::execute!(io::stdout(), DisableBracketedPaste);
     let restored = ratatui::try_restore();
     if restored.is_err() {
