@@ -207,3 +207,50 @@ fn layouts_at_80x24_and_160x45_keep_the_essentials() {
     insta::assert_snapshot!("layout_80x24", screen(&a, 80, 24));
     insta::assert_snapshot!("layout_160x45", screen(&a, 160, 45));
 }
+
+#[test]
+fn the_faults_panel_lists_what_is_in_force_with_its_times() {
+    let mut a = app();
+    a.advance(3.0);
+    for c in "jea".chars() {
+        press(&mut a, c);
+    }
+    a.advance(0.5);
+    let s = screen(&a, 120, 40);
+    assert!(s.contains("jam nut 0.33  from 3.0 s"), "{s}");
+    assert!(s.contains("eff. -5 pts  from 3.0 s"), "{s}");
+    // The axial gust is injected for 2 s: its end is known.
+    assert!(s.contains("axial 3000 N  3.0-5.0 s"), "{s}");
+    a.advance(2.0);
+    assert!(!screen(&a, 120, 40).contains("axial 3000 N"), "gone once it has ramped out");
+    press(&mut a, 'C');
+    a.advance(0.1);
+    let s = screen(&a, 120, 40);
+    assert!(!s.contains("jam nut") && s.contains("Faults"), "{s}");
+}
+
+#[test]
+fn the_alarm_banner_calls_until_acknowledged_and_the_bell_rings_once_per_rise() {
+    let mut a = app();
+    a.bell = true;
+    a.advance(3.0);
+    assert!(!a.bell_due);
+    for c in "jjjj".chars() {
+        press(&mut a, c); // up to a seizure
+    }
+    a.advance(1.0);
+    assert!(std::mem::take(&mut a.bell_due), "an alarm rose: the bell is due");
+    let status = |a: &App| screen(a, 160, 45).lines().rev().nth(1).unwrap().to_string();
+    let s = status(&a);
+    assert!(s.contains("ALARM: CURRENT LIMIT") && s.contains("(x ack)"), "{s}");
+    press(&mut a, 'x');
+    assert!(a.events().last().unwrap().contains("acknowledged: current limit"), "{:?}", a.events().last());
+    let s = status(&a);
+    assert!(s.contains("alarm (ack): current limit") && !s.contains("(x ack)"), "{s}");
+    a.advance(0.5);
+    assert!(!a.bell_due, "no new alarm, no bell");
+    // Cleared, the banner goes; a new rise calls again.
+    press(&mut a, 'C');
+    a.advance(2.0);
+    assert!(!status(&a).contains("alarm"), "{}", status(&a));
+}

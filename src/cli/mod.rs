@@ -43,6 +43,9 @@ enum Command {
         /// Start with cycles running back to back (extend, retract, ...).
         #[arg(long)]
         continuous: bool,
+        /// Ring the terminal bell when an alarm rises.
+        #[arg(long)]
+        bell: bool,
         #[command(flatten)]
         rec: RecordArgs,
     },
@@ -216,9 +219,9 @@ impl From<TieArg> for crate::health::knn::TieRule {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => cmd_tui(None, None, false, false, &RecordArgs::none()),
-        Some(Command::Tui { scenario, bench_frames, max, continuous, rec }) => {
-            cmd_tui(scenario, bench_frames, max, continuous, &rec)
+        None => cmd_tui(None, None, false, false, false, &RecordArgs::none()),
+        Some(Command::Tui { scenario, bench_frames, max, continuous, bell, rec }) => {
+            cmd_tui(scenario, bench_frames, max, continuous, bell, &rec)
         }
         Some(Command::Run { scenario, csv, every, json, rec }) => cmd_run(scenario, csv, every, json, &rec),
         Some(Command::Check { paths, junit, jobs, verbose }) => {
@@ -572,6 +575,7 @@ fn cmd_tui(
     bench_frames: Option<u64>,
     max: bool,
     continuous: bool,
+    bell: bool,
     rec: &RecordArgs,
 ) -> CmdResult {
     use std::io::IsTerminal;
@@ -598,6 +602,7 @@ fn cmd_tui(
     if continuous {
         app.handle(crate::dashboard::app::Command::ToggleContinuous);
     }
+    app.bell = bell;
     // A terminal that vanished under the dashboard makes even its restoration fail, and
     // ratatui reports that with a print that panics on the dead terminal: the panic is caught
     // so that the recording is still closed and renamed into place.

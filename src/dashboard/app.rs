@@ -77,6 +77,9 @@ pub enum Command {
     Jam(Contact),
     /// Clear the family of the last injected fault.
     ClearLast,
+    /// Acknowledge the alarms shown now: the banner stops calling for attention until a new
+    /// one rises.
+    Acknowledge,
     /// Show or hide the help overlay.
     ToggleHelp,
     /// Leave.
@@ -118,6 +121,12 @@ pub struct App {
     markers: VecDeque<(f64, bool)>,
     alarm_last_s: [f64; crate::analysis::alarms::ALARMS],
     alarm_was_up: AlarmFlags,
+    /// Alarms the operator acknowledged while they were up.
+    alarm_acked: AlarmFlags,
+    /// Ring the terminal bell when an alarm rises.
+    pub bell: bool,
+    /// An alarm rose since the last frame, with the bell on: the frame loop rings it.
+    pub bell_due: bool,
     /// When each shown alarm was raised, s (session time).
     alarm_raised_s: [f64; crate::analysis::alarms::ALARMS],
     class_history: Ring<Option<HealthClass>>,
@@ -160,6 +169,9 @@ impl App {
             markers: VecDeque::with_capacity(MARKERS),
             alarm_last_s: [f64::NEG_INFINITY; crate::analysis::alarms::ALARMS],
             alarm_was_up: [false; crate::analysis::alarms::ALARMS],
+            alarm_acked: [false; crate::analysis::alarms::ALARMS],
+            bell: false,
+            bell_due: false,
             alarm_raised_s: [0.0; crate::analysis::alarms::ALARMS],
             class_history: Ring::new(CLASS_HISTORY),
             next_class_s: 0.0,
@@ -247,6 +259,14 @@ impl App {
     pub fn twin(&self) -> &Twin {
         &self.twin
     }
+    /// The alarms up (as shown, held 0.2 s), and whether each was acknowledged.
+    pub fn alarms_up(&self) -> impl Iterator<Item = (AlarmKind, bool)> + '_ {
+        AlarmKind::ALL
+            .into_iter()
+            .filter(|k| self.alarm_was_up[k.index()])
+            .map(|k| (k, self.alarm_acked[k.index()]))
+    }
+
     /// Whether alarm `k` is shown (up now or within the hold time).
     pub fn alarm(&self, k: AlarmKind) -> bool {
         self.sim_time_s() - self.alarm_last_s[k as usize] <= ALARM_HOLD_S
@@ -348,6 +368,19 @@ impl App {
                 Some(f) => self.act(&Action::Clear(Some(f))),
                 None => self.log("nothing to clear".to_string()),
             },
+            Command::Acknowledge => {
+                let up: Vec<&str> = AlarmKind::ALL
+                    .iter()
+                    .filter(|k| self.alarm_was_up[k.index()])
+                    .map(|k| k.label())
+                    .collect();
+                if up.is_empty() {
+                    self.log("no alarm to acknowledge".to_string());
+                } else {
+                    self.alarm_acked = self.alarm_was_up;
+                    self.log(format!("acknowledged: {}", up.join(", ")));
+                }
+            }
             Command::ToggleHelp => self.help = !self.help,
             Command::Quit => self.quit = true,
         }
@@ -495,6 +528,8 @@ impl App {
                 self.alarm_last_s[k] = t;
                 if !self.alarm_was_up[k] {
                     self.alarm_was_up[k] = true;
+                    self.alarm_acked[k] = false;
+                    self.bell_due |= self.bell;
                     self.alarm_raised_s[k] = t;
                     self.log(format!("ALARM {} raised", AlarmKind::ALL[k].label()));
                 }

@@ -34,11 +34,18 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
             ("c / C", "clear the last fault's kind / all faults"),
         ],
     ),
-    ("Screen", &[("?", "this help (? / Esc / q close it)"), ("q / Esc / Ctrl-C", "quit")]),
+    (
+        "Screen",
+        &[
+            ("x", "acknowledge the alarms shown"),
+            ("?", "this help (? / Esc / q close it)"),
+            ("q / Esc / Ctrl-C", "quit"),
+        ],
+    ),
 ];
 
 /// The footer: the keys an operator needs most.
-pub const FOOTER: &str = " space pause  +/- speed  r restart  1/2/3 rpm  n/s angle  e eff  j/k/b jam  g gust  c/C clear  ? help  q quit";
+pub const FOOTER: &str = " space pause  +/- speed  r restart  1/2/3 rpm  n/s angle  e eff  j/k/b jam  g gust  c/C clear  x ack  ? help  q quit";
 
 /// The operator's fault keys as actions: one step of each fault.
 pub mod faults {
@@ -131,6 +138,7 @@ pub fn command(key: KeyEvent, help_open: bool) -> Option<Command> {
         KeyCode::Char('f') => act(faults::stribeck()),
         KeyCode::Char('c') => Some(Command::ClearLast),
         KeyCode::Char('C') => act(Action::Clear(None)),
+        KeyCode::Char('x') => Some(Command::Acknowledge),
         KeyCode::Char('?') => Some(Command::ToggleHelp),
         KeyCode::Char('q') | KeyCode::Esc => Some(Command::Quit),
         _ => None,

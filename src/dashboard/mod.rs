@@ -110,6 +110,12 @@ fn event_loop(
             app.advance(sim);
         }
         terminal.draw(|f| view::draw(f, app))?;
+        if std::mem::take(&mut app.bell_due) {
+            use std::io::Write;
+            let mut out = io::stdout();
+            out.write_all(b"\x07")?;
+            out.flush()?;
+        }
         drawn += 1;
         window_frames += 1;
         if window_t.elapsed() >= Duration::from_secs(1) {

@@ -59,9 +59,12 @@ pub fn draw(frame: &mut Frame, app: &App) {
         // The mechanics line wraps onto a second row where the left column is narrow.
         Layout::vertical([currents_rows, phase_rows, Constraint::Percentage(50), Constraint::Length(if left.width < 100 { 4 } else { 3 })])
             .areas(left);
-    let [health, alarms, log] = Layout::vertical([
+    let faults = active_faults(app);
+    let fault_rows = (faults.len().clamp(1, if roomy { 8 } else { 3 }) + 2) as u16;
+    let [health, alarms, fault_area, log] = Layout::vertical([
         Constraint::Length(10),
         Constraint::Length(if roomy { ALARM_ROWS.0 } else { ALARM_ROWS.1 }),
+        Constraint::Length(fault_rows),
         Constraint::Min(3),
     ])
     .areas(right);
@@ -93,11 +96,16 @@ pub fn draw(frame: &mut Frame, app: &App) {
     draw_mechanics(frame, app, mech);
     draw_health(frame, app, health);
     draw_alarms(frame, app, alarms, if roomy { 1 } else { 2 });
+    draw_faults(frame, &faults, fault_area);
     draw_log(frame, app, log);
-    frame.render_widget(
-        Paragraph::new(status_line(app, status.width)).style(Style::new().bg(Color::Blue).fg(Color::White)),
-        status,
-    );
+    // The status bar is the alarm banner while any alarm is up: red until acknowledged.
+    let mut up = app.alarms_up().peekable();
+    let bar = match up.peek() {
+        None => Style::new().bg(Color::Blue).fg(Color::White),
+        Some(_) if app.alarms_up().all(|(_, acked)| acked) => Style::new().bg(Color::Yellow).fg(Color::Black),
+        Some(_) => Style::new().bg(Color::Red).fg(Color::White).add_modifier(Modifier::BOLD),
+    };
+    frame.render_widget(Paragraph::new(status_line(app, status.width)).style(bar), status);
     frame
         .render_widget(Paragraph::new(fit(FOOTER, footer.width)).style(Style::new().fg(Color::Gray)), footer);
     if app.help() {
@@ -357,6 +365,43 @@ fn draw_alarms(frame: &mut Frame, app: &App, area: Rect, per_row: usize) {
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Alarms ")), area);
 }
 
+/// The faults in force or scheduled, in cycle time: (what, from s, until s).
+fn active_faults(app: &App) -> Vec<(String, f64, Option<f64>)> {
+    let t = app.twin().time_s();
+    app.twin()
+        .faults()
+        .iter()
+        .filter(|f| f.until_s.is_none_or(|u| u + f.ramp_s > t))
+        .map(|f| (f.kind.short(), f.at_s, f.until_s))
+        .collect()
+}
+
+fn draw_faults(frame: &mut Frame, faults: &[(String, f64, Option<f64>)], area: Rect) {
+    let rows = area.height.saturating_sub(2) as usize;
+    let mut lines: Vec<Line> = faults
+        .iter()
+        .rev()
+        .take(rows)
+        .map(|(what, from, until)| {
+            let span = match until {
+                Some(u) => format!("{from:.1}-{u:.1} s"),
+                None => format!("from {from:.1} s"),
+            };
+            Line::raw(format!(" {what}  {span}"))
+        })
+        .collect();
+    lines.reverse();
+    if lines.is_empty() {
+        lines.push(Line::styled(" none", Style::new().fg(Color::DarkGray)));
+    }
+    let title = if faults.len() > rows {
+        format!(" Faults ({}, newest shown) ", faults.len())
+    } else {
+        " Faults ".to_string()
+    };
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
+}
+
 fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
     let rows = area.height.saturating_sub(2) as usize;
     let mut lines: Vec<Line> =
@@ -378,36 +423,55 @@ fn status_line(app: &App, width: u16) -> String {
         ProfileChoice::Paper(rpm) => format!("paper {rpm} rpm"),
     };
     let rec = app.recording.as_deref().unwrap_or("off");
-    // (priority, text) in display order: time, run state and speed factor, and the recording
-    // are always shown; the rest as the width allows.
-    let parts = [
-        (0, format!(" t {:9.3} s", app.sim_time_s())),
+    let alarms: Vec<&str> = app.alarms_up().map(|(k, _)| k.short_label()).collect();
+    // The banner in full, or counted where the list does not fit.
+    let banner = if alarms.is_empty() {
+        vec![]
+    } else if app.alarms_up().all(|(_, acked)| acked) {
+        vec![format!(" alarm (ack): {}", alarms.join(", ")), format!(" {} alarm(s) acked", alarms.len())]
+    } else {
+        vec![
+            format!(" ALARM: {} (x ack)", alarms.join(", ").to_uppercase()),
+            format!(" {} ALARM(S) (x ack)", alarms.len()),
+        ]
+    };
+    // (priority, alternatives, longest first) in display order: time, run state and speed
+    // factor and the recording are always shown, then the alarm banner, the rest as the width
+    // allows.
+    let parts: [(u8, Vec<String>); 8] = [
+        (1, banner),
+        (0, vec![format!(" t {:9.3} s", app.sim_time_s())]),
         (
-            3,
-            format!(
+            4,
+            vec![format!(
                 "cycle {} {dir}{cont} {:6.2}/{:.0} s",
                 app.cycle(),
                 app.cycle_time_s(),
                 app.cycle_end_s()
-            ),
+            )],
         ),
-        (4, profile),
-        (1, format!("{state} {pace}")),
-        (5, format!("achieved {:.1}x", app.stats.realtime_factor)),
-        (2, format!("{:.0} fps", app.stats.fps)),
-        (0, format!("rec {rec}")),
+        (5, vec![profile]),
+        (0, vec![format!("{state} {pace}")]),
+        (6, vec![format!("achieved {:.1}x", app.stats.realtime_factor)]),
+        (3, vec![format!("{:.0} fps", app.stats.fps)]),
+        (0, vec![format!("rec {rec}")]),
     ];
-    let mut keep = [false; 7];
+    let mut keep: [Option<usize>; 8] = [None; 8];
     let mut used = 0;
-    for level in 0..=5 {
-        for (i, (p, text)) in parts.iter().enumerate() {
-            if *p == level && used + text.chars().count() + 3 <= width as usize {
-                keep[i] = true;
-                used += text.chars().count() + 3;
+    for level in 0..=6 {
+        for (i, (p, alternatives)) in parts.iter().enumerate() {
+            if *p != level {
+                continue;
+            }
+            if let Some(a) = alternatives.iter().position(|t| used + t.chars().count() + 3 <= width as usize)
+            {
+                keep[i] = Some(a);
+                used += alternatives[a].chars().count() + 3;
             }
         }
     }
-    let shown: Vec<&str> = parts.iter().zip(keep).filter(|(_, k)| *k).map(|((_, t), _)| t.as_str()).collect();
+    let shown: Vec<&str> =
+        parts.iter().zip(keep).filter_map(|((_, alts), k)| k.map(|a| alts[a].as_str())).collect();
     shown.join(" | ")
 }
 

@@ -1,7 +1,7 @@
 //! Operator actions: what the dashboard's keys do and what a scenario's `[[actions]]` script,
 //! applied through the same path at the current simulated time.
 
-use super::faults::{Contact, FaultKind};
+use super::faults::FaultKind;
 
 /// A family of faults, for clearing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,29 +72,11 @@ impl Action {
 
     /// One line for event logs, in display units (deg, %, N).
     pub fn describe(&self) -> String {
-        let contact = |c: &Contact| match c {
-            Contact::Nut => "ball-nut",
-            Contact::Screw => "ball-screw",
-            Contact::Both => "both contacts",
-        };
         match self {
             Action::Inject { kind, ramp_s, duration_s } => {
-                let what = match kind {
-                    FaultKind::ContactAngle { contact: c, shift_rad } => {
-                        format!("contact angle {} {:+.1} deg", contact(c), shift_rad.to_degrees())
-                    }
-                    FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", drop * 100.0),
-                    FaultKind::Jam { contact: c, severity } => {
-                        format!("jam onset {} severity {severity:.2}", contact(c))
-                    }
-                    FaultKind::LoadFactor { factor } => format!("gust: load factor x{factor}"),
-                    FaultKind::AxialForce { force_n } => format!("axial-force gust {force_n:.0} N"),
-                    FaultKind::Stribeck { factor } => format!("Stribeck friction x{factor}"),
-                    FaultKind::Seizure => "seizure: screw locked".to_string(),
-                };
                 let ramp = if *ramp_s > 0.0 { format!(", ramp {ramp_s} s") } else { String::new() };
                 let dur = duration_s.map(|d| format!(", for {d} s")).unwrap_or_default();
-                format!("inject {what}{ramp}{dur}")
+                format!("inject {}{ramp}{dur}", kind.describe())
             }
             Action::Clear(None) => "clear all faults".to_string(),
             Action::Clear(Some(c)) => format!("clear {} faults", c.label()),

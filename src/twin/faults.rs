@@ -14,6 +14,17 @@ pub enum Contact {
     Both,
 }
 
+impl Contact {
+    /// Its name in words ("ball-nut").
+    pub fn label(self) -> &'static str {
+        match self {
+            Contact::Nut => "ball-nut",
+            Contact::Screw => "ball-screw",
+            Contact::Both => "both contacts",
+        }
+    }
+}
+
 /// What a fault does, at full strength.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FaultKind {
@@ -55,6 +66,45 @@ pub enum FaultKind {
     /// The screw locked mechanically (balls wedged, a broken return): it holds far more torque
     /// than the motor makes, beyond the paper's onset of jamming.
     Seizure,
+}
+
+impl FaultKind {
+    /// In a few words with its size, for displays and logs ("jam ball-nut 0.33").
+    pub fn describe(&self) -> String {
+        match self {
+            FaultKind::ContactAngle { contact, shift_rad } => {
+                format!("contact angle {} {:+.1} deg", contact.label(), shift_rad.to_degrees())
+            }
+            FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", drop * 100.0),
+            FaultKind::Jam { contact, severity } => {
+                format!("jam onset {} severity {severity:.2}", contact.label())
+            }
+            FaultKind::LoadFactor { factor } => format!("gust: load factor x{factor}"),
+            FaultKind::AxialForce { force_n } => format!("axial-force gust {force_n:.0} N"),
+            FaultKind::Stribeck { factor } => format!("Stribeck friction x{factor}"),
+            FaultKind::Seizure => "seizure: screw locked".to_string(),
+        }
+    }
+
+    /// At most about 20 characters, for narrow panels ("jam nut 0.33").
+    pub fn short(&self) -> String {
+        let c = |c: &Contact| match c {
+            Contact::Nut => "nut",
+            Contact::Screw => "screw",
+            Contact::Both => "both",
+        };
+        match self {
+            FaultKind::ContactAngle { contact, shift_rad } => {
+                format!("angle {} {:+.1} deg", c(contact), shift_rad.to_degrees())
+            }
+            FaultKind::EfficiencyDrop { drop } => format!("eff. -{:.0} pts", drop * 100.0),
+            FaultKind::Jam { contact, severity } => format!("jam {} {severity:.2}", c(contact)),
+            FaultKind::LoadFactor { factor } => format!("gust x{factor}"),
+            FaultKind::AxialForce { force_n } => format!("axial {force_n:.0} N"),
+            FaultKind::Stribeck { factor } => format!("Stribeck x{factor}"),
+            FaultKind::Seizure => "seizure".to_string(),
+        }
+    }
 }
 
 /// One scheduled fault.
