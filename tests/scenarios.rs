@@ -144,7 +144,10 @@ fn missing_and_unreadable_files_are_named() {
         "scenarios/nope.toml: cannot read the file: No such file or directory (os error 2)"
     );
     let e = Scenario::load(Path::new("tests/bad_scenarios")).unwrap_err();
-    assert_eq!(e.to_string(), "tests/bad_scenarios: cannot read the file: Is a directory (os error 21)");
+    assert_eq!(
+        e.to_string(),
+        "tests/bad_scenarios: not a regular file (a folder, device or FIFO); scenario files are TOML text files"
+    );
 }
 
 #[test]

@@ -14,14 +14,20 @@ pub struct AtomicFile {
 impl AtomicFile {
     /// Starts a file that will become `target`.
     pub fn create(target: &Path) -> Result<Self, std::io::Error> {
+        regular_target(target).map_err(|m| std::io::Error::new(std::io::ErrorKind::InvalidInput, m))?;
         let dir = match target.parent() {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
         let mut builder = tempfile::Builder::new();
-        // Temporary files are private (0600) by default; outputs are ordinary files.
+        // Temporary files are private (0600) by default; outputs are ordinary files, and a file
+        // that is replaced keeps its permissions.
         #[cfg(unix)]
-        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(target).map_or(0o644, |m| m.permissions().mode() & 0o7777);
+            builder.permissions(std::fs::Permissions::from_mode(mode));
+        }
         let tmp = builder.tempfile_in(dir).map_err(|e| with_path(e, target))?;
         Ok(Self { target: target.to_path_buf(), out: BufWriter::new(tmp) })
     }
@@ -48,6 +54,59 @@ impl Write for AtomicFile {
     fn flush(&mut self) -> std::io::Result<()> {
         self.out.flush()
     }
+}
+
+/// `target` is absent or a regular file: a symlink, device, FIFO or folder is refused, since
+/// the rename that makes outputs atomic would replace it with a file (turning /dev/null, or a
+/// link's target, into something else).
+pub fn regular_target(target: &Path) -> Result<(), String> {
+    let Ok(m) = std::fs::symlink_metadata(target) else { return Ok(()) };
+    let what = if m.file_type().is_symlink() {
+        "a symbolic link"
+    } else if m.is_dir() {
+        "a folder"
+    } else if m.is_file() {
+        return Ok(());
+    } else {
+        "a device, FIFO or socket"
+    };
+    Err(format!(
+        "refusing to write {}: it is {what}, and ema-twin writes its outputs only as regular files (give a file path)",
+        target.display()
+    ))
+}
+
+/// Where `p` is: its canonical path, or its canonical folder and name if it does not exist yet.
+fn identity(p: &Path) -> PathBuf {
+    if let Ok(c) = p.canonicalize() {
+        return c;
+    }
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let name = p.file_name().map(PathBuf::from).unwrap_or_default();
+    dir.canonicalize().map_or_else(|_| p.to_path_buf(), |d| d.join(name))
+}
+
+/// Refuses an output (`(option, path)`) that is one of the `inputs` or another output, or is
+/// not a regular file, before anything is run or written.
+pub fn check_outputs(inputs: &[&Path], outputs: &[(&str, &Path)]) -> Result<(), String> {
+    for (i, (opt, out)) in outputs.iter().enumerate() {
+        regular_target(out).map_err(|e| format!("{opt}: {e}"))?;
+        let id = identity(out);
+        if let Some(input) = inputs.iter().find(|p| identity(p) == id) {
+            return Err(format!(
+                "{opt} {} is the input {}: refusing to overwrite it",
+                out.display(),
+                input.display()
+            ));
+        }
+        if let Some((other, _)) = outputs[..i].iter().find(|(_, p)| identity(p) == id) {
+            return Err(format!("{opt} and {other} name the same file {}: give each its own", out.display()));
+        }
+    }
+    Ok(())
 }
 
 /// Names the file in an I/O error.

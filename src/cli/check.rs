@@ -50,11 +50,24 @@ fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
         let entries =
             std::fs::read_dir(dir).map_err(|e| format!("{}: cannot read the folder: {e}", dir.display()))?;
         for entry in entries {
-            let p = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
-            if p.is_dir() {
+            let entry = entry.map_err(|e| format!("{}: {e}", dir.display()))?;
+            let p = entry.path();
+            // The entry's own type, links not followed: a linked folder could loop back on
+            // itself, and a FIFO or device would block the read or never end.
+            let kind = entry.file_type().map_err(|e| format!("{}: {e}", p.display()))?;
+            let toml = p.extension().is_some_and(|x| x == "toml");
+            if kind.is_dir() {
                 walk(&p, out)?;
-            } else if p.extension().is_some_and(|x| x == "toml") {
+            } else if kind.is_file() && toml {
                 out.push(p);
+            } else if kind.is_symlink() && (toml || p.is_dir()) {
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "note: skipping {}: a symbolic link (give its target instead)",
+                    p.display()
+                );
+            } else if toml {
+                let _ = writeln!(std::io::stderr(), "note: skipping {}: not a regular file", p.display());
             }
         }
         Ok(())
@@ -90,13 +103,17 @@ fn check_file(path: &Path, training: &[crate::health::dataset::Row], stop: &Atom
 
 /// `ema-twin check PATHS`.
 pub fn cmd_check(paths: &[PathBuf], junit: Option<&Path>, jobs: usize, verbose: bool) -> CmdResult {
+    let stop = super::stop::Stop::install()?;
     let default = [PathBuf::from("scenarios")];
     let paths = if paths.is_empty() { &default[..] } else { paths };
     let files = discover(paths)?;
     if files.is_empty() {
         return Err(format!("no scenario files (*.toml) under {}", show_paths(paths)).into());
     }
-    let stop = super::stop::Stop::install()?;
+    if let Some(j) = junit {
+        let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+        super::atomic::check_outputs(&inputs, &[("--junit", j)])?;
+    }
     let training = crate::health::dataset::envelope_dataset();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let bar = progress_bar(files.len() as u64, "checking");

@@ -64,14 +64,15 @@ pub fn cmd_dataset(
         Measurement::Realistic => "realistic measurement",
         Measurement::Ideal => "ideal measurement",
     };
-    println!(
+    writeln!(
+        std::io::stdout(),
         "{} runs (Healthy {}, Degrading {}, Faulty {}), seed {seed}, {how}, in {secs:.2} s -> {}",
         rows.len(),
         count(HealthClass::Healthy),
         count(HealthClass::Degrading),
         count(HealthClass::Faulty),
         out.display()
-    );
+    )?;
     Ok(std::process::ExitCode::SUCCESS)
 }
 
@@ -330,6 +331,6 @@ pub fn cmd_figures(dir: &Path) -> CmdResult {
     let paper = report(&rows, Protocol::Paper, 1, &args);
     super::plots::confusion(&dir.join("fig22_confusion.svg"), &paper)?;
     bar.finish_and_clear();
-    println!("7 figures in {:.1} s -> {}", t0.elapsed().as_secs_f64(), dir.display());
+    writeln!(std::io::stdout(), "7 figures in {:.1} s -> {}", t0.elapsed().as_secs_f64(), dir.display())?;
     Ok(std::process::ExitCode::SUCCESS)
 }

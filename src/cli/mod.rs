@@ -73,9 +73,9 @@ enum Command {
         /// Also write the results as JUnit XML to this file (atomically).
         #[arg(long, value_name = "FILE")]
         junit: Option<PathBuf>,
-        /// Worker threads (0 = one per core).
-        #[arg(long, default_value_t = 0)]
-        jobs: usize,
+        /// Worker threads (0 = one per core; at most 256).
+        #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
+        jobs: u16,
         /// List every expectation, not only the failed ones.
         #[arg(long, short)]
         verbose: bool,
@@ -97,9 +97,9 @@ enum Command {
         /// Seed of the condition draws.
         #[arg(long, default_value_t = crate::health::dataset::DEFAULT_SEED)]
         seed: u64,
-        /// Worker threads (0 = one per core).
-        #[arg(long, default_value_t = 0)]
-        jobs: usize,
+        /// Worker threads (0 = one per core; at most 256).
+        #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
+        jobs: u16,
         /// Demand speeds: the paper's three, or drawn over the 250-3000 rpm envelope.
         #[arg(long, value_enum, default_value_t = SpeedsArg::Paper)]
         speeds: SpeedsArg,
@@ -225,7 +225,7 @@ pub fn main() -> ExitCode {
         }
         Some(Command::Run { scenario, csv, every, json, rec }) => cmd_run(scenario, csv, every, json, &rec),
         Some(Command::Check { paths, junit, jobs, verbose }) => {
-            check::cmd_check(&paths, junit.as_deref(), jobs, verbose)
+            check::cmd_check(&paths, junit.as_deref(), usize::from(jobs), verbose)
         }
         Some(Command::Reproduce { json }) => cmd_reproduce(json),
         Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
@@ -236,7 +236,7 @@ pub fn main() -> ExitCode {
         Some(Command::Figures { dir }) => classify::cmd_figures(&dir),
         Some(Command::Dataset { out, runs, seed, jobs, speeds, ideal }) => {
             let m = if ideal { Measurement::Ideal } else { Measurement::Realistic };
-            classify::cmd_dataset(&out, runs, seed, speeds.into(), m, jobs)
+            classify::cmd_dataset(&out, runs, seed, speeds.into(), m, usize::from(jobs))
         }
         Some(Command::Classify { data, k, k_improved, folds, seeds, tie, queries, plots, forest, json }) => {
             classify::cmd_classify(&classify::ClassifyArgs {
@@ -255,6 +255,14 @@ pub fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        // A reader that closed the pipe early (`| head`) wanted no more: end quietly, with the
+        // status a process killed by SIGPIPE would have.
+        Err(e)
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) =>
+        {
+            ExitCode::from(128 + 13)
+        }
         Err(e) => {
             // Not eprintln: with the terminal gone, a failed print must not become a panic.
             let _ = writeln!(std::io::stderr(), "error: {e}");
@@ -320,6 +328,14 @@ fn cmd_run(
     use crate::analysis::alarms::AlarmMonitor;
     // Before any output exists, so that a signal at any moment finds a handler.
     let stop = stop::Stop::install()?;
+    let mut outputs: Vec<(&str, &std::path::Path)> = Vec::new();
+    if let Some(c) = csv_path.as_deref() {
+        outputs.push(("--csv", c));
+    }
+    if let Some(r) = rec.record.as_deref() {
+        outputs.push(("--record", r));
+    }
+    atomic::check_outputs(path.as_deref().as_slice(), &outputs)?;
     let scenario = load_scenario(path.as_deref())?;
     let every = every.unwrap_or(scenario.output.csv_every);
     let mut twin = Twin::new(scenario.config.clone());
@@ -590,6 +606,9 @@ fn cmd_tui(
         return Err("the dashboard needs a terminal (use `ema-twin run SCENARIO` for a headless run)".into());
     }
     let stop = stop::Stop::install()?;
+    if let Some(r) = rec.record.as_deref() {
+        atomic::check_outputs(path.as_deref().as_slice(), &[("--record", r)])?;
+    }
     let recorder = rec.start(&scenario)?;
     let mut app = crate::dashboard::app::App::new(scenario, &crate::health::dataset::envelope_dataset());
     if let Some(r) = recorder {
@@ -619,14 +638,15 @@ fn cmd_tui(
         let _ = writeln!(std::io::stderr(), "recorded {:.3} s to {}", app.sim_time_s(), p.display());
     }
     if bench_frames.is_some() {
-        println!(
+        writeln!(
+            std::io::stdout(),
             "{} frames in {:.2} s: {:.1} fps, {:.1}x real time, loop busy {:.1} % of one core",
             report.frames,
             report.wall_s,
             report.fps,
             report.realtime_factor,
             100.0 * report.busy_fraction
-        );
+        )?;
     }
     // Ended by a signal, not by the operator: the status says which, as `run` and `check` do.
     Ok(if report.interrupted { stop.exit_code() } else { ExitCode::SUCCESS })

@@ -526,8 +526,25 @@ pub fn write_csv<W: std::io::Write>(rows: &[Row], out: W) -> Result<(), csv::Err
 }
 
 /// Reads rows written by [`write_csv`].
-pub fn read_csv<R: std::io::Read>(input: R) -> Result<Vec<Row>, csv::Error> {
-    csv::Reader::from_reader(input).deserialize().collect()
+pub fn read_csv<R: std::io::Read>(input: R) -> Result<Vec<Row>, String> {
+    let mut reader = csv::Reader::from_reader(input);
+    let header = reader.headers().map_err(|e| e.to_string())?.clone();
+    let mut rows = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| e.to_string())?;
+        // Rows are 1-based after the header line, as an editor shows them.
+        let line = record.position().map_or(i as u64 + 2, |p| p.line());
+        // A NaN or infinite feature would poison every distance and loop the plots' bounds.
+        for (cell, name) in record.iter().zip(header.iter()) {
+            if let Ok(v) = cell.trim().parse::<f64>()
+                && !v.is_finite()
+            {
+                return Err(format!("line {line}, column {name}: {cell} is not a finite number"));
+            }
+        }
+        rows.push(record.deserialize(Some(&header)).map_err(|e| format!("line {line}: {e}"))?);
+    }
+    Ok(rows)
 }
 
 /// The shipped default dataset (667 runs, seed 2018, realistic measurement), compiled in.

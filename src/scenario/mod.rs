@@ -295,17 +295,40 @@ pub struct Scenario {
 impl Scenario {
     /// Reads and validates the scenario at `path`.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let src = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-            file: path.to_path_buf(),
-            field: None,
-            line: None,
-            message: match e.kind() {
+        let fail =
+            |message: String| ScenarioError { file: path.to_path_buf(), field: None, line: None, message };
+        // Checked before opening: a FIFO would block the read, a device never end it.
+        let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
+        if !meta.is_file() {
+            return Err(fail(
+                "not a regular file (a folder, device or FIFO); scenario files are TOML text files".into(),
+            ));
+        }
+        if meta.len() > MAX_SCENARIO_BYTES {
+            return Err(fail(format!(
+                "{} bytes is larger than a scenario file may be ({} MiB)",
+                meta.len(),
+                MAX_SCENARIO_BYTES >> 20
+            )));
+        }
+        let mut src = String::new();
+        let read = std::fs::File::open(path).and_then(|f| {
+            std::io::Read::read_to_string(&mut std::io::Read::take(f, MAX_SCENARIO_BYTES + 1), &mut src)
+        });
+        read.map_err(|e| {
+            fail(match e.kind() {
                 std::io::ErrorKind::InvalidData => {
                     "cannot read the file: it is not UTF-8 text (scenario files are UTF-8 TOML)".to_string()
                 }
                 _ => format!("cannot read the file: {e}"),
-            },
+            })
         })?;
+        if src.len() as u64 > MAX_SCENARIO_BYTES {
+            return Err(fail(format!(
+                "larger than a scenario file may be ({} MiB)",
+                MAX_SCENARIO_BYTES >> 20
+            )));
+        }
         Self::parse(&src, path)
     }
 
@@ -668,6 +691,11 @@ fn position_profile(
     Ok((profile, end, w, Some(PositionLoop::new(demand, bandwidth_rad_s, limit, accel))))
 }
 
+/// Most profile points a scenario may expand to (after `repeat`): 16 MB of profile.
+pub const MAX_PROFILE_POINTS: usize = 1_000_000;
+/// Largest scenario file read, bytes.
+pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
+
 /// Appends `repeat - 1` copies of one cycle of `pts` (SI), each shifted by the cycle's length.
 fn repeat_points(pts: &mut Vec<(f64, f64)>, repeat: u32) -> Result<(), FieldError> {
     let field = "profile.repeat";
@@ -688,6 +716,8 @@ fn repeat_points(pts: &mut Vec<(f64, f64)>, repeat: u32) -> Result<(), FieldErro
         86_400.0,
         "s of run in all (cycles x cycle length)",
     )?;
+    let total = (pts.len() - 1) as f64 * f64::from(repeat) + 1.0;
+    validate::range(field, total, 2.0, MAX_PROFILE_POINTS as f64, "profile points in all (points x repeat)")?;
     let cycle: Vec<(f64, f64)> = pts[1..].to_vec();
     for k in 1..repeat {
         let shift = period * f64::from(k);

@@ -1,0 +1,156 @@
+//! Hostile outputs, closed streams, oversized inputs and odd files (issue 14): each gets a clear
+//! refusal and a non-zero exit, never a panic, a hang or a clobbered file.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ema-twin"))
+}
+
+const SCENARIO: &str = "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 500\nstart_s = 0.2\ndecel_start_s = 1.5\nduration_s = 2.0\n\n\
+    [[expect]]\nsignal = \"speed_rpm\"\nat_s = 1.9\nvalue = 0\ntolerance = 600\n";
+
+fn run(args: &[&std::ffi::OsStr], dir: &Path) -> Output {
+    bin().args(args).current_dir(dir).stdout(Stdio::piped()).stderr(Stdio::piped()).output().unwrap()
+}
+
+fn refused(out: &Output, says: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(says), "expected {says:?} in: {err}");
+}
+
+#[test]
+fn outputs_never_clobber_inputs_links_devices_or_each_other() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), SCENARIO).unwrap();
+    let os = std::ffi::OsStr::new;
+    refused(&run(&[os("run"), os("s.toml"), os("--csv"), os("s.toml")], d), "is the input s.toml");
+    refused(&run(&[os("run"), os("s.toml"), os("--record"), os("./s.toml")], d), "is the input");
+    refused(&run(&[os("check"), os("s.toml"), os("--junit"), os("s.toml")], d), "is the input");
+    refused(
+        &run(&[os("run"), os("s.toml"), os("--csv"), os("o"), os("--record"), os("o")], d),
+        "name the same file",
+    );
+    std::os::unix::fs::symlink("s.toml", d.join("link.csv")).unwrap();
+    refused(&run(&[os("run"), os("s.toml"), os("--csv"), os("link.csv")], d), "a symbolic link");
+    refused(&run(&[os("run"), os("s.toml"), os("--csv"), os("/dev/null")], d), "a device, FIFO or socket");
+    std::fs::create_dir(d.join("folder")).unwrap();
+    refused(&run(&[os("run"), os("s.toml"), os("--record"), os("folder")], d), "a folder");
+    // Nothing was touched: the scenario, the link and the folder are as they were.
+    assert_eq!(std::fs::read_to_string(d.join("s.toml")).unwrap(), SCENARIO);
+    assert!(std::fs::symlink_metadata(d.join("link.csv")).unwrap().file_type().is_symlink());
+    let mut names: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["folder", "link.csv", "s.toml"]);
+    // A regular target is replaced and keeps its permissions.
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::write(d.join("o.csv"), "old").unwrap();
+    std::fs::set_permissions(d.join("o.csv"), std::fs::Permissions::from_mode(0o600)).unwrap();
+    let out = run(&[os("run"), os("s.toml"), os("--csv"), os("o.csv")], d);
+    assert!(out.status.success(), "{out:?}");
+    let m = std::fs::metadata(d.join("o.csv")).unwrap();
+    assert_eq!(m.permissions().mode() & 0o777, 0o600);
+    assert!(m.len() > 1000);
+}
+
+#[test]
+fn a_full_or_closed_stdout_is_an_error_or_a_quiet_end_never_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let out = bin()
+        .args(["dataset", "--runs", "12", "--out", "d.csv"])
+        .current_dir(d)
+        .stdout(full)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("No space left"), "{out:?}");
+    // A reader that leaves early: the pipe's read end is closed before the output comes.
+    let mut child = bin()
+        .args(["classify", "--data", concat!(env!("CARGO_MANIFEST_DIR"), "/assets/dataset.csv")])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(141), "ends as SIGPIPE would: {out:?}");
+    assert!(out.stderr.is_empty(), "quietly: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn oversized_and_unending_inputs_are_refused_by_their_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let os = std::ffi::OsStr::new;
+    refused(&run(&[os("run"), os("/dev/zero")], d), "not a regular file");
+    // A valid 12-point cycle of 0.11 s repeated 100 000 times: 1.1 million points in 3 hours.
+    let pts: Vec<String> = (0..12)
+        .map(|k| format!("[{:.2}, {}.0]", 0.01 * f64::from(k), if k % 11 == 0 { 0 } else { 10 }))
+        .collect();
+    std::fs::write(
+        d.join("rep.toml"),
+        format!("[profile]\nkind = \"points\"\npoints = [{}]\nrepeat = 100000\n", pts.join(", ")),
+    )
+    .unwrap();
+    refused(&run(&[os("run"), os("rep.toml")], d), "profile points in all");
+    // 17 MiB of comment.
+    let big = format!("# {}\n{SCENARIO}", "x".repeat(17 << 20));
+    std::fs::write(d.join("big.toml"), big).unwrap();
+    refused(&run(&[os("run"), os("big.toml")], d), "larger than a scenario file may be");
+    let out = run(&[os("check"), os("--jobs"), os("100000"), os("rep.toml")], d);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not in 0..=256"), "{out:?}");
+}
+
+#[test]
+fn check_skips_fifos_and_linked_folders_instead_of_hanging_or_looping() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("lib")).unwrap();
+    std::fs::write(d.join("lib/s.toml"), SCENARIO).unwrap();
+    std::os::unix::fs::symlink("..", d.join("lib/up")).unwrap();
+    std::os::unix::fs::symlink(".", d.join("lib/self")).unwrap();
+    let fifo = d.join("lib/pipe.toml");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let out = run(&[std::ffi::OsStr::new("check"), std::ffi::OsStr::new("lib")], d);
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{stdout}{stderr}");
+    assert!(stdout.contains("1 scenarios run"), "the one file, once: {stdout}");
+    assert!(stderr.contains("pipe.toml: not a regular file"), "{stderr}");
+    assert!(stderr.contains("self: a symbolic link"), "{stderr}");
+}
+
+#[test]
+fn classify_refuses_a_non_finite_feature_with_its_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let shipped =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/dataset.csv")).unwrap();
+    let header: Vec<&str> = shipped.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "peak_iq_steady_a").unwrap();
+    for bad in ["inf", "-inf", "NaN"] {
+        let mut lines: Vec<String> = shipped.lines().map(str::to_string).collect();
+        let mut cells: Vec<String> = lines[7].split(',').map(str::to_string).collect();
+        cells[col] = bad.to_string();
+        lines[7] = cells.join(",");
+        std::fs::write(d.join("bad.csv"), lines.join("\n") + "\n").unwrap();
+        let out = bin()
+            .args(["classify", "--data", "bad.csv", "--plots", "plots"])
+            .current_dir(d)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        refused(&out, &format!("line 8, column peak_iq_steady_a: {bad} is not a finite number"));
+        assert!(!d.join("plots").exists(), "no plots from refused data");
+    }
+}
