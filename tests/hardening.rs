@@ -154,3 +154,41 @@ fn classify_refuses_a_non_finite_feature_with_its_line_and_column() {
         assert!(!d.join("plots").exists(), "no plots from refused data");
     }
 }
+
+#[test]
+fn scenario_mistakes_get_exact_printable_messages() {
+    use ema_twin::scenario::Scenario;
+    let msg = |src: &str| Scenario::parse(src, Path::new("m.toml")).unwrap_err().to_string();
+    let base = "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 100\n";
+    // A value the fault kind does not take.
+    let e = msg(&format!(
+        "{base}[[faults]]\nkind = \"efficiency_drop\"\ndrop_pct = 5\ncontact = \"nut\"\nat_s = 2\n"
+    ));
+    assert_eq!(
+        e,
+        "m.toml:7: field `faults[0].contact`: does not apply to kind = \"efficiency_drop\" (it takes drop_pct)"
+    );
+    let e = msg(&format!("{base}[[faults]]\nkind = \"seizure\"\nseverity = 1\nat_s = 2\n"));
+    assert!(e.contains("does not apply to kind = \"seizure\" (it takes no value)"), "{e}");
+    // Duplicate keys are named.
+    assert_eq!(
+        msg(&format!("{base}speed_rpm = 200\n")),
+        "m.toml:4: duplicate key `speed_rpm`: each key once per table"
+    );
+    // No Rust type names.
+    let e = msg(&format!("[params.drive]\nsample_rate_hz = \"fast\"\n{base}"));
+    assert!(e.ends_with("invalid type: string \"fast\", expected a number"), "{e}");
+    // Control characters from the file are escaped, never sent to the terminal.
+    let e = msg("[profile]\nkind = \"trapezoid\"\nspeed_rpm = 100\nstart_s = \"\\u001b[31m\\u0007\"\n");
+    assert!(!e.chars().any(char::is_control) && e.contains("\\u{1b}[31m\\u{7}"), "{e:?}");
+    // A 5000-character value is cut in the middle, keeping what was expected.
+    let e = msg(&format!("[profile]\nkind = \"t{}\"\nspeed_rpm = 100\n", "x".repeat(5000)));
+    assert!(
+        e.len() < 420 && e.contains("characters left out") && e.contains("expected one of `trapezoid`"),
+        "{e}"
+    );
+    // A run far beyond hours of wall time needs to be asked for.
+    let day = "[params.drive]\nsample_rate_hz = 1000000\nsubsteps = 100\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 100\nduration_s = 86400\n";
+    assert!(msg(day).contains("8.64e12 integration steps"), "{}", msg(day));
+    assert!(Scenario::parse(&format!("{day}[output]\nlong_run = true\n"), Path::new("m.toml")).is_ok());
+}

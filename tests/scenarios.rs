@@ -24,7 +24,7 @@ const CATALOGUE: &[(&str, Option<usize>, &[&str])] = &[
     (
         "wrong_type.toml",
         Some(2),
-        &["params.motor.resistance_ohm", "invalid type: string \"one\", expected f64"],
+        &["params.motor.resistance_ohm", "invalid type: string \"one\", expected a number"],
     ),
     (
         "fault_outside_run.toml",

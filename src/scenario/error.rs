@@ -23,10 +23,48 @@ impl fmt::Display for ScenarioError {
             write!(f, ":{l}")?;
         }
         if let Some(field) = &self.field {
-            write!(f, ": field `{field}`")?;
+            write!(f, ": field `{}`", printable(field))?;
         }
-        write!(f, ": {}", self.message)
+        write!(f, ": {}", printable(&plain_types(&self.message)))
     }
+}
+
+/// Longest message shown, characters: a 50 MB value is not echoed back.
+const MAX_MESSAGE_CHARS: usize = 300;
+
+/// `s` safe for a terminal: control characters (escapes, bells) shown as `\u{..}`, and a message
+/// over [`MAX_MESSAGE_CHARS`] cut in the middle, so that its start and its "expected ..." end
+/// both stay.
+fn printable(s: &str) -> String {
+    let escaped: Vec<String> = s
+        .chars()
+        .map(|c| if c.is_control() { c.escape_unicode().to_string() } else { c.to_string() })
+        .collect();
+    if escaped.len() <= MAX_MESSAGE_CHARS {
+        return escaped.concat();
+    }
+    let keep = MAX_MESSAGE_CHARS / 2;
+    let left_out = escaped.len() - 2 * keep;
+    format!(
+        "{} ... ({left_out} characters left out) ... {}",
+        escaped[..keep].concat(),
+        escaped[escaped.len() - keep..].concat()
+    )
+}
+
+/// The parser's Rust type names in words.
+fn plain_types(m: &str) -> String {
+    let mut m = m
+        .replace("expected f64", "expected a number")
+        .replace("expected u32", "expected a whole number")
+        .replace("expected u64", "expected a whole number")
+        .replace("expected usize", "expected a whole number")
+        .replace("expected i64", "expected a whole number");
+    if let Some(i) = m.find("untagged enum ") {
+        let end = m[i + 14..].find(|c: char| !c.is_alphanumeric()).map_or(m.len(), |e| i + 14 + e);
+        m.replace_range(i..end, "the accepted forms");
+    }
+    m
 }
 
 impl std::error::Error for ScenarioError {}

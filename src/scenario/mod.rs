@@ -221,6 +221,33 @@ enum FaultName {
     Seizure,
 }
 
+impl FaultName {
+    /// Its name in files.
+    fn file_name(self) -> &'static str {
+        match self {
+            FaultName::ContactAngle => "contact_angle",
+            FaultName::EfficiencyDrop => "efficiency_drop",
+            FaultName::Jam => "jam",
+            FaultName::Gust => "gust",
+            FaultName::AxialForce => "axial_force",
+            FaultName::Stribeck => "stribeck",
+            FaultName::Seizure => "seizure",
+        }
+    }
+
+    /// The value fields this kind takes.
+    fn fields(self) -> &'static [&'static str] {
+        match self {
+            FaultName::ContactAngle => &["contact", "shift_deg"],
+            FaultName::EfficiencyDrop => &["drop_pct"],
+            FaultName::Jam => &["contact", "severity"],
+            FaultName::Gust | FaultName::Stribeck => &["factor"],
+            FaultName::AxialForce => &["force_n"],
+            FaultName::Seizure => &[],
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum ContactName {
@@ -259,7 +286,14 @@ pub struct OutputOptions {
     /// CSV decimation: one row every this many control periods.
     #[serde(default = "d_every")]
     pub csv_every: u64,
+    /// Allow a run of more than [`MAX_STEPS`] integration steps (hours of wall time).
+    #[serde(default)]
+    pub long_run: bool,
 }
+
+/// Integration steps (run length x sample rate x substeps) a scenario may ask for without
+/// `[output] long_run = true`: about two hours at the twin's 12 million steps a second.
+pub const MAX_STEPS: f64 = 1e11;
 
 fn d_every() -> u64 {
     10
@@ -267,7 +301,7 @@ fn d_every() -> u64 {
 
 impl Default for OutputOptions {
     fn default() -> Self {
-        Self { csv_every: d_every() }
+        Self { csv_every: d_every(), long_run: false }
     }
 }
 
@@ -366,7 +400,18 @@ impl Scenario {
                 at = key_line.or(at);
             }
             let line = at.map(|a| src[..a].matches('\n').count() + 1);
-            ScenarioError { file: file.to_path_buf(), field: None, line, message: one_line(e.message()) }
+            let mut message = one_line(e.message());
+            // The parser says only "duplicate key": name it, from the text it points at.
+            if message == "duplicate key"
+                && let Some(span) = e.span()
+            {
+                let text = src.get(span.start.min(src.len())..span.end.min(src.len())).unwrap_or("");
+                let key = text.split('=').next().unwrap_or("").trim().trim_matches(['"', '\'', '[', ']']);
+                if !key.is_empty() {
+                    message = format!("duplicate key `{key}`: each key once per table");
+                }
+            }
+            ScenarioError { file: file.to_path_buf(), field: None, line, message }
         })?;
         let params = Params::with_overrides(&raw.params).map_err(|e| {
             let msg = e.to_string();
@@ -389,6 +434,15 @@ impl Scenario {
 
         let (profile, duration_s, default_windows, position) =
             build_profile(&raw.profile, &params).map_err(|(f, m)| err(Some(f), m))?;
+        let steps = duration_s * params.drive.sample_rate_hz * f64::from(params.drive.substeps);
+        if steps > MAX_STEPS && !raw.output.long_run {
+            return Err(err(
+                Some("profile".into()),
+                format!(
+                    "the run asks for {steps:.2e} integration steps (duration x sample_rate_hz x substeps), over the {MAX_STEPS:.0e} (about two hours of wall time) a scenario may run without `[output] long_run = true`"
+                ),
+            ));
+        }
         // A position loop may ask for its speed limit whatever the demand's own speed.
         let top = match &position {
             Some(l) => l.max_speed_rad_s,
@@ -733,8 +787,25 @@ fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {
     if let Some(u) = f.until_s {
         range("until_s", u, f.at_s, duration_s, "s (after at_s, within the run)")?;
     }
+    // A value the kind does not take is a mistake (a contact on an efficiency drop), not noise.
+    let given = [
+        ("contact", f.contact.is_some()),
+        ("shift_deg", f.shift_deg.is_some()),
+        ("drop_pct", f.drop_pct.is_some()),
+        ("severity", f.severity.is_some()),
+        ("factor", f.factor.is_some()),
+        ("force_n", f.force_n.is_some()),
+    ];
+    let takes = f.kind.fields();
+    if let Some((name, _)) = given.iter().find(|(n, set)| *set && !takes.contains(n)) {
+        let what = if takes.is_empty() { "no value".to_string() } else { takes.join(", ") };
+        return Err((
+            name.to_string(),
+            format!("does not apply to kind = \"{}\" (it takes {what})", f.kind.file_name()),
+        ));
+    }
     let need = |name: &str, v: Option<f64>| {
-        v.ok_or_else(|| (name.to_string(), format!("missing; a {:?} fault needs it", f.kind)))
+        v.ok_or_else(|| (name.to_string(), format!("missing; a {} fault needs it", f.kind.file_name())))
     };
     let contact = |default: Option<Contact>| match (f.contact, default) {
         (Some(ContactName::Nut), _) => Ok(Contact::Nut),
