@@ -254,3 +254,29 @@ fn the_alarm_banner_calls_until_acknowledged_and_the_bell_rings_once_per_rise() 
     a.advance(2.0);
     assert!(!status(&a).contains("alarm"), "{}", status(&a));
 }
+
+#[test]
+fn the_event_log_scrolls_back_and_follows_again() {
+    let mut a = app();
+    a.advance(3.0);
+    for c in "nnnnnnnnnnnn".chars() {
+        press(&mut a, c);
+        a.advance(0.01); // each line its own time
+    }
+    let key = |a: &mut App, k: KeyCode| {
+        let cmd = keys::command(KeyEvent::new(k, KeyModifiers::NONE), a.help()).unwrap();
+        a.handle(cmd);
+    };
+    let newest = a.events().last().unwrap().trim_start().to_string();
+    assert!(screen(&a, 160, 45).contains(&newest));
+    key(&mut a, KeyCode::PageUp);
+    let s = screen(&a, 160, 45);
+    assert!(s.contains("5 newer below; End follows") && !s.contains(&newest), "{s}");
+    // New events while scrolled back do not move the view.
+    press(&mut a, 'N');
+    assert!(screen(&a, 160, 45).contains("6 newer below"));
+    key(&mut a, KeyCode::End);
+    let s = screen(&a, 160, 45);
+    assert!(!s.contains("newer below") && s.contains("contact angle ball-nut +1.0 deg"), "{s}");
+    assert!(s.contains(&newest));
+}

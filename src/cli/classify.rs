@@ -55,6 +55,8 @@ pub fn cmd_dataset(
     measurement: Measurement,
     jobs: usize,
 ) -> CmdResult {
+    // A target that cannot be written is refused before minutes of generation.
+    super::atomic::check_outputs(&[], &[("--out", out)])?;
     let t0 = Instant::now();
     let rows = generate(runs, seed, speeds, measurement, jobs)?;
     let secs = t0.elapsed().as_secs_f64();

@@ -77,6 +77,10 @@ pub enum Command {
     Jam(Contact),
     /// Clear the family of the last injected fault.
     ClearLast,
+    /// Scroll the event log back (positive) or forward (negative) by that many lines.
+    ScrollLog(i32),
+    /// Back to the newest events.
+    FollowLog,
     /// Acknowledge the alarms shown now: the banner stops calling for attention until a new
     /// one rises.
     Acknowledge,
@@ -117,6 +121,8 @@ pub struct App {
     help: bool,
     quit: bool,
     events: VecDeque<String>,
+    /// Lines the event log is scrolled back from its newest (0 follows new events).
+    log_scroll: usize,
     /// Operator actions on the time axis of the charts: (session time s, an injection).
     markers: VecDeque<(f64, bool)>,
     alarm_last_s: [f64; crate::analysis::alarms::ALARMS],
@@ -167,6 +173,7 @@ impl App {
             quit: false,
             events: VecDeque::with_capacity(EVENTS),
             markers: VecDeque::with_capacity(MARKERS),
+            log_scroll: 0,
             alarm_last_s: [f64::NEG_INFINITY; crate::analysis::alarms::ALARMS],
             alarm_was_up: [false; crate::analysis::alarms::ALARMS],
             alarm_acked: [false; crate::analysis::alarms::ALARMS],
@@ -301,6 +308,15 @@ impl App {
         }
         let t = self.sim_time_s();
         self.events.push_back(format!("{t:8.3} s  {text}"));
+        // Scrolled back, the view stays on the lines being read.
+        if self.log_scroll > 0 {
+            self.log_scroll = (self.log_scroll + 1).min(self.events.len().saturating_sub(1));
+        }
+    }
+
+    /// Lines the event log is scrolled back (0: following the newest).
+    pub fn log_scroll(&self) -> usize {
+        self.log_scroll
     }
 
     /// The operator's injections (`true`) and clearings, with their session times, s.
@@ -368,6 +384,11 @@ impl App {
                 Some(f) => self.act(&Action::Clear(Some(f))),
                 None => self.log("nothing to clear".to_string()),
             },
+            Command::ScrollLog(n) => {
+                let max = self.events.len().saturating_sub(1);
+                self.log_scroll = self.log_scroll.saturating_add_signed(n as isize).min(max);
+            }
+            Command::FollowLog => self.log_scroll = 0,
             Command::Acknowledge => {
                 let up: Vec<&str> = AlarmKind::ALL
                     .iter()

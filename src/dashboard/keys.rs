@@ -38,6 +38,7 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
         "Screen",
         &[
             ("x", "acknowledge the alarms shown"),
+            ("PgUp / PgDn / End", "scroll the event log / follow it"),
             ("?", "this help (? / Esc / q close it)"),
             ("q / Esc / Ctrl-C", "quit"),
         ],
@@ -139,6 +140,9 @@ pub fn command(key: KeyEvent, help_open: bool) -> Option<Command> {
         KeyCode::Char('c') => Some(Command::ClearLast),
         KeyCode::Char('C') => act(Action::Clear(None)),
         KeyCode::Char('x') => Some(Command::Acknowledge),
+        KeyCode::PageUp => Some(Command::ScrollLog(5)),
+        KeyCode::PageDown => Some(Command::ScrollLog(-5)),
+        KeyCode::End => Some(Command::FollowLog),
         KeyCode::Char('?') => Some(Command::ToggleHelp),
         KeyCode::Char('q') | KeyCode::Esc => Some(Command::Quit),
         _ => None,

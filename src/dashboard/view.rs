@@ -404,10 +404,13 @@ fn draw_faults(frame: &mut Frame, faults: &[(String, f64, Option<f64>)], area: R
 
 fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
     let rows = area.height.saturating_sub(2) as usize;
+    let back = app.log_scroll();
     let mut lines: Vec<Line> =
-        app.events().rev().take(rows).map(|e| Line::raw(e.trim_start().to_string())).collect();
+        app.events().rev().skip(back).take(rows).map(|e| Line::raw(e.trim_start().to_string())).collect();
     lines.reverse();
-    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Events ")), area);
+    let title =
+        if back > 0 { format!(" Events ({back} newer below; End follows) ") } else { " Events ".to_string() };
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
 fn status_line(app: &App, width: u16) -> String {

@@ -141,6 +141,14 @@ pub struct Twin {
 /// smooth law's creep (the regularisation speed, 0.05 rad/s) and over one step's rounding.
 const STICK_BAND_RAD_S: f64 = 1e-3;
 
+/// The torque the stick model holds `screw` with at rest, N m; 0 with the smooth law.
+fn stick_nm(p: &Params, screw: &Ballscrew) -> f64 {
+    match p.friction.standstill {
+        Standstill::Smooth => 0.0,
+        Standstill::Stick => screw.breakaway_nm(),
+    }
+}
+
 /// Periods between exact evaluations of the electrical angle's sin and cos.
 const RESYNC_STEPS: u64 = 1024;
 
@@ -153,13 +161,15 @@ impl Twin {
         let base = Condition::from_params(&p.ballscrew);
         let mut faults = FaultSchedule::new(cfg.faults);
         let condition = faults.condition_at(0.0, &base);
+        let screw = Ballscrew::new(&p.ballscrew, &p.friction, &condition);
+        let stick = stick_nm(&p, &screw);
         let mut actions = cfg.actions;
         actions.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         Self {
             actions,
             next_action: 0,
             foc: Foc::new(&p.drive, motor, inertia),
-            screw: Ballscrew::new(&p.ballscrew, &p.friction, &condition),
+            screw,
             base,
             condition,
             profile: cfg.profile,
@@ -175,7 +185,7 @@ impl Twin {
             h: p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1)),
             decay: motor.decay(p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1))),
             delay: p.drive.computation_delay,
-            stick_nm: 0.0,
+            stick_nm: stick,
             v_pending: Vector2::zeros(),
             motor,
             params: p,
@@ -184,20 +194,6 @@ impl Twin {
             omega: 0.0,
             theta: 0.0,
         }
-        .with_stick()
-    }
-
-    /// Caches the stick model's holding torque for the present condition.
-    fn with_stick(mut self) -> Self {
-        self.refresh_stick();
-        self
-    }
-
-    fn refresh_stick(&mut self) {
-        self.stick_nm = match self.params.friction.standstill {
-            Standstill::Smooth => 0.0,
-            Standstill::Stick => self.screw.breakaway_nm(),
-        };
     }
 
     /// The parameters the twin was built with.
@@ -263,7 +259,7 @@ impl Twin {
         {
             self.condition = c;
             self.screw = Ballscrew::new(&self.params.ballscrew, &self.params.friction, &c);
-            self.refresh_stick();
+            self.stick_nm = stick_nm(&self.params, &self.screw);
         }
         let pp = self.motor.pole_pairs;
         // The nut's position from the screw angle (an ideal multi-turn encoder).
