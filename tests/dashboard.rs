@@ -151,13 +151,17 @@ fn help_overlay_snapshot() {
     let mut a = app();
     a.advance(1.0);
     press(&mut a, '?');
-    let s = screen(&a, 120, 40);
-    for (_, keys) in keys::HELP {
-        for (k, what) in *keys {
-            assert!(s.contains(k) && s.contains(what), "help lacks {k}: {what}");
+    // Every key and what it does, whole, at the smallest terminal too (two columns there).
+    for (w, h) in [(80, 24), (120, 40)] {
+        let s = screen(&a, w, h);
+        for (_, keys) in keys::HELP {
+            for (k, what) in *keys {
+                assert!(s.contains(k) && s.contains(what), "{w}x{h} help lacks {k}: {what}\n{s}");
+            }
         }
+        assert!(s.contains("Esc or q closes this help"), "{s}");
     }
-    insta::assert_snapshot!("help_overlay", s);
+    insta::assert_snapshot!("help_overlay", screen(&a, 120, 40));
 }
 
 #[test]
