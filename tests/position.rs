@@ -87,4 +87,8 @@ fn a_position_outside_the_stroke_is_refused_with_the_range() {
     let e = Scenario::parse(src, Path::new("p.toml")).unwrap_err();
     assert_eq!(e.field.as_deref(), Some("profile.amplitude_mm"), "{e}");
     assert!(e.message.contains("0 to 20 mm"), "{e}");
+    // 100 000 periods of 64 chords each would be 6.4 million points.
+    let src = "[profile]\nkind = \"position_sine\"\noffset_mm = 150\namplitude_mm = 1\nfrequency_hz = 100\ncycles = 100000\n";
+    let e = Scenario::parse(src, Path::new("p.toml")).unwrap_err();
+    assert!(e.message.contains("profile points in all"), "{e}");
 }

@@ -78,7 +78,9 @@ enum ProfileFile {
         #[serde(default = "d_repeat")]
         repeat: u32,
     },
-    /// Position control: [time s, nut position mm] pairs, followed by the position loop.
+    /// Position control: [time s, nut position mm] pairs, followed by the position loop. The
+    /// loop's three settings repeat in `PositionSine`: serde cannot `flatten` a shared struct
+    /// under `deny_unknown_fields`.
     Position {
         points: Vec<[f64; 2]>,
         #[serde(default = "d_repeat")]
@@ -686,7 +688,15 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
                 "periods (the run, start_s + cycles / frequency_hz + hold_s, within a day)",
             )?;
             // 64 chords per period follow the sine to 0.12 % of its amplitude.
-            let n = (64.0 * cycles).ceil().max(1.0) as usize;
+            let chords = (64.0 * cycles).ceil().max(1.0);
+            range(
+                "profile.cycles",
+                chords + 3.0,
+                0.0,
+                MAX_PROFILE_POINTS as f64,
+                "profile points in all (64 per period)",
+            )?;
+            let n = chords as usize;
             let (x0, a) = (offset_mm * 1e-3, amplitude_mm * 1e-3);
             let mut pts = vec![(0.0, x0)];
             if start_s > 0.0 {
