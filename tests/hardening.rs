@@ -192,3 +192,47 @@ fn scenario_mistakes_get_exact_printable_messages() {
     assert!(msg(day).contains("8.64e12 integration steps"), "{}", msg(day));
     assert!(Scenario::parse(&format!("{day}[output]\nlong_run = true\n"), Path::new("m.toml")).is_ok());
 }
+
+#[test]
+fn an_explicit_recording_survives_rerun_off_and_names_its_time_in_short_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // 0.6144 s: a duration whose f64 sum prints with 16 digits unless shortened.
+    std::fs::write(
+        d.join("s.toml"),
+        SCENARIO
+            .replace("decel_start_s = 1.5\nduration_s = 2.0", "decel_start_s = 0.5\nduration_s = 0.6144")
+            .replace("at_s = 1.9", "at_s = 0.6"),
+    )
+    .unwrap();
+    let out = bin()
+        .args(["run", "s.toml", "--record", "r.rrd"])
+        .env("RERUN", "off")
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("recorded 0.614 s to r.rrd"), "{err}");
+    assert!(std::fs::metadata(d.join("r.rrd")).unwrap().len() > 1000);
+}
+
+#[test]
+fn a_malformed_source_date_epoch_is_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), SCENARIO).unwrap();
+    for bad in ["yesterday", "-5", "1e9"] {
+        let out = bin()
+            .args(["run", "s.toml", "--record", "r.rrd", "--csv", "c.csv"])
+            .env("SOURCE_DATE_EPOCH", bad)
+            .current_dir(d)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        refused(&out, &format!("SOURCE_DATE_EPOCH = \"{bad}\" is not whole seconds"));
+        let names: Vec<_> = std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 1, "{names:?}");
+    }
+}

@@ -2,7 +2,7 @@
 //! times against the run's own samples.
 
 use ema_twin::analysis::alarms::AlarmMonitor;
-use ema_twin::recording::{RecordOptions, Recorder, TIMELINE};
+use ema_twin::recording::{RecordOptions, Recorder, TIMELINE, layout};
 use ema_twin::scenario::Scenario;
 use ema_twin::twin::Twin;
 use ema_twin::twin::actions::Action;
@@ -76,7 +76,7 @@ fn a_recorded_run_reads_back_with_its_own_values() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.rrd");
     let sc = Scenario::parse(SCENARIO, Path::new("rec.toml")).unwrap();
-    let opts = RecordOptions { file: Some(path.clone()), connect: None, every: 10 };
+    let opts = RecordOptions { file: Some(path.clone()), connect: None, every: 10, ..Default::default() };
     let mut rec = Recorder::start(&opts, "rec", &sc.config.faults, &sc.config.actions).unwrap();
     let mut twin = Twin::new(sc.config.clone());
     let mut alarms = AlarmMonitor::new(twin.sample_time_s());
@@ -94,7 +94,9 @@ fn a_recorded_run_reads_back_with_its_own_values() {
         samples.push(s);
     }
     assert!(!path.exists(), "the file appears only when complete");
-    assert_eq!(rec.finish().unwrap(), Some(path.clone()));
+    let closed = rec.finish().unwrap();
+    assert!(!path.exists(), "and only when committed");
+    assert_eq!(closed.commit().unwrap(), Some(path.clone()));
     assert!(path.exists());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
 
@@ -108,27 +110,22 @@ fn a_recorded_run_reads_back_with_its_own_values() {
             c.timelines().keys()
         );
     }
-    for e in [
-        "motor/current/iq",
-        "motor/current/id",
-        "motor/current/abc",
-        "motor/speed/demand",
-        "motor/speed/actual",
-        "ballscrew/friction_torque",
-        "ballscrew/load_torque",
-        "ballscrew/position",
-    ] {
+    for sig in &layout::SIGNALS {
+        let e = sig.path;
         assert_eq!(by_entity.get(&format!("/{e}")), Some(&3000), "{e}: one row every 10 periods of 30000");
     }
     // Values and times are the run's own.
-    let iq = rows(&chunks, "motor/current/iq");
+    let dq = rows(&chunks, "motor/current/dq");
     let abc = rows(&chunks, "motor/current/abc");
+    let speed = rows(&chunks, "motor/speed");
     for i in [0, 1, 150, 1999, 2999] {
         let s = &samples[i * 10];
-        assert!((iq[i].0 - s.t_s).abs() < 1e-9);
-        assert_eq!(scalars(iq[i].1, iq[i].2), vec![s.i_dq_meas.y]);
+        assert!((dq[i].0 - s.t_s).abs() < 1e-9);
+        assert_eq!(scalars(dq[i].1, dq[i].2), vec![s.i_dq_meas.y, s.i_dq_meas.x, s.iq_ref_a]);
         let p = s.phase_currents();
         assert_eq!(scalars(abc[i].1, abc[i].2), vec![p.x, p.y, p.z]);
+        let rpm = 30.0 / std::f64::consts::PI;
+        assert_eq!(scalars(speed[i].1, speed[i].2), vec![s.speed_ref_rad_s * rpm, s.speed_rad_s * rpm]);
     }
     // Faults appear at their times: the scheduled one, the scripted action, the injection.
     let faults = texts(&chunks, "faults");
@@ -141,7 +138,12 @@ fn a_recorded_run_reads_back_with_its_own_values() {
 
 #[test]
 fn an_unwritable_path_is_a_clear_error() {
-    let opts = RecordOptions { file: Some("/nonexistent-dir/x.rrd".into()), connect: None, every: 10 };
+    let opts = RecordOptions {
+        file: Some("/nonexistent-dir/x.rrd".into()),
+        connect: None,
+        every: 10,
+        ..Default::default()
+    };
     let e = Recorder::start(&opts, "x", &[], &[]).err().expect("cannot record there");
     assert!(e.to_string().starts_with("cannot record to /nonexistent-dir/x.rrd"), "{e}");
 }
@@ -153,7 +155,7 @@ fn the_dashboard_records_its_session() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("session.rrd");
     let sc = Scenario::builtin_default();
-    let opts = RecordOptions { file: Some(path.clone()), connect: None, every: 100 };
+    let opts = RecordOptions { file: Some(path.clone()), connect: None, every: 100, ..Default::default() };
     let rec = Recorder::start(&opts, "session", &sc.config.faults, &sc.config.actions).unwrap();
     let mut app = App::new(sc, &envelope_dataset());
     app.set_recorder(rec, "session.rrd".into());
@@ -162,7 +164,7 @@ fn the_dashboard_records_its_session() {
     app.advance(1.0);
     app.handle(Command::Act(Action::Clear(None)));
     app.advance(1.0);
-    assert_eq!(app.finish_recording().unwrap(), Some(path.clone()));
+    assert_eq!(app.finish_recording().unwrap().unwrap().commit().unwrap(), Some(path.clone()));
     let chunks = read(&path);
     let faults = texts(&chunks, "faults");
     assert!(
@@ -177,7 +179,7 @@ fn the_dashboard_records_its_session() {
     let classes = texts(&chunks, "health/class");
     assert!(classes.first().unwrap().1.contains("no class"), "{classes:?}");
     assert!(classes.iter().any(|(_, c)| c == "Healthy" || c == "Degrading"), "{classes:?}");
-    assert_eq!(rows(&chunks, "motor/current/iq").len(), 600, "6 s at every 100th period");
+    assert_eq!(rows(&chunks, "motor/current/dq").len(), 600, "6 s at every 100th period");
     assert!(!rows(&chunks, "health/votes").is_empty());
     // The monitor's verdict: Healthy before the gust, a change when it arrives at 4 s.
     let verdicts = texts(&chunks, "health/verdict");
@@ -197,7 +199,7 @@ fn a_panic_still_closes_the_recording() {
     let p = path.clone();
     let worker = std::thread::spawn(move || {
         let sc = Scenario::parse(SCENARIO, Path::new("rec.toml")).unwrap();
-        let opts = RecordOptions { file: Some(p), connect: None, every: 10 };
+        let opts = RecordOptions { file: Some(p), connect: None, every: 10, ..Default::default() };
         let mut rec = Recorder::start(&opts, "panic", &[], &[]).unwrap();
         let mut twin = Twin::new(sc.config);
         for _ in 0..5_000 {
@@ -209,15 +211,206 @@ fn a_panic_still_closes_the_recording() {
     assert!(worker.join().is_err());
     // Unwinding dropped the recorder: the file is complete and holds every logged row.
     let chunks = read(&path);
-    assert_eq!(rows(&chunks, "motor/current/iq").len(), 500);
+    assert_eq!(rows(&chunks, "motor/current/dq").len(), 500);
 }
 
 #[test]
 fn a_missing_viewer_is_a_clear_error_not_a_hang() {
     // Port 1 on loopback: nothing listens there.
-    let opts =
-        RecordOptions { file: None, connect: Some("rerun+http://127.0.0.1:1/proxy".into()), every: 10 };
+    let opts = RecordOptions {
+        file: None,
+        connect: Some("rerun+http://127.0.0.1:1/proxy".into()),
+        every: 10,
+        ..Default::default()
+    };
     let e = Recorder::start(&opts, "x", &[], &[]).err().expect("no viewer");
     let text = e.to_string();
     assert!(text.contains("127.0.0.1:1") && text.contains("no Rerun viewer is listening"), "{text}");
+}
+
+/// Records `SCENARIO` for `periods` control periods at every 10th to `path`, starting at
+/// `start_time_s` (s since the epoch).
+fn record(path: &Path, periods: u64, start_time_s: Option<i64>) -> Vec<ema_twin::twin::Sample> {
+    let sc = Scenario::parse(SCENARIO, Path::new("rec.toml")).unwrap();
+    let opts =
+        RecordOptions { file: Some(path.to_path_buf()), every: 10, start_time_s, ..Default::default() };
+    let mut rec = Recorder::start(&opts, "rec", &sc.config.faults, &sc.config.actions).unwrap();
+    let mut twin = Twin::new(sc.config.clone());
+    let mut alarms = AlarmMonitor::new(twin.sample_time_s());
+    let mut samples = Vec::new();
+    for _ in 0..periods {
+        let s = twin.step();
+        rec.sample(s.t_s, &s, &alarms.push(&s), None);
+        samples.push(s);
+    }
+    rec.finish().unwrap().commit().unwrap();
+    samples
+}
+
+/// The recording store's chunks as `rerun rrd compare` sees them: loaded into a chunk store
+/// without compaction, in chunk-id order.
+fn store_chunks(path: &Path) -> Vec<std::sync::Arc<Chunk>> {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut db: Option<re_entity_db::EntityDb> = None;
+    for msg in DecoderApp::decode_lazy(file) {
+        let msg = msg.unwrap();
+        if msg.store_id().kind() != StoreKind::Recording {
+            continue;
+        }
+        db.get_or_insert_with(|| {
+            re_entity_db::EntityDb::with_store_config(
+                msg.store_id().clone(),
+                false,
+                re_chunk_store::ChunkStoreConfig::ALL_DISABLED,
+            )
+        })
+        .add_log_msg(&msg)
+        .unwrap();
+    }
+    let db = db.expect("a recording store");
+    let engine = db.storage_engine();
+    engine.store().iter_physical_chunks().cloned().collect()
+}
+
+#[test]
+fn two_recordings_of_one_run_compare_equal_as_rrd_compare_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, c) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"), dir.path().join("c.rrd"));
+    // Long enough for several chunks per entity (4096 rows each).
+    record(&a, 100_000, Some(1_765_000_000));
+    record(&b, 100_000, Some(1_765_000_000));
+    record(&c, 100_000, Some(1_765_000_001));
+    let (ca, cb, cc) = (store_chunks(&a), store_chunks(&b), store_chunks(&c));
+    assert!(ca.len() > 20, "{} chunks", ca.len());
+    assert_eq!(ca.len(), cb.len());
+    for (x, y) in ca.iter().zip(&cb) {
+        Chunk::ensure_similar(x, y).unwrap_or_else(|e| panic!("{}: {e:#}", x.entity_path()));
+    }
+    // Another start time differs in the properties chunk only.
+    let differing: Vec<String> = ca
+        .iter()
+        .zip(&cc)
+        .filter(|(x, y)| Chunk::ensure_similar(x, y).is_err())
+        .map(|(x, _)| x.entity_path().to_string())
+        .collect();
+    assert_eq!(differing, vec!["/__properties".to_string()]);
+}
+
+#[test]
+fn the_file_carries_the_recording_name_and_start_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("named.rrd");
+    record(&path, 100, Some(1_765_000_000));
+    let chunks = read(&path);
+    let props =
+        chunks.iter().find(|c| c.entity_path().to_string() == "/__properties").expect("a properties chunk");
+    let name_id = rerun::RecordingInfo::descriptor_name().component;
+    let name = props.iter_slices::<String>(name_id).next().unwrap()[0].to_string();
+    assert_eq!(name, "rec 2025-12-06T05:46:40Z");
+    let start_id = rerun::RecordingInfo::descriptor_start_time().component;
+    let start = props.iter_slices::<i64>(start_id).next().unwrap()[0];
+    assert_eq!(start, 1_765_000_000_000_000_000);
+}
+
+#[test]
+fn the_paper_cycle_costs_at_most_10_bytes_per_recorded_value() {
+    // Noise-free sensors (the default), where the signals settle: docs/recording.md gives the
+    // cost where they never do (sensor noise, about 13-14 bytes).
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("size.rrd");
+    let sc = Scenario::load(Path::new("scenarios/paper_1500rpm.toml")).unwrap();
+    let opts = RecordOptions { file: Some(path.clone()), every: 10, ..Default::default() };
+    let mut rec = Recorder::start(&opts, &sc.name, &sc.config.faults, &sc.config.actions).unwrap();
+    let mut twin = Twin::new(sc.config.clone());
+    let mut alarms = AlarmMonitor::new(twin.sample_time_s());
+    let periods = (sc.duration_s / twin.sample_time_s()).round() as u64;
+    for _ in 0..periods {
+        let s = twin.step();
+        rec.sample(s.t_s, &s, &alarms.push(&s), None);
+    }
+    rec.finish().unwrap().commit().unwrap();
+    let bytes = std::fs::metadata(&path).unwrap().len() as f64;
+    let n = periods / 10;
+    let per_value = bytes / (n as f64 * layout::SIGNAL_VALUES as f64);
+    assert!(per_value <= 10.0, "{per_value:.2} bytes per value");
+    // Every row is there.
+    let chunks = read(&path);
+    for sig in &layout::SIGNALS {
+        assert_eq!(rows(&chunks, sig.path).len(), n as usize, "{}", sig.path);
+    }
+}
+
+#[test]
+fn an_uncommitted_recording_replaces_nothing_and_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("kept.rrd");
+    std::fs::write(&path, "the previous recording").unwrap();
+    let sc = Scenario::parse(SCENARIO, Path::new("rec.toml")).unwrap();
+    let opts = RecordOptions { file: Some(path.clone()), every: 10, ..Default::default() };
+    let mut rec = Recorder::start(&opts, "rec", &sc.config.faults, &sc.config.actions).unwrap();
+    let mut twin = Twin::new(sc.config.clone());
+    for _ in 0..1000 {
+        let s = twin.step();
+        rec.sample(s.t_s, &s, &[false; ema_twin::analysis::alarms::ALARMS], None);
+    }
+    // As `run` does when a later output fails: closed, never committed.
+    drop(rec.finish().unwrap());
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "the previous recording");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
+}
+
+#[test]
+fn a_viewer_that_fails_costs_the_report_not_the_file() {
+    // Something that accepts connections and closes them at once: the probe passes, the gRPC
+    // stream never delivers.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    std::thread::spawn(move || {
+        for conn in listener.incoming() {
+            drop(conn);
+        }
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("both.rrd");
+    let sc = Scenario::parse(SCENARIO, Path::new("rec.toml")).unwrap();
+    let opts = RecordOptions {
+        file: Some(path.clone()),
+        connect: Some(format!("rerun+http://127.0.0.1:{port}/proxy")),
+        every: 10,
+        ..Default::default()
+    };
+    let mut rec = Recorder::start(&opts, "rec", &sc.config.faults, &sc.config.actions).unwrap();
+    let mut twin = Twin::new(sc.config.clone());
+    for _ in 0..20_000 {
+        let s = twin.step();
+        rec.sample(s.t_s, &s, &[false; ema_twin::analysis::alarms::ALARMS], None);
+    }
+    let closed = rec.finish().unwrap();
+    let report = closed.viewer_error.clone().expect("the viewer's failure is reported");
+    assert!(report.contains(&format!("127.0.0.1:{port}")), "{report}");
+    assert_eq!(closed.commit().unwrap(), Some(path.clone()));
+    assert_eq!(rows(&read(&path), "motor/current/dq").len(), 2000);
+}
+
+#[test]
+fn a_dashboard_restart_logs_the_faults_it_reapplies() {
+    use ema_twin::dashboard::app::{App, Command};
+    use ema_twin::health::dataset::envelope_dataset;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("restart.rrd");
+    let sc = Scenario::parse(SCENARIO, Path::new("rec.toml")).unwrap();
+    let opts = RecordOptions { file: Some(path.clone()), every: 100, ..Default::default() };
+    let rec = Recorder::start(&opts, "rec", &sc.config.faults, &sc.config.actions).unwrap();
+    let mut app = App::new(sc, &envelope_dataset());
+    app.set_recorder(rec, "restart.rrd".into());
+    app.advance(0.5);
+    let restart_s = app.sim_time_s();
+    app.handle(Command::Restart);
+    app.advance(0.1);
+    app.finish_recording().unwrap().unwrap().commit().unwrap();
+    let faults = texts(&read(&path), "faults");
+    let at = |t: f64, needle: &str| faults.iter().any(|(ft, s)| (ft - t).abs() < 1e-6 && s.contains(needle));
+    // At their scenario times, once from the start and once from the restart.
+    assert!(at(1.75, "efficiency -10 points") && at(restart_s + 1.75, "efficiency -10 points"), "{faults:?}");
+    assert!(at(restart_s + 2.0, "jam onset ball-screw"), "{faults:?}");
 }

@@ -293,23 +293,33 @@ impl RecordArgs {
         Self { record: None, connect: None, record_every: crate::recording::DEFAULT_EVERY }
     }
 
-    fn options(&self) -> crate::recording::RecordOptions {
-        crate::recording::RecordOptions {
+    fn start(&self, sc: &Scenario) -> Result<Option<crate::recording::Recorder>, Box<dyn std::error::Error>> {
+        let opts = crate::recording::RecordOptions {
             file: self.record.clone(),
             connect: self.connect.clone(),
             every: self.record_every,
-        }
-    }
-
-    fn start(
-        &self,
-        sc: &Scenario,
-    ) -> Result<Option<crate::recording::Recorder>, crate::recording::RecordError> {
-        let opts = self.options();
+            start_time_s: None,
+        };
         if !opts.enabled() {
             return Ok(None);
         }
-        crate::recording::Recorder::start(&opts, &sc.name, &sc.config.faults, &sc.config.actions).map(Some)
+        let opts = crate::recording::RecordOptions { start_time_s: source_date_epoch()?, ..opts };
+        Ok(Some(crate::recording::Recorder::start(&opts, &sc.name, &sc.config.faults, &sc.config.actions)?))
+    }
+}
+
+/// `SOURCE_DATE_EPOCH` (whole seconds since the Unix epoch), the reproducible-builds
+/// convention for a fixed timestamp: recordings made with it are equal run to run.
+fn source_date_epoch() -> Result<Option<i64>, String> {
+    let Some(v) = std::env::var_os("SOURCE_DATE_EPOCH") else { return Ok(None) };
+    let text = v.to_string_lossy();
+    match text.trim().parse::<i64>() {
+        Ok(s) if (0..=253_402_300_799).contains(&s) => Ok(Some(s)),
+        _ => Err(format!(
+            "SOURCE_DATE_EPOCH = \"{}\" is not whole seconds since 1970-01-01 (allowed range 0 to 253402300799, \
+             the end of year 9999)",
+            crate::scenario::error::printable(&text)
+        )),
     }
 }
 
@@ -371,13 +381,22 @@ fn cmd_run(
         }
     });
     let interrupted = stop.raised();
-    if let Some(r) = recorder {
-        // Closed even when interrupted: the file holds every row logged up to here.
-        if let Some(p) = r.finish()? {
-            eprintln!("recorded {} s to {}", summary.duration_s, p.display());
-        }
-    }
+    // Closed even when interrupted (the file holds every row logged up to here), but put in
+    // place only once nothing else can fail: a run that fails replaces none of its outputs.
+    let closed = recorder.map(crate::recording::Recorder::finish).transpose()?;
+    let viewer_error = closed.as_ref().and_then(|c| c.viewer_error.clone());
+    let commit_recording =
+        |closed: Option<crate::recording::Closed>| -> Result<(), Box<dyn std::error::Error>> {
+            if let Some(p) = closed.map(crate::recording::Closed::commit).transpose()?.flatten() {
+                eprintln!("recorded {} s to {}", short_secs(summary.duration_s), p.display());
+            }
+            if let Some(e) = &viewer_error {
+                eprintln!("ema-twin: {e}");
+            }
+            Ok(())
+        };
     if interrupted {
+        commit_recording(closed)?;
         // A partial run is not the scenario's time series: the CSV is not written.
         eprintln!(
             "interrupted at {:.3} s of {:.3} s; no CSV written",
@@ -388,6 +407,7 @@ fn cmd_run(
     if let Some(w) = writer {
         w.commit()?;
     }
+    commit_recording(closed)?;
     let id = features.finish().identification(crate::health::identify::reference_viscous_nm_s_per_rad());
     let mut out = std::io::stdout().lock();
     if json {
@@ -401,7 +421,15 @@ fn cmd_run(
         print_identification(&mut out, &id)?;
         print_monitor(&mut out, &report, &health.verdict())?;
     }
-    Ok(ExitCode::SUCCESS)
+    // The viewer's failure was reported with the recording; the status says a requested output
+    // was not delivered.
+    Ok(if viewer_error.is_some() { ExitCode::FAILURE } else { ExitCode::SUCCESS })
+}
+
+/// Seconds `t` in short form: to the millisecond, trailing zeros dropped (20, 0.614).
+fn short_secs(t: f64) -> String {
+    let s = format!("{t:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 fn print_monitor(
@@ -628,14 +656,21 @@ fn cmd_tui(
     let report = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         crate::dashboard::run(&mut app, bench_frames, stop.flag())
     }));
-    // The recording is closed whatever ended the loop, before any error is reported.
-    let recorded = app.finish_recording();
+    // The recording is closed and put in place whatever ended the loop, before any error is
+    // reported: a session's recording is kept even when the terminal died under it.
+    let closed = app.finish_recording();
+    let viewer_error = closed.as_ref().ok().and_then(Option::as_ref).and_then(|c| c.viewer_error.clone());
+    let committed = closed.and_then(|c| c.map(crate::recording::Closed::commit).transpose());
     let report = match report {
         Ok(r) => r?,
         Err(_) => return Err("the terminal failed under the dashboard".into()),
     };
-    if let Some(p) = recorded? {
-        let _ = writeln!(std::io::stderr(), "recorded {:.3} s to {}", app.sim_time_s(), p.display());
+    if let Some(e) = &viewer_error {
+        let _ = writeln!(std::io::stderr(), "ema-twin: {e}");
+    }
+    if let Some(p) = committed?.flatten() {
+        let t = short_secs(app.sim_time_s());
+        let _ = writeln!(std::io::stderr(), "recorded {t} s to {}", p.display());
     }
     if bench_frames.is_some() {
         writeln!(
@@ -649,5 +684,11 @@ fn cmd_tui(
         )?;
     }
     // Ended by a signal, not by the operator: the status says which, as `run` and `check` do.
-    Ok(if report.interrupted { stop.exit_code() } else { ExitCode::SUCCESS })
+    Ok(if report.interrupted {
+        stop.exit_code()
+    } else if viewer_error.is_some() {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
 }

@@ -293,13 +293,10 @@ impl App {
         self.recording = Some(label);
     }
 
-    /// Closes the recording, if any, and returns where it went.
-    pub fn finish_recording(&mut self) -> Result<Option<std::path::PathBuf>, RecordError> {
+    /// Closes the recording, if any; its file goes into place when the result is committed.
+    pub fn finish_recording(&mut self) -> Result<Option<crate::recording::Closed>, RecordError> {
         self.recording = None;
-        match self.recorder.take() {
-            Some(r) => r.finish(),
-            None => Ok(None),
-        }
+        self.recorder.take().map(Recorder::finish).transpose()
     }
 
     fn log(&mut self, text: String) {
@@ -506,6 +503,9 @@ impl App {
         let start_m = self.scenario.config.params.ballscrew.initial_position_m;
         self.position_offset_m =
             if fresh { 0.0 } else { self.position_offset_m + self.last.position_m - start_m };
+        if let Some(r) = &mut self.recorder {
+            r.schedule(self.time_offset_s, &cfg.faults, &cfg.actions);
+        }
         self.twin = Twin::new(cfg);
         if fresh {
             self.health = self.fresh_health.clone();

@@ -1,11 +1,14 @@
 //! Recording runs and dashboard sessions as Rerun traces: a `.rrd` file, a live viewer, or both.
 //!
-//! Entity layout (timeline `sim_time`, simulated seconds; no wall-clock `log_time`):
-//! `motor/current/iq`, `motor/current/id`, `motor/current/abc` (ia, ib, ic), `motor/speed/demand`,
-//! `motor/speed/actual` (rpm), `ballscrew/friction_torque`, `ballscrew/load_torque` (N m),
-//! `ballscrew/position` (m), `health/votes` (Healthy, Degrading, Faulty shares), `health/class`,
-//! `faults` and `alarms` (text logs). The file is written under a temporary name and renamed into
-//! place when the stream is closed, which also happens while unwinding from a panic.
+//! Entity layout (timeline `sim_time`, simulated seconds; no wall-clock `log_time`): see
+//! [`layout`] and docs/recording.md. Rows are buffered and sent as one column chunk per entity
+//! every [`MAX_ROWS`] rows (and every simulated second with a viewer connected), so the chunks
+//! depend on the run and the options alone, not on timing. The file is written under a temporary name and renamed into place when the
+//! recording is closed and committed; a recording dropped without that (an early return, a
+//! panic unwinding) is closed and committed by its `Drop`.
+
+mod buffer;
+pub mod layout;
 
 use crate::analysis::alarms::{AlarmFlags, AlarmKind};
 use crate::health::class::HealthClass;
@@ -14,8 +17,9 @@ use crate::health::stream::LiveState;
 use crate::twin::Sample;
 use crate::twin::actions::{Action, TimedAction};
 use crate::twin::faults::Fault;
-use rerun::blueprint::{Blueprint, Horizontal, TextLogView, TimeSeriesView, Vertical};
-use rerun::{RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, TextLog, TextLogLevel};
+use buffer::{ScalarRows, TextRows, nanos};
+use layout::{RESIDUAL_Z, SIGNAL_VALUES, SIGNALS, TEXT_LOGS, VOTES};
+use rerun::{RecordingStream, RecordingStreamBuilder, SeriesLines, TextLogLevel};
 use std::path::{Path, PathBuf};
 
 /// Timeline of every entity, simulated seconds.
@@ -26,10 +30,15 @@ const FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
 pub const DEFAULT_VIEWER: &str = "rerun+http://127.0.0.1:9876/proxy";
 /// Default decimation: one row of the signals every this many control periods (1 kHz at 10 kHz).
 pub const DEFAULT_EVERY: u64 = 10;
-/// Vote shares are logged every this many control periods (10 Hz at 10 kHz), as the live
-/// classifier updates.
+/// Vote shares and the residual are logged every this many control periods (10 Hz at 10 kHz),
+/// as the live classifier updates.
 const VOTES_EVERY: u64 = 1000;
-
+/// With a viewer connected, buffered rows are sent every this much simulated time (ns): the
+/// viewer lags by at most this.
+const VIEWER_FLUSH_NS: i64 = 1_000_000_000;
+/// Otherwise, and in any case, when this many signal rows are held (larger chunks carry less
+/// per-chunk schema on disk).
+pub const MAX_ROWS: usize = 4096;
 /// Where a recording goes.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RecordOptions {
@@ -39,6 +48,9 @@ pub struct RecordOptions {
     pub connect: Option<String>,
     /// Signal decimation, control periods.
     pub every: u64,
+    /// The recording's start time, s since the Unix epoch (now if `None`): fixed, two
+    /// recordings of one scenario are equal.
+    pub start_time_s: Option<i64>,
 }
 
 impl RecordOptions {
@@ -69,11 +81,18 @@ pub enum RecordError {
     },
 }
 
+/// A file recording: its stream and (temporary file, final file).
+struct FileSink {
+    rec: RecordingStream,
+    tmp: PathBuf,
+    path: PathBuf,
+}
+
 /// An open recording.
 pub struct Recorder {
-    rec: Option<RecordingStream>,
-    /// (temporary file, final file).
-    files: Option<(PathBuf, PathBuf)>,
+    file: Option<FileSink>,
+    /// Viewer address and stream.
+    viewer: Option<(String, RecordingStream)>,
     every: u64,
     count: u64,
     class: Option<Option<HealthClass>>,
@@ -81,56 +100,23 @@ pub struct Recorder {
     verdict: Option<ClassSet>,
     detectors: [bool; DETECTORS],
     monitor_count: u64,
+    signals: ScalarRows,
+    votes: ScalarRows,
+    residual: ScalarRows,
+    /// One per [`TEXT_LOGS`] entity.
+    texts: [TextRows; TEXT_LOGS.len()],
+    /// Simulated time of the last flush, ns.
+    flushed_ns: i64,
+    /// Simulated time between flushes, ns.
+    flush_every_ns: i64,
 }
 
-/// Sets the timeline to `t_s` on first use only, so that a sample that logs nothing costs no
-/// time-setting call and everything one call logs shares one time.
-struct Stamp {
-    t_s: f64,
-    set: bool,
-}
-
-impl Stamp {
-    fn at(&mut self, rec: &RecordingStream) {
-        if !self.set {
-            rec.set_duration_secs(TIMELINE, self.t_s);
-            self.set = true;
-        }
-    }
-}
-
-const COLOURS: [[u8; 3]; 3] = [[31, 119, 180], [214, 39, 40], [44, 160, 44]];
-
-/// The layout the file opens on: currents, speed and screw above, health and logs below.
-pub fn blueprint() -> Blueprint {
-    let ts = |name: &str, paths: &[&str]| {
-        TimeSeriesView::new(name).with_contents(paths.iter().map(|p| format!("{p}/**")))
-    };
-    Blueprint::new(Vertical::new([
-        Horizontal::new([
-            ts("Iq, Id and iq* (A)", &["motor/current/iq", "motor/current/id", "motor/current/iq_ref"])
-                .into(),
-            ts("Phase currents (A)", &["motor/current/abc"]).into(),
-            ts("Voltages (V)", &["motor/voltage"]).into(),
-        ])
-        .into(),
-        Horizontal::new([
-            ts("Speed (rpm)", &["motor/speed"]).into(),
-            ts("Ballscrew torques (N m)", &["ballscrew/friction_torque", "ballscrew/load_torque"]).into(),
-            ts("Nut position (m)", &["ballscrew/position"]).into(),
-            ts("Motor torques (N m)", &["motor/torque"]).into(),
-            ts("Power (W)", &["motor/power"]).into(),
-        ])
-        .into(),
-        Horizontal::new([
-            ts("Health votes and residual z", &["health/votes", "health/residual_z"]).into(),
-            TextLogView::new("Events")
-                .with_contents(["health/verdict", "health/detectors", "health/class", "faults", "alarms"])
-                .into(),
-        ])
-        .into(),
-    ]))
-}
+/// Index of `faults` in [`TEXT_LOGS`], and so on.
+const FAULTS: usize = 0;
+const ALARMS: usize = 1;
+const CLASS: usize = 2;
+const VERDICT: usize = 3;
+const DETECTOR_LOG: usize = 4;
 
 /// Checks that something listens at the viewer address `url` (`rerun+http://HOST:PORT/...`):
 /// the SDK would otherwise buffer, then block logging, for a viewer that is not there.
@@ -153,9 +139,21 @@ fn temp_path(target: &Path) -> PathBuf {
     target.with_file_name(format!(".{name}.part-{}", std::process::id()))
 }
 
+/// The start time `secs` (s since the Unix epoch), or now, to the second.
+fn start_time(secs: Option<i64>) -> rerun::time::Timestamp {
+    let secs =
+        secs.unwrap_or_else(|| rerun::time::Timestamp::now().nanos_since_epoch().div_euclid(1_000_000_000));
+    rerun::time::Timestamp::from_nanos_since_epoch(secs.saturating_mul(1_000_000_000))
+}
+
+/// The display name of a recording of scenario `name` started at `started`.
+pub fn recording_name(name: &str, started: rerun::time::Timestamp) -> String {
+    format!("{name} {}", started.format_iso())
+}
+
 impl Recorder {
-    /// Starts a recording named `name`; the scheduled `faults` and `actions` are logged at their
-    /// times in `faults` straight away.
+    /// Starts a recording of scenario `name`; the scheduled `faults` and `actions` are logged at
+    /// their times in `faults`.
     pub fn start(
         opts: &RecordOptions,
         name: &str,
@@ -166,39 +164,44 @@ impl Recorder {
             target: target.to_string(),
             message: e.to_string(),
         };
-        let builder = RecordingStreamBuilder::new("ema-twin")
-            .recording_name(name)
-            .with_blueprint(blueprint())
-            // The content depends on the scenario only: no wall-clock start time.
-            .send_properties(false);
-        let files = opts.file.as_ref().map(|f| (temp_path(f), f.clone()));
-        let viewer = |url: &String| if url.is_empty() { DEFAULT_VIEWER.to_string() } else { url.clone() };
-        if let Some(url) = &opts.connect {
-            let url = viewer(url);
-            probe_viewer(&url).map_err(|e| start_err(&url, &e))?;
+        if !opts.enabled() {
+            return Err(start_err("nowhere", &"neither --record nor --connect given"));
         }
-        let file_err = |e: &dyn std::fmt::Display| match &opts.file {
-            Some(f) => start_err(&f.display().to_string(), e),
-            None => start_err("nowhere", e),
+        let started = start_time(opts.start_time_s);
+        // One recording id for the file and the viewer, so that both show the same recording.
+        let id = rerun::external::re_log_types::RecordingId::random();
+        let builder = || {
+            RecordingStreamBuilder::new("ema-twin")
+                .recording_id(id.clone())
+                // `recording_id` turns the properties off; they carry the name and start time.
+                .send_properties(true)
+                .recording_name(recording_name(name, started))
+                .recording_started(rerun::time::TimeInt::from(started))
+                .with_blueprint(layout::blueprint())
+                // An explicit --record or --connect is not overridden by RERUN=off.
+                .enabled(true)
         };
-        let rec = match (&files, &opts.connect) {
-            (Some((tmp, _)), None) => builder.save(tmp).map_err(|e| file_err(&e))?,
-            (None, Some(url)) => {
-                let url = viewer(url);
-                builder.connect_grpc_opts(url.clone()).map_err(|e| start_err(&url, &e))?
+        let viewer = match &opts.connect {
+            Some(url) => {
+                let url = if url.is_empty() { DEFAULT_VIEWER.to_string() } else { url.clone() };
+                probe_viewer(&url).map_err(|e| start_err(&url, &e))?;
+                let rec = builder().connect_grpc_opts(url.clone()).map_err(|e| start_err(&url, &e))?;
+                Some((url, rec))
             }
-            (Some((tmp, _)), Some(url)) => {
-                let url = viewer(url);
-                let file = rerun::sink::FileSink::new(tmp).map_err(|e| file_err(&e))?;
-                let grpc = rerun::sink::GrpcSink::new(url.parse().map_err(|e| start_err(&url, &e))?);
-                builder.set_sinks((file, grpc)).map_err(|e| start_err(&url, &e))?
-            }
-            (None, None) => return Err(start_err("nowhere", &"neither --record nor --connect given")),
+            None => None,
         };
-        rec.set_log_time_enabled(false);
+        let file = match &opts.file {
+            Some(path) => {
+                let tmp = temp_path(path);
+                let rec = builder().save(&tmp).map_err(|e| start_err(&path.display().to_string(), &e))?;
+                Some(FileSink { rec, tmp, path: path.clone() })
+            }
+            None => None,
+        };
+        let widths: Vec<usize> = SIGNALS.iter().map(|s| s.names.len()).collect();
         let mut r = Self {
-            rec: Some(rec),
-            files,
+            file,
+            viewer,
             every: opts.every.max(1),
             count: 0,
             class: None,
@@ -206,113 +209,99 @@ impl Recorder {
             verdict: None,
             detectors: [false; DETECTORS],
             monitor_count: 0,
+            signals: ScalarRows::new(&widths, MAX_ROWS),
+            votes: ScalarRows::new(&[VOTES.names.len()], 64),
+            residual: ScalarRows::new(&[RESIDUAL_Z.names.len()], 64),
+            texts: Default::default(),
+            flushed_ns: 0,
+            flush_every_ns: if opts.connect.is_some() { VIEWER_FLUSH_NS } else { i64::MAX },
         };
         r.styles();
-        for f in faults {
-            let duration_s = f.until_s.map(|u| u - f.at_s);
-            r.event(f.at_s, &Action::Inject { kind: f.kind, ramp_s: f.ramp_s, duration_s }.describe());
-        }
-        for a in actions {
-            r.event(a.at_s, &a.action.describe());
-        }
+        r.schedule(0.0, faults, actions);
         Ok(r)
     }
 
-    fn rec(&self) -> &RecordingStream {
-        self.rec.as_ref().expect("open until finished")
+    /// Logs scheduled `faults` and `actions` at their times, shifted by `offset_s` (s): a run's
+    /// own at its start, a restarted cycle's at the restart.
+    pub fn schedule(&mut self, offset_s: f64, faults: &[Fault], actions: &[TimedAction]) {
+        for f in faults {
+            let duration_s = f.until_s.map(|u| u - f.at_s);
+            let kind = Action::Inject { kind: f.kind, ramp_s: f.ramp_s, duration_s };
+            self.event(offset_s + f.at_s, &kind.describe());
+        }
+        for a in actions {
+            self.event(offset_s + a.at_s, &a.action.describe());
+        }
     }
 
+    /// The open streams: the file's, then the viewer's.
+    fn streams(&self) -> impl Iterator<Item = &RecordingStream> {
+        self.file.iter().map(|f| &f.rec).chain(self.viewer.iter().map(|(_, r)| r))
+    }
+
+    /// Series names and colours (static), sent ahead of all data: the stream's batcher then holds
+    /// nothing that could land between two of the recorder's own chunks at a timing-dependent
+    /// place.
     fn styles(&self) {
-        let rec = self.rec();
-        let style = |path: &str, names: &[&str], colours: &[[u8; 3]]| {
-            let s = SeriesLines::new().with_names(names.iter().copied()).with_colors(colours.iter().copied());
-            // Styles are static; a failure here only loses colours, so it is not fatal.
-            let _ = rec.log_static(path, &s);
-        };
-        style("motor/current/iq", &["iq"], &[COLOURS[0]]);
-        style("motor/current/id", &["id"], &[COLOURS[1]]);
-        style("motor/current/abc", &["ia", "ib", "ic"], &COLOURS);
-        style("motor/speed/demand", &["demand"], &[[128, 128, 128]]);
-        style("motor/speed/actual", &["actual"], &[COLOURS[2]]);
-        style("ballscrew/friction_torque", &["friction"], &[COLOURS[0]]);
-        style("ballscrew/load_torque", &["load"], &[COLOURS[1]]);
-        style("ballscrew/position", &["position"], &[COLOURS[2]]);
-        style("motor/voltage/dq", &["vd", "vq"], &[COLOURS[0], COLOURS[1]]);
-        style("motor/current/iq_ref", &["iq*"], &[[128, 128, 128]]);
-        style("motor/torque", &["electromagnetic", "motor viscous"], &[COLOURS[0], COLOURS[1]]);
-        style("motor/power", &["input", "copper loss", "mechanical"], &COLOURS);
-        style(
-            "health/votes",
-            &["Healthy", "Degrading", "Faulty"],
-            &[[46, 139, 87], [230, 145, 30], [200, 40, 40]],
-        );
+        for rec in self.streams() {
+            for s in SIGNALS.iter().chain([&VOTES, &RESIDUAL_Z]) {
+                let lines = SeriesLines::new()
+                    .with_names(s.names.iter().copied())
+                    .with_colors(s.colours.iter().copied());
+                // A failure here only loses colours, so it is not fatal.
+                let _ = rec.log_static(s.path, &lines);
+            }
+            let _ = rec.flush_with_timeout(FLUSH_TIMEOUT);
+        }
     }
 
     /// Logs a fault injection or clearing at simulated time `t_s`.
     pub fn event(&mut self, t_s: f64, text: &str) {
-        let rec = self.rec();
-        rec.set_duration_secs(TIMELINE, t_s);
-        let _ = rec.log("faults", &TextLog::new(text).with_level(TextLogLevel::WARN));
+        self.texts[FAULTS].push(nanos(t_s), text.to_string(), TextLogLevel::WARN);
     }
 
     /// Takes one sample at display time `t_s` (s) with its alarms and, if known, the live health.
     pub fn sample(&mut self, t_s: f64, s: &Sample, alarms: &AlarmFlags, health: Option<&LiveState>) {
         let n = self.count;
         self.count += 1;
-        let rec = self.rec.as_ref().expect("open until finished");
-        let mut stamp = Stamp { t_s, set: false };
-        let mut at = |rec: &RecordingStream| stamp.at(rec);
+        let t_ns = nanos(t_s);
         // Events exactly when they happen.
         for (k, &up) in alarms.iter().enumerate() {
             if up != self.alarms[k] {
-                at(rec);
                 let (text, level) =
                     if up { ("raised", TextLogLevel::ERROR) } else { ("cleared", TextLogLevel::INFO) };
-                let _ = rec.log(
-                    "alarms",
-                    &TextLog::new(format!("{} {text}", AlarmKind::ALL[k].label())).with_level(level),
-                );
+                let msg = format!("{} {text}", AlarmKind::ALL[k].label());
+                self.texts[ALARMS].push(t_ns, msg, level);
             }
         }
         self.alarms = *alarms;
         if let Some(h) = health {
             let class = h.class();
             if self.class != Some(class) {
-                at(rec);
                 let (text, level) = match class {
                     Some(HealthClass::Healthy) => ("Healthy", TextLogLevel::INFO),
                     Some(HealthClass::Degrading) => ("Degrading", TextLogLevel::WARN),
                     Some(HealthClass::Faulty) => ("Faulty", TextLogLevel::ERROR),
                     None => ("no class (not steady)", TextLogLevel::DEBUG),
                 };
-                let _ = rec.log("health/class", &TextLog::new(text).with_level(level));
+                self.texts[CLASS].push(t_ns, text.to_string(), level);
                 self.class = Some(class);
             }
             if n.is_multiple_of(VOTES_EVERY)
                 && let Some(p) = h.prediction
             {
-                at(rec);
-                let _ = rec.log("health/votes", &Scalars::new(p.shares()));
+                self.votes.push(t_ns, &p.shares());
             }
         }
         if !n.is_multiple_of(self.every) {
             return;
         }
-        at(rec);
-        let rpm = 30.0 / std::f64::consts::PI;
-        let abc = s.phase_currents();
-        let _ = rec.log("motor/current/iq", &Scalars::single(s.i_dq_meas.y));
-        let _ = rec.log("motor/current/id", &Scalars::single(s.i_dq_meas.x));
-        let _ = rec.log("motor/current/abc", &Scalars::new([abc.x, abc.y, abc.z]));
-        let _ = rec.log("motor/speed/demand", &Scalars::single(s.speed_ref_rad_s * rpm));
-        let _ = rec.log("motor/speed/actual", &Scalars::single(s.speed_rad_s * rpm));
-        let _ = rec.log("ballscrew/friction_torque", &Scalars::single(s.friction_torque_nm));
-        let _ = rec.log("ballscrew/load_torque", &Scalars::single(s.load_torque_nm));
-        let _ = rec.log("ballscrew/position", &Scalars::single(s.position_m));
-        let _ = rec.log("motor/voltage/dq", &Scalars::new([s.v_dq.x, s.v_dq.y]));
-        let _ = rec.log("motor/current/iq_ref", &Scalars::single(s.iq_ref_a));
-        let _ = rec.log("motor/torque", &Scalars::new([s.torque_nm, s.motor_viscous_nm]));
-        let _ = rec.log("motor/power", &Scalars::new([s.input_power_w, s.copper_loss_w, s.mech_power_w]));
+        let row: [f64; SIGNAL_VALUES] = layout::signal_values(s);
+        self.signals.push(t_ns, &row);
+        if self.signals.len() >= MAX_ROWS || t_ns.saturating_sub(self.flushed_ns) >= self.flush_every_ns {
+            self.flushed_ns = t_ns;
+            self.send_buffered();
+        }
     }
 
     /// Takes the health monitor's state and the fused verdict at display time `t_s` (s): the
@@ -320,11 +309,8 @@ impl Recorder {
     pub fn monitor(&mut self, t_s: f64, st: &MonitorState, v: &Verdict) {
         let n = self.monitor_count;
         self.monitor_count += 1;
-        let rec = self.rec.as_ref().expect("open until finished");
-        let mut stamp = Stamp { t_s, set: false };
-        let mut at = |rec: &RecordingStream| stamp.at(rec);
+        let t_ns = nanos(t_s);
         if self.verdict != Some(v.classes) {
-            at(rec);
             let level = match v.classes.worst() {
                 Some(HealthClass::Healthy) => TextLogLevel::INFO,
                 Some(HealthClass::Degrading) => TextLogLevel::WARN,
@@ -332,50 +318,118 @@ impl Recorder {
                 None => TextLogLevel::DEBUG,
             };
             let text = format!("{}: {}", v.classes.label(), v.reason.text());
-            let _ = rec.log("health/verdict", &TextLog::new(text).with_level(level));
+            self.texts[VERDICT].push(t_ns, text, level);
             self.verdict = Some(v.classes);
         }
         for (k, &up) in st.detectors.iter().enumerate() {
             if up != self.detectors[k] {
-                at(rec);
                 let (text, level) =
                     if up { ("raised", TextLogLevel::WARN) } else { ("cleared", TextLogLevel::INFO) };
                 let msg = format!("detector {} {text}", Detector::ALL[k].name());
-                let _ = rec.log("health/detectors", &TextLog::new(msg).with_level(level));
+                self.texts[DETECTOR_LOG].push(t_ns, msg, level);
             }
         }
         self.detectors = st.detectors;
         if n.is_multiple_of(VOTES_EVERY)
             && let Some(z) = st.z
         {
-            at(rec);
-            let _ = rec.log("health/residual_z", &Scalars::single(z));
+            self.residual.push(t_ns, &[z]);
         }
     }
 
-    /// Flushes, closes the stream (which writes the file's footer) and renames the file into
-    /// place; returns the file's path, if any.
-    pub fn finish(mut self) -> Result<Option<PathBuf>, RecordError> {
+    /// Sends every buffered row, one chunk per entity, to every stream.
+    fn send_buffered(&mut self) {
+        let mut chunks = Vec::new();
+        if !self.signals.is_empty() {
+            let cols = self.signals.take(TIMELINE);
+            chunks.extend(SIGNALS.iter().map(|s| s.path).zip(cols));
+        }
+        for (sig, rows) in [(&VOTES, &mut self.votes), (&RESIDUAL_Z, &mut self.residual)] {
+            if !rows.is_empty() {
+                chunks.extend(rows.take(TIMELINE).into_iter().map(|c| (sig.path, c)));
+            }
+        }
+        for (path, rows) in TEXT_LOGS.iter().zip(&mut self.texts) {
+            if !rows.is_empty() {
+                chunks.push((path, rows.take(TIMELINE)));
+            }
+        }
+        for (path, (time, cols)) in chunks {
+            for rec in self.streams() {
+                // Fails only for malformed columns, which the buffers cannot build.
+                let _ = rec.send_columns(path, [time.clone()], cols.clone());
+            }
+        }
+    }
+
+    /// Sends what is buffered, flushes, closes the streams (which writes the file's footer) and
+    /// returns the closed recording, whose file is renamed into place by [`Closed::commit`].
+    pub fn finish(mut self) -> Result<Closed, RecordError> {
         self.close()
     }
 
-    fn close(&mut self) -> Result<Option<PathBuf>, RecordError> {
-        let Some(rec) = self.rec.take() else { return Ok(None) };
-        // Bounded: an unreachable viewer must not hang the end of a run.
+    fn close(&mut self) -> Result<Closed, RecordError> {
+        self.send_buffered();
+        // Bounded: an unreachable viewer must not hang the end of a run. The viewer's failure
+        // is reported, but it does not cost the file.
+        let viewer_error = self.viewer.take().and_then(|(url, rec)| {
+            let flushed = rec.flush_with_timeout(FLUSH_TIMEOUT);
+            drop(rec);
+            flushed.err().map(|e| format!("the viewer at {url} did not take all data: {e}"))
+        });
+        let Some(FileSink { rec, tmp, path }) = self.file.take() else {
+            return Ok(Closed { pending: None, viewer_error });
+        };
         let flushed = rec.flush_with_timeout(FLUSH_TIMEOUT);
         // Dropping the last handle ends the stream and writes the footer.
         drop(rec);
-        let Some((tmp, path)) = self.files.take() else { return Ok(None) };
-        let fail = |message: String| RecordError::Finish { path: path.display().to_string(), message };
-        flushed.map_err(|e| fail(e.to_string()))?;
-        std::fs::rename(&tmp, &path).map_err(|e| fail(e.to_string()))?;
-        Ok(Some(path))
+        let closed = Closed { pending: Some((tmp, path.clone())), viewer_error };
+        match flushed {
+            Ok(()) => Ok(closed),
+            // `closed` removes the incomplete file when dropped here.
+            Err(e) => Err(RecordError::Finish { path: path.display().to_string(), message: e.to_string() }),
+        }
     }
 }
 
 impl Drop for Recorder {
     fn drop(&mut self) {
         // On early returns and panics the recording is still closed and kept.
-        let _ = self.close();
+        if self.file.is_some() || self.viewer.is_some() {
+            let _ = self.close().and_then(Closed::commit);
+        }
+    }
+}
+
+/// A closed recording whose file (complete, under its temporary name) is not yet in place:
+/// [`Closed::commit`] renames it; dropping it uncommitted removes it, so that a command that
+/// fails replaces none of its outputs.
+#[must_use = "the file is removed unless committed"]
+pub struct Closed {
+    /// (temporary file, final file).
+    pending: Option<(PathBuf, PathBuf)>,
+    /// Why the viewer did not take all the data, if it did not.
+    pub viewer_error: Option<String>,
+}
+
+impl Closed {
+    /// Renames the file into place; returns its path, if there is a file.
+    pub fn commit(mut self) -> Result<Option<PathBuf>, RecordError> {
+        let Some((tmp, path)) = self.pending.take() else { return Ok(None) };
+        match std::fs::rename(&tmp, &path) {
+            Ok(()) => Ok(Some(path)),
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(RecordError::Finish { path: path.display().to_string(), message: e.to_string() })
+            }
+        }
+    }
+}
+
+impl Drop for Closed {
+    fn drop(&mut self) {
+        if let Some((tmp, _)) = self.pending.take() {
+            let _ = std::fs::remove_file(tmp);
+        }
     }
 }

@@ -35,7 +35,7 @@ const MAX_MESSAGE_CHARS: usize = 300;
 /// `s` safe for a terminal: control characters (escapes, bells) shown as `\u{..}`, and a message
 /// over [`MAX_MESSAGE_CHARS`] cut in the middle, so that its start and its "expected ..." end
 /// both stay.
-fn printable(s: &str) -> String {
+pub fn printable(s: &str) -> String {
     let escaped: Vec<String> = s
         .chars()
         .map(|c| if c.is_control() { c.escape_unicode().to_string() } else { c.to_string() })

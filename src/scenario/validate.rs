@@ -10,8 +10,8 @@ pub fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> R {
     if v >= lo && v <= hi {
         Ok(())
     } else {
-        let (lo, hi) = (tidy(lo), tidy(hi));
-        Err((field.to_string(), format!("{v} is outside the allowed range {lo} to {hi} {unit}")))
+        let (lo, hi) = short_range(lo, hi);
+        Err((field.to_string(), format!("{} is outside the allowed range {lo} to {hi} {unit}", tidy(v))))
     }
 }
 
@@ -24,6 +24,33 @@ fn tidy(v: f64) -> f64 {
     let scale = 10f64.powi(9 - v.abs().log10().floor() as i32);
     let r = (v * scale).round() / scale;
     if r.is_finite() { r } else { v }
+}
+
+/// `lo..=hi` in as few significant digits (4, 6 or 10) as keep it inside the true range: the
+/// lower bound rounded up, the upper one down, so that a value chosen from the message is
+/// accepted (0.2833333333 shows as 0.2834).
+fn short_range(lo: f64, hi: f64) -> (f64, f64) {
+    let (lo, hi) = (tidy(lo), tidy(hi));
+    for digits in [4, 6] {
+        let (a, b) = (round_sig(lo, digits, f64::ceil), round_sig(hi, digits, f64::floor));
+        if a <= b {
+            return (a, b);
+        }
+    }
+    (lo, hi)
+}
+
+/// `v` to `digits` significant digits with `rounding` (ceil or floor); a value already that
+/// short stays as it is.
+fn round_sig(v: f64, digits: i32, rounding: fn(f64) -> f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(digits - 1 - v.abs().log10().floor() as i32);
+    let x = v * scale;
+    let r = if (x - x.round()).abs() < 1e-6 { x.round() } else { rounding(x) };
+    let out = r / scale;
+    if out.is_finite() { tidy(out) } else { v }
 }
 
 /// `v` to 3 significant digits for a message, in plain notation between 0.001 and 1e6.
@@ -248,4 +275,18 @@ pub fn windows(w: &Windows, duration_s: f64) -> R {
 pub fn noise(current_a: &f64, speed_rpm: &f64) -> R {
     range("noise.current_a", *current_a, 0.0, 10.0, "A rms")?;
     range("noise.speed_rpm", *speed_rpm, 0.0, 1000.0, "rpm rms")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_print_short_and_inside_the_true_range() {
+        assert_eq!(short_range(0.2 + 1.0 / 12.0, 0.6144), (0.2834, 0.6144));
+        assert_eq!(short_range(5.0 * 1e-6, 20.0), (0.000005, 20.0));
+        assert_eq!(short_range(0.2, 1.0 / 3.0), (0.2, 0.3333));
+        // A narrow range keeps the digits it needs.
+        assert_eq!(short_range(1.00001, 1.00002), (1.00001, 1.00002));
+    }
 }
