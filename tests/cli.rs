@@ -221,6 +221,7 @@ fn figures_are_written_with_their_data() {
     assert!(ratio > 2.9 && ratio < 3.0, "{ratio}");
 }
 
+#[cfg(feature = "recording")]
 #[test]
 fn sigterm_mid_run_leaves_a_complete_recording_and_no_csv() {
     let dir = tempfile::tempdir().unwrap();
@@ -338,5 +339,47 @@ fn each_handled_signal_ends_a_run_cleanly_with_its_own_status() {
         assert_eq!(out.status.code(), Some(128 + number), "SIG{name}: {out:?}");
         assert!(String::from_utf8_lossy(&out.stderr).contains("no CSV written"), "SIG{name}");
         assert_eq!(listing(dir.path()), ["long.toml"], "SIG{name} left a file");
+    }
+}
+
+/// The commands that do not poll for signals (dataset, monitor, classify, figures) run under a
+/// watchdog: every handled signal ends them within a second with 128 + its number, and leaves
+/// neither an output nor a temporary file.
+#[test]
+fn signals_end_the_batch_commands_with_their_status_and_leave_nothing() {
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let commands: [&[&str]; 3] = [
+        &["dataset", "--runs", "5000", "--out", "data.csv"],
+        &["monitor", "--runs", "5000"],
+        &["classify", "--seeds", "1000", "--forest", "--plots", "plots"],
+    ];
+    for args in commands {
+        for (name, number) in [("HUP", 1), ("QUIT", 3), ("USR1", 10), ("TERM", 15)] {
+            let child = bin()
+                .args(args)
+                .current_dir(d)
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            std::thread::sleep(std::time::Duration::from_millis(300));
+            let pid = child.id().to_string();
+            assert!(Command::new("kill").args([&format!("-{name}"), &pid]).status().unwrap().success());
+            let t0 = std::time::Instant::now();
+            let out = child.wait_with_output().unwrap();
+            assert!(
+                t0.elapsed() < std::time::Duration::from_secs(1),
+                "{args:?} SIG{name}: {:?}",
+                t0.elapsed()
+            );
+            assert_eq!(out.status.code(), Some(128 + number), "{args:?} SIG{name}: {out:?}");
+            let left = listing(d);
+            assert!(left.iter().all(|f| f == "plots"), "{args:?} SIG{name} left {left:?}");
+            if d.join("plots").exists() {
+                assert_eq!(listing(&d.join("plots")), Vec::<String>::new(), "{args:?} SIG{name}");
+            }
+        }
     }
 }

@@ -1,5 +1,6 @@
 //! The dashboard without a terminal: update logic, rendering on ratatui's TestBackend
 //! (snapshots), and an operator session end to end through the key path.
+#![cfg(feature = "dashboard")]
 
 use ema_twin::analysis::alarms::AlarmKind;
 use ema_twin::dashboard::app::{App, Command, Pace, ProfileChoice, SPEEDS};

@@ -178,6 +178,20 @@ fn scenario_mistakes_get_exact_printable_messages() {
     // No Rust type names.
     let e = msg(&format!("[params.drive]\nsample_rate_hz = \"fast\"\n{base}"));
     assert!(e.ends_with("invalid type: string \"fast\", expected a number"), "{e}");
+    // A type error inside [profile] names its field and line.
+    assert_eq!(
+        msg("[profile]\nkind = \"trapezoid\"\nspeed_rpm = \"fast\"\n"),
+        "m.toml:3: field `profile.speed_rpm`: invalid type: string \"fast\", expected a number"
+    );
+    let e = msg("name = \"x\"\n\n[profile]\nkind = \"points\"\npoints = [[0, 0], [1, \"a\"]]\n");
+    assert!(e.starts_with("m.toml:5: field `profile.points"), "{e}");
+    let e = msg(
+        "[profile]\nkind = \"position_sine\"\noffset_mm = 100\namplitude_mm = 10\nfrequency_hz = 1\ncycles = 2\nstroke = 3\n",
+    );
+    assert_eq!(
+        e,
+        "m.toml:7: field `profile.stroke`: unknown field `stroke`, expected one of `offset_mm`, `amplitude_mm`, `frequency_hz`, `cycles`, `start_s`, `hold_s`, `bandwidth_rad_s`, `max_speed_rpm`, `max_accel_rpm_per_s`"
+    );
     // Control characters from the file are escaped, never sent to the terminal.
     let e = msg("[profile]\nkind = \"trapezoid\"\nspeed_rpm = 100\nstart_s = \"\\u001b[31m\\u0007\"\n");
     assert!(!e.chars().any(char::is_control) && e.contains("\\u{1b}[31m\\u{7}"), "{e:?}");
@@ -193,6 +207,7 @@ fn scenario_mistakes_get_exact_printable_messages() {
     assert!(Scenario::parse(&format!("{day}[output]\nlong_run = true\n"), Path::new("m.toml")).is_ok());
 }
 
+#[cfg(feature = "recording")]
 #[test]
 fn an_explicit_recording_survives_rerun_off_and_names_its_time_in_short_form() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,5 +1,6 @@
 //! Every fault key of the dashboard, alone and in combinations, through the dashboard's own
 //! command path: the verdict and alarms after a settling time (docs/health.md's table).
+#![cfg(feature = "dashboard")]
 
 use ema_twin::analysis::alarms::AlarmKind;
 use ema_twin::dashboard::app::App;

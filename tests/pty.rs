@@ -1,5 +1,6 @@
 //! The dashboard on a real pseudo-terminal, closed under it as a terminal window or an SSH
 //! session closes: the process must end promptly and leave its recording complete.
+#![cfg(all(feature = "dashboard", feature = "recording"))]
 
 use std::os::fd::{FromRawFd, OwnedFd};
 use std::os::unix::process::CommandExt;

@@ -1,5 +1,6 @@
 //! Rerun recordings read back with the rrd decoder: entity paths, row counts, values and event
 //! times against the run's own samples.
+#![cfg(all(feature = "dashboard", feature = "recording"))]
 
 use ema_twin::analysis::alarms::AlarmMonitor;
 use ema_twin::recording::{RecordOptions, Recorder, TIMELINE, layout};

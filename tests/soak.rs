@@ -4,6 +4,7 @@
 //! (the plots and the event log are rings) and the twin must not drift.
 //!
 //! Alone in its test binary: the allocator counts every thread's allocations.
+#![cfg(feature = "dashboard")]
 
 use ema_twin::dashboard::app::{App, Command, EVENTS};
 use ema_twin::dashboard::view;

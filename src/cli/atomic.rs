@@ -3,7 +3,25 @@
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use tempfile::NamedTempFile;
+
+/// Temporary files of outputs being written, so that a signal's watchdog
+/// ([`super::stop::Stop::watchdog`]) can remove them before the process ends. Held while a file
+/// is renamed into place, so that the watchdog sees each file either pending or in place. A
+/// file dropped uncommitted removes itself and leaves a stale entry, which costs a failed
+/// removal at most.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Removes every pending temporary file and keeps the registry locked, so that no rename can
+/// follow: for a process about to exit.
+pub fn remove_pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    let mut pending = PENDING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    for p in pending.drain(..) {
+        let _ = std::fs::remove_file(p);
+    }
+    pending
+}
 
 /// A file being written; it appears at its path only on [`commit`](Self::commit).
 pub struct AtomicFile {
@@ -28,7 +46,9 @@ impl AtomicFile {
             let mode = std::fs::metadata(target).map_or(0o644, |m| m.permissions().mode() & 0o7777);
             builder.permissions(std::fs::Permissions::from_mode(mode));
         }
+        let mut pending = PENDING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         let tmp = builder.tempfile_in(dir).map_err(|e| with_path(e, target))?;
+        pending.push(tmp.path().to_path_buf());
         Ok(Self { target: target.to_path_buf(), out: BufWriter::new(tmp) })
     }
 
@@ -42,6 +62,13 @@ impl AtomicFile {
         let target = self.target;
         let tmp = self.out.into_inner().map_err(|e| with_path(e.into_error(), &target))?;
         tmp.as_file().sync_all().map_err(|e| with_path(e, &target))?;
+        // Locked through the rename: a watchdog cleaning up for a signal waits for it, or has
+        // already removed the file.
+        let mut pending = PENDING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let Some(i) = pending.iter().position(|p| p == tmp.path()) else {
+            return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted by a signal"));
+        };
+        pending.swap_remove(i);
         tmp.persist(&target).map_err(|e| with_path(e.error, &target))?;
         Ok(())
     }

@@ -227,29 +227,31 @@ pub fn main() -> ExitCode {
         Some(Command::Check { paths, junit, jobs, verbose }) => {
             check::cmd_check(&paths, junit.as_deref(), usize::from(jobs), verbose)
         }
-        Some(Command::Reproduce { json }) => cmd_reproduce(json),
-        Some(Command::Bench { repeat, json }) => cmd_bench(repeat, json),
+        Some(Command::Reproduce { json }) => watched(|| cmd_reproduce(json)),
+        Some(Command::Bench { repeat, json }) => watched(|| cmd_bench(repeat, json)),
         Some(Command::Analyse { trace, scenario, json }) => {
-            analyse::cmd_analyse(&trace, scenario.as_deref(), json)
+            watched(|| analyse::cmd_analyse(&trace, scenario.as_deref(), json))
         }
-        Some(Command::Monitor { runs, seed, json }) => monitor::cmd_monitor(runs, seed, json),
-        Some(Command::Figures { dir }) => classify::cmd_figures(&dir),
-        Some(Command::Dataset { out, runs, seed, jobs, speeds, ideal }) => {
+        Some(Command::Monitor { runs, seed, json }) => watched(|| monitor::cmd_monitor(runs, seed, json)),
+        Some(Command::Figures { dir }) => watched(|| classify::cmd_figures(&dir)),
+        Some(Command::Dataset { out, runs, seed, jobs, speeds, ideal }) => watched(|| {
             let m = if ideal { Measurement::Ideal } else { Measurement::Realistic };
             classify::cmd_dataset(&out, runs, seed, speeds.into(), m, usize::from(jobs))
-        }
+        }),
         Some(Command::Classify { data, k, k_improved, folds, seeds, tie, queries, plots, forest, json }) => {
-            classify::cmd_classify(&classify::ClassifyArgs {
-                data,
-                k,
-                k_improved,
-                folds,
-                seeds,
-                tie: tie.into(),
-                queries,
-                plots,
-                forest,
-                json,
+            watched(|| {
+                classify::cmd_classify(&classify::ClassifyArgs {
+                    data,
+                    k,
+                    k_improved,
+                    folds,
+                    seeds,
+                    tie: tie.into(),
+                    queries,
+                    plots,
+                    forest,
+                    json,
+                })
             })
         }
     };
@@ -272,6 +274,13 @@ pub fn main() -> ExitCode {
 }
 
 type CmdResult = Result<ExitCode, Box<dyn std::error::Error>>;
+
+/// Runs a command that does not poll for signals under a watchdog, installed before it opens
+/// any output: a signal removes its temporary files and ends it (docs/robustness.md).
+fn watched(command: impl FnOnce() -> CmdResult) -> CmdResult {
+    stop::Stop::install()?.watchdog();
+    command()
+}
 
 /// `--record` / `--connect` / `--record-every`, shared by `run` and `tui`.
 #[derive(Debug, Clone, clap::Args)]
@@ -614,6 +623,26 @@ fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The dashboard of a build without it: the default command runs headless, `tui` says why not.
+#[cfg(not(feature = "dashboard"))]
+fn cmd_tui(
+    path: Option<PathBuf>,
+    bench_frames: Option<u64>,
+    _max: bool,
+    _continuous: bool,
+    _bell: bool,
+    rec: &RecordArgs,
+) -> CmdResult {
+    if path.is_none() && bench_frames.is_none() {
+        eprintln!("ema-twin: built without the dashboard; running the default scenario headless instead");
+        return cmd_run(None, None, None, false, rec);
+    }
+    Err("this ema-twin was built without the dashboard (cargo feature `dashboard`); build it with the \
+         default features, or use `ema-twin run SCENARIO` for a headless run"
+        .into())
+}
+
+#[cfg(feature = "dashboard")]
 fn cmd_tui(
     path: Option<PathBuf>,
     bench_frames: Option<u64>,

@@ -45,9 +45,30 @@ impl Stop {
     }
 
     /// 128 + the number of the signal that arrived (130, SIGINT's, if none is known).
-    pub fn exit_code(&self) -> ExitCode {
+    fn status(&self) -> u8 {
         let sig = self.signal.load(Ordering::Relaxed);
         let sig = if sig == 0 { signal_hook::consts::SIGINT as usize } else { sig };
-        ExitCode::from((128 + sig).min(255) as u8)
+        (128 + sig).min(255) as u8
+    }
+
+    /// The exit status for the signal that arrived: 128 + its number.
+    pub fn exit_code(&self) -> ExitCode {
+        ExitCode::from(self.status())
+    }
+
+    /// For a command that does not poll the flag (dataset, figures, classify, monitor,
+    /// reproduce, analyse, bench): a thread that, once a signal arrives, removes the temporary
+    /// files of the outputs being written and ends the process with 128 + the signal, within
+    /// 20 ms whatever the command is busy with. Outputs already in place stay.
+    pub fn watchdog(self) {
+        std::thread::spawn(move || {
+            while !self.raised() {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            // Held until the process is gone, so that no output is renamed into place after.
+            let _held = super::atomic::remove_pending();
+            // No flush of stdout: the command may hold its lock.
+            std::process::exit(i32::from(self.status()));
+        });
     }
 }

@@ -39,7 +39,7 @@ struct File {
     seed: u64,
     #[serde(default)]
     params: toml::Table,
-    profile: ProfileFile,
+    profile: toml::Table,
     #[serde(default)]
     windows: Option<WindowsFile>,
     #[serde(default)]
@@ -56,63 +56,130 @@ struct File {
     expect: Vec<expect::ExpectFile>,
 }
 
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+/// The `[profile]` table, by its `kind`. Each kind is its own struct, read from the table
+/// without its `kind` key: serde's tagged enums buffer the table first and lose the field a type
+/// error is in, which the struct keeps.
+#[derive(Debug, Clone)]
 enum ProfileFile {
-    Trapezoid {
-        speed_rpm: f64,
-        #[serde(default = "d_start")]
-        start_s: f64,
-        #[serde(default = "d_accel")]
-        accel_rpm_per_s: f64,
-        /// Default: one second before the end, as in the paper's cycle (19 s of 20 s).
-        #[serde(default)]
-        decel_start_s: Option<f64>,
-        #[serde(default = "d_duration")]
-        duration_s: f64,
-    },
-    Points {
-        /// [time s, speed rpm] pairs.
-        points: Vec<[f64; 2]>,
-        /// Run the points this many times back to back (soaks, duty cycles).
-        #[serde(default = "d_repeat")]
-        repeat: u32,
-    },
-    /// Position control: [time s, nut position mm] pairs, followed by the position loop. The
-    /// loop's three settings repeat in `PositionSine`: serde cannot `flatten` a shared struct
-    /// under `deny_unknown_fields`.
-    Position {
-        points: Vec<[f64; 2]>,
-        #[serde(default = "d_repeat")]
-        repeat: u32,
-        /// Position-loop bandwidth, rad/s.
-        #[serde(default = "d_position_bandwidth")]
-        bandwidth_rad_s: f64,
-        /// Speed limit of the position loop, rpm.
-        #[serde(default = "d_position_max_speed")]
-        max_speed_rpm: f64,
-        /// Acceleration limit of the position loop, rpm/s.
-        #[serde(default = "d_position_accel")]
-        max_accel_rpm_per_s: f64,
-    },
-    /// Position control on a sine: offset +- amplitude (mm) at frequency_hz, for `cycles`
-    /// periods from start_s, held at the offset before and after.
-    PositionSine {
-        offset_mm: f64,
-        amplitude_mm: f64,
-        frequency_hz: f64,
-        cycles: f64,
-        #[serde(default = "d_start")]
-        start_s: f64,
-        #[serde(default = "d_start")]
-        hold_s: f64,
-        #[serde(default = "d_position_bandwidth")]
-        bandwidth_rad_s: f64,
-        #[serde(default = "d_position_max_speed")]
-        max_speed_rpm: f64,
-        #[serde(default = "d_position_accel")]
-        max_accel_rpm_per_s: f64,
-    },
+    Trapezoid(TrapezoidFile),
+    Points(PointsFile),
+    Position(PositionFile),
+    PositionSine(PositionSineFile),
+}
+
+/// The profile kinds, as a scenario names them.
+const PROFILE_KINDS: [&str; 4] = ["trapezoid", "points", "position", "position_sine"];
+
+impl ProfileFile {
+    /// Reads `[profile]` from table `t`: (field path, message) on error.
+    fn from_table(t: &toml::Table) -> Result<Self, FieldError> {
+        let kinds = PROFILE_KINDS.map(|k| format!("`{k}`")).join(", ");
+        let kind = match t.get("kind") {
+            Some(toml::Value::String(k)) => k.as_str(),
+            Some(_) => return Err(("profile.kind".into(), format!("expected a string, one of {kinds}"))),
+            None => return Err(("profile".into(), format!("missing field `kind` (one of {kinds})"))),
+        };
+        let mut rest = t.clone();
+        rest.remove("kind");
+        let table_err = |e: toml::de::Error| {
+            let msg = e.to_string();
+            match msg.rsplit_once("\nin `") {
+                Some((text, path)) => {
+                    (format!("profile.{}", path.trim_end().trim_end_matches('`')), one_line(text))
+                }
+                None => {
+                    // An unknown key is the offending field itself.
+                    let text = one_line(&msg);
+                    let unknown = text.strip_prefix("unknown field `").and_then(|r| r.split('`').next());
+                    let field = unknown.map_or("profile".to_string(), |k| format!("profile.{k}"));
+                    (field, text)
+                }
+            }
+        };
+        let v = toml::Value::Table(rest);
+        match kind {
+            "trapezoid" => v.try_into().map(Self::Trapezoid),
+            "points" => v.try_into().map(Self::Points),
+            "position" => v.try_into().map(Self::Position),
+            "position_sine" => v.try_into().map(Self::PositionSine),
+            other => {
+                let shown = error::printable(other);
+                return Err((
+                    "profile.kind".into(),
+                    format!("\"{shown}\" is not a profile kind: expected one of {kinds}"),
+                ));
+            }
+        }
+        .map_err(table_err)
+    }
+}
+
+/// A trapezoidal speed cycle, as the paper's.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrapezoidFile {
+    speed_rpm: f64,
+    #[serde(default = "d_start")]
+    start_s: f64,
+    #[serde(default = "d_accel")]
+    accel_rpm_per_s: f64,
+    /// Default: one second before the end, as in the paper's cycle (19 s of 20 s).
+    #[serde(default)]
+    decel_start_s: Option<f64>,
+    #[serde(default = "d_duration")]
+    duration_s: f64,
+}
+
+/// A speed demand through [time s, speed rpm] points.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointsFile {
+    /// [time s, speed rpm] pairs.
+    points: Vec<[f64; 2]>,
+    /// Run the points this many times back to back (soaks, duty cycles).
+    #[serde(default = "d_repeat")]
+    repeat: u32,
+}
+
+/// Position control: [time s, nut position mm] pairs, followed by the position loop. The loop's
+/// three settings repeat in `PositionSineFile`: serde cannot `flatten` a shared struct under
+/// `deny_unknown_fields`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PositionFile {
+    points: Vec<[f64; 2]>,
+    #[serde(default = "d_repeat")]
+    repeat: u32,
+    /// Position-loop bandwidth, rad/s.
+    #[serde(default = "d_position_bandwidth")]
+    bandwidth_rad_s: f64,
+    /// Speed limit of the position loop, rpm.
+    #[serde(default = "d_position_max_speed")]
+    max_speed_rpm: f64,
+    /// Acceleration limit of the position loop, rpm/s.
+    #[serde(default = "d_position_accel")]
+    max_accel_rpm_per_s: f64,
+}
+
+/// Position control on a sine: offset +- amplitude (mm) at frequency_hz, for `cycles` periods
+/// from start_s, held at the offset before and after.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PositionSineFile {
+    offset_mm: f64,
+    amplitude_mm: f64,
+    frequency_hz: f64,
+    cycles: f64,
+    #[serde(default = "d_start")]
+    start_s: f64,
+    #[serde(default = "d_start")]
+    hold_s: f64,
+    #[serde(default = "d_position_bandwidth")]
+    bandwidth_rad_s: f64,
+    #[serde(default = "d_position_max_speed")]
+    max_speed_rpm: f64,
+    #[serde(default = "d_position_accel")]
+    max_accel_rpm_per_s: f64,
 }
 
 fn d_position_bandwidth() -> f64 {
@@ -434,8 +501,9 @@ impl Scenario {
         })?;
         validate::params(&params).map_err(|(f, m)| err(Some(f), m))?;
 
-        let (profile, duration_s, default_windows, position) =
-            build_profile(&raw.profile, &params).map_err(|(f, m)| err(Some(f), m))?;
+        let (profile, duration_s, default_windows, position) = ProfileFile::from_table(&raw.profile)
+            .and_then(|p| build_profile(&p, &params))
+            .map_err(|(f, m)| err(Some(f), m))?;
         let steps = duration_s * params.drive.sample_rate_hz * f64::from(params.drive.substeps);
         if steps > MAX_STEPS && !raw.output.long_run {
             return Err(err(
@@ -589,7 +657,13 @@ type BuiltProfile = (SpeedProfile, f64, Windows, Option<PositionLoop>);
 fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, FieldError> {
     use validate::range;
     match *p {
-        ProfileFile::Trapezoid { speed_rpm, start_s, accel_rpm_per_s, decel_start_s, duration_s } => {
+        ProfileFile::Trapezoid(TrapezoidFile {
+            speed_rpm,
+            start_s,
+            accel_rpm_per_s,
+            decel_start_s,
+            duration_s,
+        }) => {
             range("profile.duration_s", duration_s, 0.001, 86_400.0, "s")?;
             range("profile.speed_rpm", speed_rpm, -10_000.0, 10_000.0, "rpm")?;
             range("profile.start_s", start_s, 0.0, duration_s, "s (0 to the duration)")?;
@@ -615,7 +689,7 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
             let w = Windows::for_trapezoid(start_s, ramp, decel_start_s);
             Ok((prof, duration_s, w, None))
         }
-        ProfileFile::Points { ref points, repeat } => {
+        ProfileFile::Points(PointsFile { ref points, repeat }) => {
             for (i, pt) in points.iter().enumerate() {
                 range(&format!("profile.points[{i}]"), pt[0], 0.0, 86_400.0, "s (time)")?;
                 range(&format!("profile.points[{i}]"), pt[1], -10_000.0, 10_000.0, "rpm (speed)")?;
@@ -631,7 +705,13 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
             let w = Windows { start_s: (0.0, settle), steady_s: (settle, end) };
             Ok((prof, end, w, None))
         }
-        ProfileFile::Position { ref points, repeat, bandwidth_rad_s, max_speed_rpm, max_accel_rpm_per_s } => {
+        ProfileFile::Position(PositionFile {
+            ref points,
+            repeat,
+            bandwidth_rad_s,
+            max_speed_rpm,
+            max_accel_rpm_per_s,
+        }) => {
             let stroke_mm = params.ballscrew.length_m * 1e3;
             for (i, pt) in points.iter().enumerate() {
                 range(&format!("profile.points[{i}]"), pt[0], 0.0, 86_400.0, "s (time)")?;
@@ -649,7 +729,7 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
             }
             position_profile(pts, (bandwidth_rad_s, max_speed_rpm, max_accel_rpm_per_s), params)
         }
-        ProfileFile::PositionSine {
+        ProfileFile::PositionSine(PositionSineFile {
             offset_mm,
             amplitude_mm,
             frequency_hz,
@@ -659,7 +739,7 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
             bandwidth_rad_s,
             max_speed_rpm,
             max_accel_rpm_per_s,
-        } => {
+        }) => {
             let stroke_mm = params.ballscrew.length_m * 1e3;
             range(
                 "profile.offset_mm",
