@@ -60,12 +60,12 @@ fn rows<'a>(chunks: &'a [Chunk], entity: &str) -> Vec<(f64, &'a Chunk, usize)> {
 }
 
 fn scalars(chunk: &Chunk, row: usize) -> Vec<f64> {
-    let id = rerun::Scalars::descriptor_scalars().component;
+    let id = re_sdk_types::archetypes::Scalars::descriptor_scalars().component;
     chunk.iter_slices::<f64>(id).nth(row).unwrap().to_vec()
 }
 
 fn texts(chunks: &[Chunk], entity: &str) -> Vec<(f64, String)> {
-    let id = rerun::TextLog::descriptor_text().component;
+    let id = re_sdk_types::archetypes::TextLog::descriptor_text().component;
     rows(chunks, entity)
         .into_iter()
         .map(|(t, c, row)| (t, c.iter_slices::<String>(id).nth(row).unwrap()[0].to_string()))
@@ -305,10 +305,10 @@ fn the_file_carries_the_recording_name_and_start_time() {
     let chunks = read(&path);
     let props =
         chunks.iter().find(|c| c.entity_path().to_string() == "/__properties").expect("a properties chunk");
-    let name_id = rerun::RecordingInfo::descriptor_name().component;
+    let name_id = re_sdk_types::archetypes::RecordingInfo::descriptor_name().component;
     let name = props.iter_slices::<String>(name_id).next().unwrap()[0].to_string();
     assert_eq!(name, "rec 2025-12-06T05:46:40Z");
-    let start_id = rerun::RecordingInfo::descriptor_start_time().component;
+    let start_id = re_sdk_types::archetypes::RecordingInfo::descriptor_start_time().component;
     let start = props.iter_slices::<i64>(start_id).next().unwrap()[0];
     assert_eq!(start, 1_765_000_000_000_000_000);
 }

@@ -1,8 +1,10 @@
 //! Rows waiting to be sent as one column chunk per entity: logging row by row costs a row id, a
 //! time and a message per value, sending columns costs them once per chunk.
 
-use rerun::log::TimeColumn;
-use rerun::{SerializedComponentColumn, TextLog, TextLogLevel};
+use re_sdk::log::TimeColumn;
+use re_sdk::{SerializedComponentBatch, SerializedComponentColumn};
+use re_sdk_types::archetypes::{Scalars, TextLog};
+use re_sdk_types::components::TextLogLevel;
 
 /// Nanoseconds of simulated time `t_s` (s), as the `sim_time` duration timeline holds it.
 pub fn nanos(t_s: f64) -> i64 {
@@ -58,8 +60,8 @@ impl ScalarRows {
         for (v, &w) in self.values.iter_mut().zip(&self.widths) {
             // Straight into an Arrow array: the archetype's builder goes through optional values.
             let array =
-                std::sync::Arc::new(rerun::external::arrow::array::Float64Array::from(std::mem::take(v)));
-            let batch = rerun::SerializedComponentBatch::new(array, rerun::Scalars::descriptor_scalars());
+                std::sync::Arc::new(re_sdk::external::arrow::array::Float64Array::from(std::mem::take(v)));
+            let batch = SerializedComponentBatch::new(array, Scalars::descriptor_scalars());
             let cols = batch.partitioned(std::iter::repeat_n(w, rows)).map(|c| vec![c]).unwrap_or_default();
             v.reserve(rows * w);
             out.push((time.clone(), cols));

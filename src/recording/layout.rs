@@ -2,7 +2,7 @@
 //! colours, and the blueprint of views.
 
 use crate::twin::Sample;
-use rerun::blueprint::{Blueprint, Horizontal, TextLogView, TimeSeriesView, Vertical};
+use re_sdk::blueprint::{Blueprint, Horizontal, TextLogView, TimeSeriesView, Vertical};
 
 /// One time-series entity: its path, series names and colours (one per value per row).
 pub struct Signal {

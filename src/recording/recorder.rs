@@ -14,7 +14,9 @@ use crate::health::stream::LiveState;
 use crate::twin::Sample;
 use crate::twin::actions::{Action, TimedAction};
 use crate::twin::faults::Fault;
-use rerun::{RecordingStream, RecordingStreamBuilder, SeriesLines, TextLogLevel};
+use re_sdk::{RecordingStream, RecordingStreamBuilder};
+use re_sdk_types::archetypes::SeriesLines;
+use re_sdk_types::components::TextLogLevel;
 use std::path::{Path, PathBuf};
 
 /// How long closing waits for pending data to reach its sinks.
@@ -87,14 +89,14 @@ fn temp_path(target: &Path) -> PathBuf {
 }
 
 /// The start time `secs` (s since the Unix epoch), or now, to the second.
-fn start_time(secs: Option<i64>) -> rerun::time::Timestamp {
+fn start_time(secs: Option<i64>) -> re_sdk::time::Timestamp {
     let secs =
-        secs.unwrap_or_else(|| rerun::time::Timestamp::now().nanos_since_epoch().div_euclid(1_000_000_000));
-    rerun::time::Timestamp::from_nanos_since_epoch(secs.saturating_mul(1_000_000_000))
+        secs.unwrap_or_else(|| re_sdk::time::Timestamp::now().nanos_since_epoch().div_euclid(1_000_000_000));
+    re_sdk::time::Timestamp::from_nanos_since_epoch(secs.saturating_mul(1_000_000_000))
 }
 
 /// The display name of a recording of scenario `name` started at `started`.
-pub fn recording_name(name: &str, started: rerun::time::Timestamp) -> String {
+pub fn recording_name(name: &str, started: re_sdk::time::Timestamp) -> String {
     format!("{name} {}", started.format_iso())
 }
 
@@ -116,14 +118,14 @@ impl Recorder {
         }
         let started = start_time(opts.start_time_s);
         // One recording id for the file and the viewer, so that both show the same recording.
-        let id = rerun::external::re_log_types::RecordingId::random();
+        let id = re_sdk::external::re_log_types::RecordingId::random();
         let builder = || {
             RecordingStreamBuilder::new("ema-twin")
                 .recording_id(id.clone())
                 // `recording_id` turns the properties off; they carry the name and start time.
                 .send_properties(true)
                 .recording_name(recording_name(name, started))
-                .recording_started(rerun::time::TimeInt::from(started))
+                .recording_started(re_sdk::time::TimeInt::from(started))
                 .with_blueprint(layout::blueprint())
                 // An explicit --record or --connect is not overridden by RERUN=off.
                 .enabled(true)
