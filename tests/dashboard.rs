@@ -285,3 +285,61 @@ fn the_event_log_scrolls_back_and_follows_again() {
     assert!(!s.contains("newer below") && s.contains("contact angle ball-nut +1.0 deg"), "{s}");
     assert!(s.contains(&newest));
 }
+
+#[test]
+fn an_armed_freeze_holds_the_plots_at_the_alarm_while_the_twin_runs_on() {
+    let mut a = app();
+    a.advance(6.0);
+    press(&mut a, 'z');
+    assert!(a.freeze_armed() && a.frozen_at_s().is_none());
+    assert!(screen(&a, 80, 24).contains("frz") || screen(&a, 160, 45).contains("freeze on alarm"));
+    // A seizure at 6 s: the drive runs into its current limit.
+    for c in "bbbb".chars() {
+        press(&mut a, c);
+    }
+    a.advance(2.0);
+    let t = a.frozen_at_s().expect("an alarm froze the plots");
+    assert!((6.0..7.0).contains(&t), "frozen at {t}");
+    assert!(a.events().any(|e| e.contains("plots frozen on the alarm")));
+    // The charts end at the alarm; the live history and the clock have moved on.
+    let frozen_end = a.plots().iq.last().unwrap().0;
+    assert!((frozen_end - t).abs() < 0.011, "{frozen_end} vs {t}");
+    assert!(a.history.iq.last().unwrap().0 > t + 1.5);
+    assert!(a.sim_time_s() > 7.9);
+    assert!(screen(&a, 160, 45).contains(&format!("PLOTS FROZEN @ {t:.3} s (z)")));
+    // z releases; freezing stays armed.
+    press(&mut a, 'z');
+    assert!(a.frozen_at_s().is_none() && a.freeze_armed());
+    assert_eq!(a.plots().iq.last(), a.history.iq.last());
+    press(&mut a, 'z');
+    assert!(!a.freeze_armed());
+}
+
+#[test]
+fn a_snapshot_holds_the_plotted_window_and_the_screen() {
+    let mut a = app();
+    a.advance(3.0);
+    press(&mut a, 'p');
+    assert!(a.take_snapshot_request() && !a.take_snapshot_request(), "one request per press");
+    let csv = a.snapshot_csv();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "time_s,iq_a,id_a,speed_demand_rpm,speed_rpm,friction_torque_nm,load_torque_nm,position_mm"
+    );
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), a.plots().iq.len());
+    let last = rows.last().unwrap();
+    let (t, iq) = *a.plots().iq.last().unwrap();
+    assert_eq!((last[0], last[1]), (t, iq));
+    assert_eq!(last[4], a.plots().speed.last().unwrap().1);
+    // The screen as text is what a terminal of that size shows.
+    let mut term = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    let frame = term.draw(|f| view::draw(f, &a)).unwrap();
+    let text = view::buffer_text(frame.buffer);
+    assert_eq!(text.lines().count(), 24);
+    let shown = screen(&a, 80, 24);
+    for (l, s) in text.lines().zip(shown.lines()) {
+        assert_eq!(l, s.trim_end());
+    }
+}

@@ -84,6 +84,10 @@ pub enum Command {
     /// Acknowledge the alarms shown now: the banner stops calling for attention until a new
     /// one rises.
     Acknowledge,
+    /// Arm or disarm freezing the plots when an alarm rises; release plots that are frozen.
+    ToggleFreeze,
+    /// Save the plotted window as CSV and the screen as text, named by the session time.
+    Snapshot,
     /// Show or hide the help overlay.
     ToggleHelp,
     /// Leave.
@@ -145,6 +149,12 @@ pub struct App {
     /// Recording state for the status bar.
     pub recording: Option<String>,
     recorder: Option<Recorder>,
+    /// Freeze the plots when an alarm rises.
+    freeze_on_alarm: bool,
+    /// The plots as they were when an alarm froze them: (session time s, histories).
+    frozen: Option<(f64, Box<History>)>,
+    /// A snapshot was asked for: the frame loop writes it after the next frame.
+    snapshot_due: bool,
 }
 
 impl App {
@@ -188,6 +198,9 @@ impl App {
             stats: Stats::default(),
             recording: None,
             recorder: None,
+            freeze_on_alarm: false,
+            frozen: None,
+            snapshot_due: false,
         };
         let name = app.scenario.name.clone();
         app.log(format!("scenario {name}, cycle 1 (extend)"));
@@ -229,6 +242,46 @@ impl App {
     /// Help overlay shown.
     pub fn help(&self) -> bool {
         self.help
+    }
+
+    /// The histories the charts show: frozen by an alarm, or live.
+    pub fn plots(&self) -> &History {
+        self.frozen.as_ref().map_or(&self.history, |(_, h)| h)
+    }
+
+    /// When an alarm froze the plots, s (session time), if they are frozen.
+    pub fn frozen_at_s(&self) -> Option<f64> {
+        self.frozen.as_ref().map(|(t, _)| *t)
+    }
+
+    /// Whether the plots freeze on the next alarm.
+    pub fn freeze_armed(&self) -> bool {
+        self.freeze_on_alarm
+    }
+
+    /// Takes a pending snapshot request: the frame loop then writes it.
+    pub fn take_snapshot_request(&mut self) -> bool {
+        std::mem::take(&mut self.snapshot_due)
+    }
+
+    /// The plotted window as CSV: one row per trend point, every column named with its unit.
+    pub fn snapshot_csv(&self) -> String {
+        use std::fmt::Write;
+        let h = self.plots();
+        let mut out = String::from(
+            "time_s,iq_a,id_a,speed_demand_rpm,speed_rpm,friction_torque_nm,load_torque_nm,position_mm\n",
+        );
+        let rows = h.iq.iter().zip(h.id.iter()).zip(h.speed_ref.iter()).zip(h.speed.iter());
+        let rest = h.friction.iter().zip(h.load.iter()).zip(h.position.iter());
+        for ((((iq, id), sr), sp), ((fr, ld), pos)) in rows.zip(rest) {
+            let _ = writeln!(out, "{},{},{},{},{},{},{},{}", iq.0, iq.1, id.1, sr.1, sp.1, fr.1, ld.1, pos.1);
+        }
+        out
+    }
+
+    /// Notes `text` in the event log (the frame loop's own events, such as a written snapshot).
+    pub fn note(&mut self, text: String) {
+        self.log(text);
     }
     /// The operator asked to leave.
     pub fn quitting(&self) -> bool {
@@ -399,6 +452,16 @@ impl App {
                     self.log(format!("acknowledged: {}", up.join(", ")));
                 }
             }
+            Command::ToggleFreeze => {
+                if self.frozen.take().is_some() {
+                    self.log("plots live again (freeze on alarm stays armed)".to_string());
+                } else {
+                    self.freeze_on_alarm = !self.freeze_on_alarm;
+                    let what = if self.freeze_on_alarm { "armed" } else { "off" };
+                    self.log(format!("freeze plots on alarm {what}"));
+                }
+            }
+            Command::Snapshot => self.snapshot_due = true,
             Command::ToggleHelp => self.help = !self.help,
             Command::Quit => self.quit = true,
         }
@@ -553,6 +616,13 @@ impl App {
                     self.bell_due |= self.bell;
                     self.alarm_raised_s[k] = t;
                     self.log(format!("ALARM {} raised", AlarmKind::ALL[k].label()));
+                    if self.freeze_on_alarm && self.frozen.is_none() {
+                        // Up to this period: the sample that raised it is recorded below.
+                        let mut plots = self.history.clone();
+                        plots.record(t, &s, self.position_offset_m);
+                        self.frozen = Some((t, Box::new(plots)));
+                        self.log("plots frozen on the alarm (z releases)".to_string());
+                    }
                 }
             } else if self.alarm_was_up[k] && t - self.alarm_last_s[k] > ALARM_HOLD_S {
                 self.alarm_was_up[k] = false;

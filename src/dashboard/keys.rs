@@ -38,6 +38,8 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
         "Screen",
         &[
             ("x", "acknowledge alarms"),
+            ("z", "freeze plots on alarm"),
+            ("p", "snapshot CSV+screen"),
             ("PgUp PgDn End", "scroll log / follow"),
             ("?", "this help"),
             ("q / Esc / Ctrl-C", "quit"),
@@ -140,6 +142,8 @@ pub fn command(key: KeyEvent, help_open: bool) -> Option<Command> {
         KeyCode::Char('c') => Some(Command::ClearLast),
         KeyCode::Char('C') => act(Action::Clear(None)),
         KeyCode::Char('x') => Some(Command::Acknowledge),
+        KeyCode::Char('z') => Some(Command::ToggleFreeze),
+        KeyCode::Char('p') => Some(Command::Snapshot),
         KeyCode::PageUp => Some(Command::ScrollLog(5)),
         KeyCode::PageDown => Some(Command::ScrollLog(-5)),
         KeyCode::End => Some(Command::FollowLog),

@@ -7,11 +7,13 @@
 pub mod app;
 pub mod history;
 pub mod keys;
+pub mod snapshot;
 pub mod view;
 
 use app::{App, Stats};
 use ratatui::crossterm::event::{self, DisableBracketedPaste, EnableBracketedPaste, Event, KeyEventKind};
 use std::io;
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -109,7 +111,19 @@ fn event_loop(
         } else if sim > 0.0 {
             app.advance(sim);
         }
-        terminal.draw(|f| view::draw(f, app))?;
+        let frame = terminal.draw(|f| view::draw(f, app))?;
+        if app.take_snapshot_request() {
+            let screen = view::buffer_text(frame.buffer);
+            let csv = app.snapshot_csv();
+            let note = match snapshot::write(Path::new("."), app.sim_time_s(), &csv, &screen) {
+                Ok((c, _)) => {
+                    let name = c.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+                    format!("saved {name}.csv and .txt")
+                }
+                Err(e) => format!("snapshot not written: {e}"),
+            };
+            app.note(note);
+        }
         if std::mem::take(&mut app.bell_due) {
             use std::io::Write;
             let mut out = io::stdout();

@@ -77,9 +77,9 @@ pub fn draw(frame: &mut Frame, app: &App) {
             phases,
             " Phase currents (A vs s) ",
             &[
-                ("ia", Color::Cyan, app.history.phases.iter().map(|p| (p.0, p.1)).collect()),
-                ("ib", Color::Magenta, app.history.phases.iter().map(|p| (p.0, p.2)).collect()),
-                ("ic", Color::Yellow, app.history.phases.iter().map(|p| (p.0, p.3)).collect()),
+                ("ia", Color::Cyan, app.plots().phases.iter().map(|p| (p.0, p.1)).collect()),
+                ("ib", Color::Magenta, app.plots().phases.iter().map(|p| (p.0, p.2)).collect()),
+                ("ic", Color::Yellow, app.plots().phases.iter().map(|p| (p.0, p.3)).collect()),
             ],
         );
     }
@@ -89,8 +89,8 @@ pub fn draw(frame: &mut Frame, app: &App) {
         speed,
         &speed_title(app),
         &[
-            ("demand", Color::Gray, collect(&app.history.speed_ref)),
-            ("actual", Color::Green, collect(&app.history.speed)),
+            ("demand", Color::Gray, collect(&app.plots().speed_ref)),
+            ("actual", Color::Green, collect(&app.plots().speed)),
         ],
     );
     draw_mechanics(frame, app, mech);
@@ -118,8 +118,8 @@ fn collect(r: &Ring<Point>) -> Vec<Point> {
 }
 
 fn draw_currents(frame: &mut Frame, app: &App, area: Rect) {
-    let iq = app.history.iq.last().map_or(0.0, |p| p.1);
-    let id = app.history.id.last().map_or(0.0, |p| p.1);
+    let iq = app.plots().iq.last().map_or(0.0, |p| p.1);
+    let id = app.plots().id.last().map_or(0.0, |p| p.1);
     // A value that rounds to zero is shown as 0.000, not flickering between signs.
     let shown = |x: f64| if x.abs() < 5e-4 { 0.0 } else { x };
     let title = format!(" Iq {:7.3} A  Id {:6.3} A  (A vs s) ", shown(iq), shown(id));
@@ -128,7 +128,7 @@ fn draw_currents(frame: &mut Frame, app: &App, area: Rect) {
         app,
         area,
         &title,
-        &[("iq", Color::Cyan, collect(&app.history.iq)), ("id", Color::Blue, collect(&app.history.id))],
+        &[("iq", Color::Cyan, collect(&app.plots().iq)), ("id", Color::Blue, collect(&app.plots().id))],
     );
 }
 
@@ -247,7 +247,7 @@ fn draw_mechanics(frame: &mut Frame, app: &App, area: Rect) {
         c.jam_screw,
         c.contact_angle_nut_rad.to_degrees(),
         c.contact_angle_screw_rad.to_degrees(),
-        app.history.position.last().map_or(0.0, |p| p.1),
+        app.plots().position.last().map_or(0.0, |p| p.1),
         s.friction_torque_nm,
         s.load_torque_nm,
     );
@@ -441,7 +441,12 @@ fn status_line(app: &App, width: u16) -> String {
     // (priority, alternatives, longest first) in display order: time, run state and speed
     // factor and the recording are always shown, then the alarm banner, the rest as the width
     // allows.
-    let parts: [(u8, Vec<String>); 8] = [
+    let freeze = match app.frozen_at_s() {
+        Some(t) => (1, vec![format!("PLOTS FROZEN @ {t:.3} s (z)"), "FROZEN".to_string()]),
+        None if app.freeze_armed() => (4, vec!["freeze on alarm".to_string(), "frz".to_string()]),
+        None => (7, vec![]),
+    };
+    let parts: [(u8, Vec<String>); 9] = [
         (1, banner),
         (0, vec![format!(" t {:9.3} s", app.sim_time_s())]),
         (
@@ -458,8 +463,9 @@ fn status_line(app: &App, width: u16) -> String {
         (6, vec![format!("achieved {:.1}x", app.stats.realtime_factor)]),
         (3, vec![format!("{:.0} fps", app.stats.fps)]),
         (0, vec![format!("rec {rec}")]),
+        freeze,
     ];
-    let mut keep: [Option<usize>; 8] = [None; 8];
+    let mut keep: [Option<usize>; 9] = [None; 9];
     let mut used = 0;
     for level in 0..=6 {
         for (i, (p, alternatives)) in parts.iter().enumerate() {
@@ -538,4 +544,17 @@ fn draw_help(frame: &mut Frame, area: Rect) {
     let [a, b] = Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(inner);
     frame.render_widget(Paragraph::new(left), a);
     frame.render_widget(Paragraph::new(right), b);
+}
+
+/// The screen in `buf` as plain text, one line per row, trailing blanks trimmed (snapshots).
+pub fn buffer_text(buf: &ratatui::buffer::Buffer) -> String {
+    let area = buf.area;
+    let mut out = String::with_capacity(usize::from(area.width + 1) * usize::from(area.height));
+    for y in area.top()..area.bottom() {
+        let line: String =
+            (area.left()..area.right()).filter_map(|x| buf.cell((x, y))).map(|c| c.symbol()).collect();
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
 }

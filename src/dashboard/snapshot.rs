@@ -1,0 +1,57 @@
+//! Snapshots: the plotted window as CSV and the screen as text, side by side in a folder, named
+//! by the session time. Each file is written whole under a temporary name and then linked into
+//! place only if nothing has that name, so a snapshot never replaces a file.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Writes `csv` and `screen` into `dir` as `snapshot-TTTT.TTTs.csv` and `.txt` (session time
+/// `t_s`, s), with a `-N` suffix when those names are taken; returns the two paths.
+pub fn write(dir: &Path, t_s: f64, csv: &str, screen: &str) -> std::io::Result<(PathBuf, PathBuf)> {
+    let stem = format!("snapshot-{t_s:08.3}s");
+    for n in 1..1000 {
+        let name = if n == 1 { stem.clone() } else { format!("{stem}-{n}") };
+        let (c, t) = (dir.join(format!("{name}.csv")), dir.join(format!("{name}.txt")));
+        if c.symlink_metadata().is_ok() || t.symlink_metadata().is_ok() {
+            continue;
+        }
+        put(&c, csv)?;
+        if let Err(e) = put(&t, screen) {
+            // Half a snapshot is no snapshot.
+            let _ = std::fs::remove_file(&c);
+            return Err(e);
+        }
+        return Ok((c, t));
+    }
+    Err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, format!("{stem}: 999 snapshots of this time")))
+}
+
+/// `text` to `path`, which must not exist.
+fn put(path: &Path, text: &str) -> std::io::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut builder = tempfile::Builder::new();
+    // An ordinary file (0644 before the umask), not the temporary file's private 0600.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    let mut tmp = builder.tempfile_in(dir)?;
+    tmp.write_all(text.as_bytes())?;
+    tmp.persist_noclobber(path).map(drop).map_err(|e| e.error)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_snapshot_never_replaces_a_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let (c, t) = write(dir.path(), 12.3456, "a\n", "screen\n").unwrap();
+        assert_eq!(c.file_name().unwrap(), "snapshot-0012.346s.csv");
+        assert_eq!(std::fs::read_to_string(&t).unwrap(), "screen\n");
+        // The same time again: a new pair beside the first, which stays as it was.
+        let (c2, _) = write(dir.path(), 12.3456, "b\n", "other\n").unwrap();
+        assert_eq!(c2.file_name().unwrap(), "snapshot-0012.346s-2.csv");
+        assert_eq!(std::fs::read_to_string(&c).unwrap(), "a\n");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 4, "no temporary file left");
+    }
+}
