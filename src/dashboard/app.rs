@@ -1,7 +1,7 @@
 //! The dashboard's state and its update: everything an operator can do and see, without a
 //! terminal, so that it is tested directly.
 
-use super::history::{History, Ring};
+use super::history::{History, Ring, SessionTrend};
 use crate::analysis::alarms::{AlarmFlags, AlarmKind, AlarmMonitor};
 use crate::health::class::HealthClass;
 use crate::health::dataset::Row;
@@ -140,6 +140,8 @@ pub struct App {
     /// When each shown alarm was raised, s (session time).
     alarm_raised_s: [f64; crate::analysis::alarms::ALARMS],
     class_history: Ring<Option<HealthClass>>,
+    /// The worst class over the whole session.
+    session: SessionTrend,
     next_class_s: f64,
     last: Sample,
     last_family: Option<FaultClass>,
@@ -191,6 +193,7 @@ impl App {
             bell_due: false,
             alarm_raised_s: [0.0; crate::analysis::alarms::ALARMS],
             class_history: Ring::new(CLASS_HISTORY),
+            session: SessionTrend::default(),
             next_class_s: 0.0,
             last: Sample::default(),
             last_family: None,
@@ -303,6 +306,11 @@ impl App {
     pub fn verdict(&self) -> Verdict {
         self.health.verdict()
     }
+    /// The worst class over the whole session.
+    pub fn session_trend(&self) -> &SessionTrend {
+        &self.session
+    }
+
     /// Class history, oldest first.
     pub fn class_history(&self) -> impl Iterator<Item = &Option<HealthClass>> {
         self.class_history.iter()
@@ -637,7 +645,9 @@ impl App {
         }
         if t >= self.next_class_s {
             self.next_class_s = t + CLASS_PERIOD_S;
-            self.class_history.push(self.verdict().classes.worst());
+            let worst = self.verdict().classes.worst();
+            self.class_history.push(worst);
+            self.session.push(worst);
         }
         self.last = s;
     }

@@ -119,3 +119,93 @@ impl History {
         }
     }
 }
+
+/// The worst health class over the whole session, in at most [`SESSION_BUCKETS`] buckets whose
+/// length doubles whenever they fill (pairs merged): bounded memory however long the session.
+#[derive(Debug, Clone)]
+pub struct SessionTrend {
+    buckets: Vec<Option<crate::health::class::HealthClass>>,
+    /// Worst class of the bucket being filled, and the entries in it.
+    open: (Option<crate::health::class::HealthClass>, usize),
+    /// Entries per bucket.
+    per_bucket: usize,
+}
+
+/// Buckets of the session trend.
+pub const SESSION_BUCKETS: usize = 64;
+
+impl Default for SessionTrend {
+    fn default() -> Self {
+        Self { buckets: Vec::with_capacity(SESSION_BUCKETS), open: (None, 0), per_bucket: 1 }
+    }
+}
+
+impl SessionTrend {
+    /// Adds one entry (None: not judged; a class outranks it, Faulty outranks Degrading
+    /// outranks Healthy).
+    pub fn push(&mut self, c: Option<crate::health::class::HealthClass>) {
+        self.open = (self.open.0.max(c), self.open.1 + 1);
+        if self.open.1 < self.per_bucket {
+            return;
+        }
+        self.buckets.push(self.open.0);
+        self.open = (None, 0);
+        if self.buckets.len() == SESSION_BUCKETS {
+            let merged: Vec<_> = self.buckets.chunks(2).map(|p| p[0].max(p[1])).collect();
+            self.buckets = merged;
+            self.per_bucket *= 2;
+        }
+    }
+
+    /// Entries each bucket covers.
+    pub fn per_bucket(&self) -> usize {
+        self.per_bucket
+    }
+
+    /// The trend in at most `width` cells, oldest first: each the worst of the buckets it
+    /// covers, the bucket being filled included.
+    pub fn cells(&self, width: usize) -> Vec<Option<crate::health::class::HealthClass>> {
+        let mut all = self.buckets.clone();
+        if self.open.1 > 0 {
+            all.push(self.open.0);
+        }
+        if all.len() <= width || width == 0 {
+            return if width == 0 { Vec::new() } else { all };
+        }
+        (0..width)
+            .map(|i| {
+                let (a, b) =
+                    (i * all.len() / width, ((i + 1) * all.len() / width).max(i * all.len() / width + 1));
+                all[a..b].iter().copied().max().flatten()
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::health::class::HealthClass::{Degrading, Faulty, Healthy};
+
+    #[test]
+    fn the_session_trend_keeps_the_worst_class_in_bounded_buckets() {
+        let mut t = SessionTrend::default();
+        for _ in 0..1000 {
+            t.push(Some(Healthy));
+        }
+        t.push(Some(Faulty));
+        for _ in 0..1000 {
+            t.push(Some(Degrading));
+        }
+        let cells = t.cells(1000);
+        assert!(cells.len() <= SESSION_BUCKETS + 1, "{}", cells.len());
+        assert!(t.per_bucket() >= 2001 / SESSION_BUCKETS);
+        // The single Faulty entry survives every merge, in order between the two halves.
+        let f = cells.iter().position(|c| *c == Some(Faulty)).expect("the Faulty entry is kept");
+        assert!(cells[..f].iter().all(|c| *c == Some(Healthy)));
+        assert!(cells[f + 1..].iter().all(|c| *c == Some(Degrading)));
+        // Squeezed into 4 cells: still there.
+        assert!(t.cells(4).contains(&Some(Faulty)));
+        assert_eq!(t.cells(0), Vec::new());
+    }
+}

@@ -335,14 +335,20 @@ fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
         (None, why, _) => format!(" b -  Fc -  eta -  ({})", why.map_or("identifying", |w| w.short())),
     };
     lines.push(Line::raw(friction));
-    let strip: Vec<Span> = app
-        .class_history()
-        .map(|c| Span::styled(c.map_or("·", |_| "█"), Style::new().fg(class_colour(*c))))
-        .collect();
+    // The newest entries that fit, then the whole session's worst classes beside them.
+    let inner = usize::from(area.width.saturating_sub(2));
+    let recent_cells = CLASS_HISTORY.min(inner.saturating_sub(8) / 2).max(1);
+    let cell =
+        |c: Option<HealthClass>| Span::styled(c.map_or("·", |_| "█"), Style::new().fg(class_colour(c)));
+    let history: Vec<Option<HealthClass>> = app.class_history().copied().collect();
+    let recent = &history[history.len().saturating_sub(recent_cells)..];
     let mut strip_line = vec![Span::raw(" ")];
-    strip_line.extend(strip);
+    strip_line.extend(recent.iter().map(|&c| cell(c)));
+    strip_line.push(Span::styled(" | all ", Style::new().fg(Color::DarkGray)));
+    let session_cells = inner.saturating_sub(recent_cells + 8);
+    strip_line.extend(app.session_trend().cells(session_cells).into_iter().map(cell));
     lines.push(Line::from(strip_line));
-    let title = format!(" Health (model + k-NN, last {} s) ", CLASS_HISTORY / 2);
+    let title = format!(" Health (last {} s | session) ", recent_cells / 2);
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
