@@ -415,3 +415,43 @@ fn a_dashboard_restart_logs_the_faults_it_reapplies() {
     assert!(at(1.75, "efficiency -10 points") && at(restart_s + 1.75, "efficiency -10 points"), "{faults:?}");
     assert!(at(restart_s + 2.0, "jam onset ball-screw"), "{faults:?}");
 }
+
+#[test]
+fn recording_starts_and_stops_from_the_keyboard_with_the_faults_in_force() {
+    use ema_twin::dashboard::app::{App, Command};
+    use ema_twin::health::dataset::envelope_dataset;
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = App::new(Scenario::builtin_default(), &envelope_dataset());
+    app.set_output_dir(dir.path().to_path_buf());
+    app.advance(1.0);
+    app.handle(Command::Act(Action::step(FaultKind::LoadFactor { factor: 1.2 })));
+    app.advance(1.0);
+    app.handle(Command::ToggleRecording);
+    assert_eq!(app.recording.as_deref(), Some("session-0002.000s.rrd"));
+    app.advance(1.5);
+    app.handle(Command::ToggleRecording);
+    assert!(app.recording.is_none());
+    let path = dir.path().join("session-0002.000s.rrd");
+    assert!(app.events().any(|e| e.contains("recording saved")), "{:?}", app.events().collect::<Vec<_>>());
+    let chunks = read(&path);
+    // 1.5 s at every 10th period of 10 kHz, from 2 s of session time.
+    let dq = rows(&chunks, "motor/current/dq");
+    assert_eq!(dq.len(), 1500);
+    assert!((dq[0].0 - 2.0).abs() < 2e-4, "{}", dq[0].0);
+    // The gust in force when the recording began is in it, at its time.
+    let faults = texts(&chunks, "faults");
+    assert!(
+        faults.iter().any(|(t, s)| (t - 1.0).abs() < 1e-6 && s.contains("load factor x1.2")),
+        "{faults:?}"
+    );
+    // Twice at one time: the second gets a new name, and the first file stays as it was.
+    app.handle(Command::ToggleRecording);
+    assert_eq!(app.recording.as_deref(), Some("session-0003.500s.rrd"));
+    app.handle(Command::ToggleRecording);
+    let first = std::fs::read(dir.path().join("session-0003.500s.rrd")).unwrap();
+    app.handle(Command::ToggleRecording);
+    assert_eq!(app.recording.as_deref(), Some("session-0003.500s-2.rrd"));
+    app.handle(Command::ToggleRecording);
+    assert_eq!(std::fs::read(dir.path().join("session-0003.500s.rrd")).unwrap(), first);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3, "no temporary file left");
+}

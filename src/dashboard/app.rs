@@ -88,6 +88,8 @@ pub enum Command {
     ToggleFreeze,
     /// Save the plotted window as CSV and the screen as text, named by the session time.
     Snapshot,
+    /// Start recording to a new file named by the session time, or stop and save the recording.
+    ToggleRecording,
     /// Show or hide the help overlay.
     ToggleHelp,
     /// Leave.
@@ -157,6 +159,8 @@ pub struct App {
     frozen: Option<(f64, Box<History>)>,
     /// A snapshot was asked for: the frame loop writes it after the next frame.
     snapshot_due: bool,
+    /// Where snapshots and recordings started from the keyboard go.
+    output_dir: std::path::PathBuf,
 }
 
 impl App {
@@ -204,6 +208,7 @@ impl App {
             freeze_on_alarm: false,
             frozen: None,
             snapshot_due: false,
+            output_dir: std::path::PathBuf::from("."),
         };
         let name = app.scenario.name.clone();
         app.log(format!("scenario {name}, cycle 1 (extend)"));
@@ -354,6 +359,60 @@ impl App {
         self.recording = Some(label);
     }
 
+    /// Where snapshots and keyboard-started recordings are written (the working folder unless
+    /// set).
+    pub fn output_dir(&self) -> &std::path::Path {
+        &self.output_dir
+    }
+
+    /// Sets where snapshots and keyboard-started recordings are written.
+    pub fn set_output_dir(&mut self, dir: std::path::PathBuf) {
+        self.output_dir = dir;
+    }
+
+    /// Stops and saves the recording, or starts one to `session-TTTT.TTTs.rrd` (session time; a
+    /// taken name gets `-2`, `-3`, ...) with the faults in force logged at their times.
+    fn toggle_recording(&mut self) {
+        if self.recorder.is_some() {
+            let label = self.recording.clone().unwrap_or_default();
+            let text = match self
+                .finish_recording()
+                .and_then(|c| c.map(crate::recording::Closed::commit).transpose())
+            {
+                Ok(Some(Some(p))) => {
+                    format!("recording saved: {}", p.file_name().unwrap_or_default().to_string_lossy())
+                }
+                Ok(_) => format!("recording to {label} stopped"),
+                Err(e) => format!("recording failed: {e}"),
+            };
+            self.log(text);
+            return;
+        }
+        let stem = format!("session-{:08.3}s", self.sim_time_s());
+        let free = (1..1000).map(|n| if n == 1 { format!("{stem}.rrd") } else { format!("{stem}-{n}.rrd") });
+        let Some(path) = free.map(|n| self.output_dir.join(n)).find(|p| p.symlink_metadata().is_err()) else {
+            self.log(format!("recording not started: {stem}: every name is taken"));
+            return;
+        };
+        let opts = crate::recording::RecordOptions {
+            file: Some(path.clone()),
+            every: crate::recording::DEFAULT_EVERY,
+            ..Default::default()
+        };
+        let now = self.twin.time_s();
+        let faults: Vec<_> =
+            self.twin.faults().iter().filter(|f| f.until_s.is_none_or(|u| u > now)).copied().collect();
+        match Recorder::start(&opts, &self.scenario.name, &[], &[]) {
+            Ok(mut r) => {
+                r.schedule(self.time_offset_s, &faults, &[]);
+                let name = path.file_name().unwrap_or_default().to_string_lossy().into_owned();
+                self.log(format!("recording to {name}"));
+                self.set_recorder(r, name);
+            }
+            Err(e) => self.log(format!("recording not started: {e}")),
+        }
+    }
+
     /// Closes the recording, if any; its file goes into place when the result is committed.
     pub fn finish_recording(&mut self) -> Result<Option<crate::recording::Closed>, RecordError> {
         self.recording = None;
@@ -470,6 +529,7 @@ impl App {
                 }
             }
             Command::Snapshot => self.snapshot_due = true,
+            Command::ToggleRecording => self.toggle_recording(),
             Command::ToggleHelp => self.help = !self.help,
             Command::Quit => self.quit = true,
         }

@@ -13,7 +13,6 @@ pub mod view;
 use app::{App, Stats};
 use ratatui::crossterm::event::{self, DisableBracketedPaste, EnableBracketedPaste, Event, KeyEventKind};
 use std::io;
-use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -115,7 +114,7 @@ fn event_loop(
         if app.take_snapshot_request() {
             let screen = view::buffer_text(frame.buffer);
             let csv = app.snapshot_csv();
-            let note = match snapshot::write(Path::new("."), app.sim_time_s(), &csv, &screen) {
+            let note = match snapshot::write(app.output_dir(), app.sim_time_s(), &csv, &screen) {
                 Ok((c, _)) => {
                     let name = c.file_stem().unwrap_or_default().to_string_lossy().into_owned();
                     format!("saved {name}.csv and .txt")
