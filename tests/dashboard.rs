@@ -343,3 +343,44 @@ fn a_snapshot_holds_the_plotted_window_and_the_screen() {
         assert_eq!(l, s.trim_end());
     }
 }
+
+#[test]
+fn the_picker_loads_a_shipped_scenario_and_reports_a_bad_one() {
+    let mut a = app();
+    a.advance(2.0);
+    // `o` opens the picker on the shipped library (tests run in the package folder).
+    press(&mut a, 'o');
+    let p = a.picker().expect("the picker is open").clone();
+    let i = p.entries.iter().position(|e| e.ends_with("paper_500rpm.toml")).expect("a shipped scenario");
+    // Keys are modal while it is open: a fault key does nothing.
+    let j = KeyEvent::new(KeyCode::Char('e'), KeyModifiers::NONE);
+    assert_eq!(keys::picker_command(j), None);
+    a.handle(Command::PickerStep(i as i32));
+    assert!(screen(&a, 80, 24).contains("paper_500rpm.toml"));
+    a.handle(Command::PickerChoose);
+    assert!(a.picker().is_none());
+    assert_eq!(a.scenario_name(), "paper_500rpm");
+    assert!(a.events().any(|e| e.contains("loaded paper_500rpm")));
+    // The session clock goes on; the new cycle starts at its own zero.
+    assert!(a.sim_time_s() >= 2.0 && a.cycle_time_s() == 0.0);
+    a.advance(10.0);
+    let iq = a.history.iq.last().unwrap().1;
+    assert!((iq - 1.61).abs() < 0.3, "500 rpm steady Iq {iq}");
+    // A malformed file: the message names it and the line, the scenario stays.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.toml"), "[profile]\nkind = \"trapezoid\"\nspeed_rpm = \"fast\"\n")
+        .unwrap();
+    a.set_scenario_dir(dir.path().to_path_buf());
+    press(&mut a, 'o');
+    a.handle(Command::PickerChoose);
+    assert_eq!(a.scenario_name(), "paper_500rpm");
+    assert!(
+        a.events().any(|e| e.contains("not loaded") && e.contains("bad.toml:3")),
+        "{:?}",
+        a.events().last()
+    );
+    // Esc closes without loading.
+    press(&mut a, 'o');
+    a.handle(keys::picker_command(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE)).unwrap());
+    assert!(a.picker().is_none());
+}

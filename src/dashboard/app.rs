@@ -90,6 +90,14 @@ pub enum Command {
     Snapshot,
     /// Start recording to a new file named by the session time, or stop and save the recording.
     ToggleRecording,
+    /// Open the scenario picker on the scenario folder.
+    OpenPicker,
+    /// Move the picker's selection by this many entries.
+    PickerStep(i32),
+    /// Load the picked scenario and start it.
+    PickerChoose,
+    /// Close the picker without loading.
+    ClosePicker,
     /// Show or hide the help overlay.
     ToggleHelp,
     /// Leave.
@@ -161,6 +169,12 @@ pub struct App {
     snapshot_due: bool,
     /// Where snapshots and recordings started from the keyboard go.
     output_dir: std::path::PathBuf,
+    /// The open scenario picker.
+    picker: Option<super::picker::Picker>,
+    /// Where the picker looks for scenarios.
+    scenario_dir: std::path::PathBuf,
+    /// The live classifier's training rows, for a scenario loaded later.
+    training: Vec<Row>,
 }
 
 impl App {
@@ -209,6 +223,9 @@ impl App {
             frozen: None,
             snapshot_due: false,
             output_dir: std::path::PathBuf::from("."),
+            picker: None,
+            scenario_dir: std::path::PathBuf::from("scenarios"),
+            training: training.to_vec(),
         };
         let name = app.scenario.name.clone();
         app.log(format!("scenario {name}, cycle 1 (extend)"));
@@ -357,6 +374,32 @@ impl App {
     pub fn set_recorder(&mut self, recorder: Recorder, label: String) {
         self.recorder = Some(recorder);
         self.recording = Some(label);
+    }
+
+    /// The open scenario picker, if any.
+    pub fn picker(&self) -> Option<&super::picker::Picker> {
+        self.picker.as_ref()
+    }
+
+    /// Sets where the scenario picker looks (`scenarios` in the working folder unless set).
+    pub fn set_scenario_dir(&mut self, dir: std::path::PathBuf) {
+        self.scenario_dir = dir;
+    }
+
+    /// Replaces the scenario with `sc` (read from `path`) and starts it afresh, with a health
+    /// pipeline for its nominal parameters; the session's clock, log and recording go on.
+    fn load_scenario(&mut self, sc: Scenario, path: &std::path::Path) {
+        let ts = sc.config.params.drive.sample_time_s();
+        self.fresh_health = HealthPipeline::new(&sc.config.params, ts, &self.training);
+        self.alarms = AlarmMonitor::new(ts);
+        self.scenario = sc;
+        self.profile = ProfileChoice::Scenario;
+        self.direction = 1.0;
+        self.cycle = 1;
+        self.paused = false;
+        self.frozen = None;
+        self.log(format!("loaded {} ({})", self.scenario.name, path.display()));
+        self.restart(true);
     }
 
     /// Where snapshots and keyboard-started recordings are written (the working folder unless
@@ -530,6 +573,31 @@ impl App {
             }
             Command::Snapshot => self.snapshot_due = true,
             Command::ToggleRecording => self.toggle_recording(),
+            Command::OpenPicker => {
+                let p = super::picker::Picker::scan(&self.scenario_dir);
+                if p.entries.is_empty() {
+                    self.log(format!("no scenario files under {}", self.scenario_dir.display()));
+                } else {
+                    self.picker = Some(p);
+                }
+            }
+            Command::PickerStep(n) => {
+                if let Some(p) = &mut self.picker {
+                    p.step(n);
+                }
+            }
+            Command::ClosePicker => self.picker = None,
+            Command::PickerChoose => {
+                if let Some(path) =
+                    self.picker.take().and_then(|p| p.chosen().map(std::path::Path::to_path_buf))
+                {
+                    match Scenario::load(&path) {
+                        Ok(sc) => self.load_scenario(sc, &path),
+                        // The message names the file, line and field; the session goes on.
+                        Err(e) => self.log(format!("not loaded: {e}")),
+                    }
+                }
+            }
             Command::ToggleHelp => self.help = !self.help,
             Command::Quit => self.quit = true,
         }

@@ -41,6 +41,7 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
             ("z", "freeze plots on alarm"),
             ("p", "snapshot CSV+screen"),
             ("R", "record start / stop"),
+            ("o", "open a scenario"),
             ("PgUp PgDn End", "scroll log / follow"),
             ("?", "this help"),
             ("q / Esc / Ctrl-C", "quit"),
@@ -146,11 +147,31 @@ pub fn command(key: KeyEvent, help_open: bool) -> Option<Command> {
         KeyCode::Char('z') => Some(Command::ToggleFreeze),
         KeyCode::Char('p') => Some(Command::Snapshot),
         KeyCode::Char('R') => Some(Command::ToggleRecording),
+        KeyCode::Char('o') => Some(Command::OpenPicker),
         KeyCode::PageUp => Some(Command::ScrollLog(5)),
         KeyCode::PageDown => Some(Command::ScrollLog(-5)),
         KeyCode::End => Some(Command::FollowLog),
         KeyCode::Char('?') => Some(Command::ToggleHelp),
         KeyCode::Char('q') | KeyCode::Esc => Some(Command::Quit),
+        _ => None,
+    }
+}
+
+/// The command a key asks for while the scenario picker is open: it is modal, as the help is.
+pub fn picker_command(key: KeyEvent) -> Option<Command> {
+    if key.modifiers.contains(KeyModifiers::CONTROL) && matches!(key.code, KeyCode::Char('c' | 'C')) {
+        return Some(Command::Quit);
+    }
+    if key.modifiers.intersects(KeyModifiers::CONTROL | KeyModifiers::ALT | KeyModifiers::SUPER) {
+        return None;
+    }
+    match key.code {
+        KeyCode::Up | KeyCode::Char('k') => Some(Command::PickerStep(-1)),
+        KeyCode::Down | KeyCode::Char('j') => Some(Command::PickerStep(1)),
+        KeyCode::PageUp => Some(Command::PickerStep(-10)),
+        KeyCode::PageDown => Some(Command::PickerStep(10)),
+        KeyCode::Enter => Some(Command::PickerChoose),
+        KeyCode::Esc | KeyCode::Char('q' | 'o') => Some(Command::ClosePicker),
         _ => None,
     }
 }

@@ -7,6 +7,7 @@
 pub mod app;
 pub mod history;
 pub mod keys;
+pub mod picker;
 pub mod snapshot;
 pub mod view;
 
@@ -152,7 +153,12 @@ fn event_loop(
             idle += t0.elapsed();
             match got {
                 Ok(Some(Event::Key(k))) if k.kind != KeyEventKind::Release => {
-                    if let Some(cmd) = keys::command(k, app.help()) {
+                    let cmd = if app.picker().is_some() {
+                        keys::picker_command(k)
+                    } else {
+                        keys::command(k, app.help())
+                    };
+                    if let Some(cmd) = cmd {
                         app.handle(cmd);
                     }
                 }

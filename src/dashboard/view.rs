@@ -111,6 +111,37 @@ pub fn draw(frame: &mut Frame, app: &App) {
     if app.help() {
         draw_help(frame, area);
     }
+    if let Some(p) = app.picker() {
+        draw_picker(frame, area, p);
+    }
+}
+
+/// The scenario picker: a window of the list around the selection, which is highlighted.
+fn draw_picker(frame: &mut Frame, area: Rect, p: &super::picker::Picker) {
+    let h = (p.entries.len() as u16 + 3).min(area.height);
+    let w = area.width.min(72);
+    let r = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
+    let rows = usize::from(h.saturating_sub(3)).max(1);
+    let first = p.selected.saturating_sub(rows - 1).min(p.entries.len().saturating_sub(rows));
+    let mut lines: Vec<Line> = p
+        .entries
+        .iter()
+        .enumerate()
+        .skip(first)
+        .take(rows)
+        .map(|(i, e)| {
+            let text = format!(" {}", e.display());
+            if i == p.selected {
+                Line::styled(text, Style::new().add_modifier(Modifier::REVERSED))
+            } else {
+                Line::raw(text)
+            }
+        })
+        .collect();
+    lines.push(Line::styled(" up/down choose  Enter load  Esc close", Style::new().fg(Color::Gray)));
+    let title = format!(" Open a scenario ({} of {}) ", p.selected + 1, p.entries.len());
+    frame.render_widget(Clear, r);
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), r);
 }
 
 fn collect(r: &Ring<Point>) -> Vec<Point> {
