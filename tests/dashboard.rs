@@ -384,3 +384,16 @@ fn the_picker_loads_a_shipped_scenario_and_reports_a_bad_one() {
     a.handle(keys::picker_command(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE)).unwrap());
     assert!(a.picker().is_none());
 }
+
+#[test]
+fn at_80x24_the_faults_panel_never_squeezes_out_the_health_strip() {
+    let mut a = app();
+    a.advance(3.0);
+    for c in "egf".chars() {
+        press(&mut a, c);
+    }
+    a.advance(1.0);
+    let s = screen(&a, 80, 24);
+    assert!(s.contains("| all"), "{s}");
+    assert!(s.contains("newest shown") || s.contains("Faults (3"), "{s}");
+}

@@ -60,10 +60,14 @@ pub fn draw(frame: &mut Frame, app: &App) {
         Layout::vertical([currents_rows, phase_rows, Constraint::Percentage(50), Constraint::Length(if left.width < 100 { 4 } else { 3 })])
             .areas(left);
     let faults = active_faults(app);
-    let fault_rows = (faults.len().clamp(1, if roomy { 8 } else { 3 }) + 2) as u16;
+    let alarm_rows = if roomy { ALARM_ROWS.0 } else { ALARM_ROWS.1 };
+    // The faults take what the health panel (10), the alarms and 3 rows of log leave: the
+    // health panel's strip is its last line and must not be squeezed out.
+    let spare = right.height.saturating_sub(10 + alarm_rows + 3).max(3);
+    let fault_rows = ((faults.len().clamp(1, if roomy { 8 } else { 3 }) + 2) as u16).min(spare);
     let [health, alarms, fault_area, log] = Layout::vertical([
         Constraint::Length(10),
-        Constraint::Length(if roomy { ALARM_ROWS.0 } else { ALARM_ROWS.1 }),
+        Constraint::Length(alarm_rows),
         Constraint::Length(fault_rows),
         Constraint::Min(3),
     ])
