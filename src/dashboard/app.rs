@@ -432,11 +432,11 @@ impl App {
             return;
         }
         let stem = format!("session-{:08.3}s", self.sim_time_s());
-        let free = (1..1000).map(|n| if n == 1 { format!("{stem}.rrd") } else { format!("{stem}-{n}.rrd") });
-        let Some(path) = free.map(|n| self.output_dir.join(n)).find(|p| p.symlink_metadata().is_err()) else {
+        let Some(name) = super::snapshot::free_stem(&self.output_dir, &stem, &["rrd"]) else {
             self.log(format!("recording not started: {stem}: every name is taken"));
             return;
         };
+        let path = self.output_dir.join(format!("{name}.rrd"));
         let opts = crate::recording::RecordOptions {
             file: Some(path.clone()),
             every: crate::recording::DEFAULT_EVERY,

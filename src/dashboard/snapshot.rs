@@ -9,21 +9,25 @@ use std::path::{Path, PathBuf};
 /// `t_s`, s), with a `-N` suffix when those names are taken; returns the two paths.
 pub fn write(dir: &Path, t_s: f64, csv: &str, screen: &str) -> std::io::Result<(PathBuf, PathBuf)> {
     let stem = format!("snapshot-{t_s:08.3}s");
-    for n in 1..1000 {
-        let name = if n == 1 { stem.clone() } else { format!("{stem}-{n}") };
-        let (c, t) = (dir.join(format!("{name}.csv")), dir.join(format!("{name}.txt")));
-        if c.symlink_metadata().is_ok() || t.symlink_metadata().is_ok() {
-            continue;
-        }
-        put(&c, csv)?;
-        if let Err(e) = put(&t, screen) {
-            // Half a snapshot is no snapshot.
-            let _ = std::fs::remove_file(&c);
-            return Err(e);
-        }
-        return Ok((c, t));
+    let name = free_stem(dir, &stem, &["csv", "txt"]).ok_or_else(|| {
+        std::io::Error::new(std::io::ErrorKind::AlreadyExists, format!("{stem}: every name is taken"))
+    })?;
+    let (c, t) = (dir.join(format!("{name}.csv")), dir.join(format!("{name}.txt")));
+    put(&c, csv)?;
+    if let Err(e) = put(&t, screen) {
+        // Half a snapshot is no snapshot.
+        let _ = std::fs::remove_file(&c);
+        return Err(e);
     }
-    Err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, format!("{stem}: 999 snapshots of this time")))
+    Ok((c, t))
+}
+
+/// `stem`, or `stem-2`, `stem-3`, ... up to 999: the first for which no file in `dir` has any
+/// of the extensions `exts`.
+pub fn free_stem(dir: &Path, stem: &str, exts: &[&str]) -> Option<String> {
+    (1..1000)
+        .map(|n| if n == 1 { stem.to_string() } else { format!("{stem}-{n}") })
+        .find(|name| exts.iter().all(|x| dir.join(format!("{name}.{x}")).symlink_metadata().is_err()))
 }
 
 /// `text` to `path`, which must not exist.
