@@ -59,9 +59,10 @@ fn rows<'a>(chunks: &'a [Chunk], entity: &str) -> Vec<(f64, &'a Chunk, usize)> {
     out
 }
 
-fn scalars(chunk: &Chunk, row: usize) -> Vec<f64> {
-    let id = re_sdk_types::archetypes::Scalars::descriptor_scalars().component;
-    chunk.iter_slices::<f64>(id).nth(row).unwrap().to_vec()
+/// Field `name` of the signals struct in `row` of `chunk`.
+fn field(chunk: &Chunk, row: usize, name: &str) -> f64 {
+    let id = re_sdk::ComponentIdentifier::from(layout::SIGNALS_COMPONENT);
+    chunk.iter_slices_from_struct_field::<f64>(id, name).nth(row).unwrap()[0]
 }
 
 fn texts(chunks: &[Chunk], entity: &str) -> Vec<(f64, String)> {
@@ -111,22 +112,36 @@ fn a_recorded_run_reads_back_with_its_own_values() {
             c.timelines().keys()
         );
     }
-    for sig in &layout::SIGNALS {
-        let e = sig.path;
-        assert_eq!(by_entity.get(&format!("/{e}")), Some(&3000), "{e}: one row every 10 periods of 30000");
-    }
-    // Values and times are the run's own.
-    let dq = rows(&chunks, "motor/current/dq");
-    let abc = rows(&chunks, "motor/current/abc");
-    let speed = rows(&chunks, "motor/speed");
+    assert_eq!(
+        by_entity.get(&format!("/{}", layout::SIGNALS_ENTITY)),
+        Some(&3000),
+        "one row every 10 periods of 30000"
+    );
+    // Values and times are the run's own, every field by name.
+    let signals = rows(&chunks, layout::SIGNALS_ENTITY);
+    let rpm = 30.0 / std::f64::consts::PI;
     for i in [0, 1, 150, 1999, 2999] {
         let s = &samples[i * 10];
-        assert!((dq[i].0 - s.t_s).abs() < 1e-9);
-        assert_eq!(scalars(dq[i].1, dq[i].2), vec![s.i_dq_meas.y, s.i_dq_meas.x, s.iq_ref_a]);
+        let (t, c, row) = signals[i];
+        assert!((t - s.t_s).abs() < 1e-9);
         let p = s.phase_currents();
-        assert_eq!(scalars(abc[i].1, abc[i].2), vec![p.x, p.y, p.z]);
-        let rpm = 30.0 / std::f64::consts::PI;
-        assert_eq!(scalars(speed[i].1, speed[i].2), vec![s.speed_ref_rad_s * rpm, s.speed_rad_s * rpm]);
+        for (name, value) in [
+            ("iq_a", s.i_dq_meas.y),
+            ("id_a", s.i_dq_meas.x),
+            ("iq_ref_a", s.iq_ref_a),
+            ("ia_a", p.x),
+            ("ib_a", p.y),
+            ("ic_a", p.z),
+            ("speed_demand_rpm", s.speed_ref_rad_s * rpm),
+            ("speed_rpm", s.speed_rad_s * rpm),
+            ("vq_v", s.v_dq.y),
+            ("friction_torque_nm", s.friction_torque_nm),
+            ("position_m", s.position_m),
+        ] {
+            assert_eq!(field(c, row, name), value, "{name} at row {i}");
+        }
+        let all: Vec<f64> = layout::fields().map(|f| field(c, row, f.name)).collect();
+        assert_eq!(all, layout::signal_values(s).to_vec());
     }
     // Faults appear at their times: the scheduled one, the scripted action, the injection.
     let faults = texts(&chunks, "faults");
@@ -135,6 +150,53 @@ fn a_recorded_run_reads_back_with_its_own_values() {
     assert!(at(1.75, "efficiency -10 points"), "{faults:?}");
     assert!(at(2.0, "jam onset ball-screw severity 0.50"), "{faults:?}");
     assert!(at(2.5, "jam onset ball-nut severity 0.30"), "{faults:?}");
+}
+
+/// Blueprint-store chunks of an .rrd file.
+fn blueprint_chunks(path: &Path) -> Vec<Chunk> {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut chunks = Vec::new();
+    for msg in DecoderApp::decode_eager(file).unwrap() {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.unwrap()
+            && store.kind() == StoreKind::Blueprint
+        {
+            chunks.push(Chunk::from_arrow_msg(&arrow).unwrap());
+        }
+    }
+    chunks
+}
+
+#[test]
+fn the_blueprint_plots_every_recorded_field_and_nothing_else() {
+    use re_sdk::external::arrow::array::{Array, AsArray};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bp.rrd");
+    record(&path, 100, Some(0));
+    // The struct's fields, as recorded.
+    let chunks = read(&path);
+    let (_, c, _) = rows(&chunks, layout::SIGNALS_ENTITY)[0];
+    let list = c.raw_component_array(layout::SIGNALS_COMPONENT.into()).expect("the signals component");
+    let recorded: Vec<String> = list.as_struct().column_names().iter().map(|n| n.to_string()).collect();
+    assert_eq!(recorded.len(), layout::SIGNAL_VALUES);
+    // Every mapping of every view: (source component, selector).
+    let map_id =
+        re_sdk_types::blueprint::archetypes::VisualizerInstruction::descriptor_component_map().component;
+    let mut selectors = Vec::new();
+    for c in blueprint_chunks(&path) {
+        let Some(maps) = c.raw_component_array(map_id) else { continue };
+        let maps = maps.as_struct();
+        let source = maps.column_by_name("source_component").unwrap().as_string::<i32>();
+        let selector = maps.column_by_name("selector").unwrap().as_string::<i32>();
+        for k in 0..maps.len() {
+            assert_eq!(source.value(k), layout::SIGNALS_COMPONENT);
+            assert!(selector.is_valid(k));
+            selectors.push(selector.value(k).to_string());
+        }
+    }
+    selectors.sort();
+    let mut expected: Vec<String> = recorded.iter().map(|n| format!(".{n}")).collect();
+    expected.sort();
+    assert_eq!(selectors, expected, "one line per recorded field");
 }
 
 #[test]
@@ -180,7 +242,7 @@ fn the_dashboard_records_its_session() {
     let classes = texts(&chunks, "health/class");
     assert!(classes.first().unwrap().1.contains("no class"), "{classes:?}");
     assert!(classes.iter().any(|(_, c)| c == "Healthy" || c == "Degrading"), "{classes:?}");
-    assert_eq!(rows(&chunks, "motor/current/dq").len(), 600, "6 s at every 100th period");
+    assert_eq!(rows(&chunks, layout::SIGNALS_ENTITY).len(), 600, "6 s at every 100th period");
     assert!(!rows(&chunks, "health/votes").is_empty());
     // The monitor's verdict: Healthy before the gust, a change when it arrives at 4 s.
     let verdicts = texts(&chunks, "health/verdict");
@@ -212,7 +274,7 @@ fn a_panic_still_closes_the_recording() {
     assert!(worker.join().is_err());
     // Unwinding dropped the recorder: the file is complete and holds every logged row.
     let chunks = read(&path);
-    assert_eq!(rows(&chunks, "motor/current/dq").len(), 500);
+    assert_eq!(rows(&chunks, layout::SIGNALS_ENTITY).len(), 500);
 }
 
 #[test]
@@ -282,7 +344,9 @@ fn two_recordings_of_one_run_compare_equal_as_rrd_compare_does() {
     record(&b, 100_000, Some(1_765_000_000));
     record(&c, 100_000, Some(1_765_000_001));
     let (ca, cb, cc) = (store_chunks(&a), store_chunks(&b), store_chunks(&c));
-    assert!(ca.len() > 20, "{} chunks", ca.len());
+    let signal_chunks =
+        ca.iter().filter(|c| c.entity_path().to_string() == format!("/{}", layout::SIGNALS_ENTITY)).count();
+    assert!(signal_chunks >= 3, "{signal_chunks} chunks of signals");
     assert_eq!(ca.len(), cb.len());
     for (x, y) in ca.iter().zip(&cb) {
         Chunk::ensure_similar(x, y).unwrap_or_else(|e| panic!("{}: {e:#}", x.entity_path()));
@@ -313,13 +377,16 @@ fn the_file_carries_the_recording_name_and_start_time() {
     assert_eq!(start, 1_765_000_000_000_000_000);
 }
 
-#[test]
-fn the_paper_cycle_costs_at_most_10_bytes_per_recorded_value() {
-    // Noise-free sensors (the default), where the signals settle: docs/recording.md gives the
-    // cost where they never do (sensor noise, about 13-14 bytes).
+/// Bytes per recorded value of the paper's 1500 rpm cycle at 1 kHz, with ideal or realistic
+/// sensors; checks that every row is in the file.
+fn bytes_per_value(realistic: bool) -> f64 {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("size.rrd");
-    let sc = Scenario::load(Path::new("scenarios/paper_1500rpm.toml")).unwrap();
+    let mut sc = Scenario::load(Path::new("scenarios/paper_1500rpm.toml")).unwrap();
+    let ts = sc.config.params.drive.sample_time_s();
+    if realistic {
+        sc.config.sensors = ema_twin::twin::sensors::SensorConfig::realistic(ts);
+    }
     let opts = RecordOptions { file: Some(path.clone()), every: 10, ..Default::default() };
     let mut rec = Recorder::start(&opts, &sc.name, &sc.config.faults, &sc.config.actions).unwrap();
     let mut twin = Twin::new(sc.config.clone());
@@ -332,13 +399,20 @@ fn the_paper_cycle_costs_at_most_10_bytes_per_recorded_value() {
     rec.finish().unwrap().commit().unwrap();
     let bytes = std::fs::metadata(&path).unwrap().len() as f64;
     let n = periods / 10;
-    let per_value = bytes / (n as f64 * layout::SIGNAL_VALUES as f64);
-    assert!(per_value <= 10.0, "{per_value:.2} bytes per value");
-    // Every row is there.
-    let chunks = read(&path);
-    for sig in &layout::SIGNALS {
-        assert_eq!(rows(&chunks, sig.path).len(), n as usize, "{}", sig.path);
-    }
+    assert_eq!(rows(&read(&path), layout::SIGNALS_ENTITY).len(), n as usize, "every row is there");
+    bytes / (n as f64 * layout::SIGNAL_VALUES as f64)
+}
+
+#[test]
+fn the_paper_cycle_costs_at_most_10_bytes_per_recorded_value() {
+    // Ideal sensors: the signals settle, and compress below their 8 bytes.
+    let ideal = bytes_per_value(false);
+    assert!(ideal <= 5.0, "{ideal:.2} bytes per value, ideal sensors");
+    // Realistic sensors: noise in every measured bit, so about 8 bytes per value plus the row id
+    // and time shared by the row's 18 values.
+    let noisy = bytes_per_value(true);
+    assert!(noisy <= 10.0, "{noisy:.2} bytes per value, realistic sensors");
+    assert!(noisy > ideal);
 }
 
 #[test]
@@ -390,7 +464,7 @@ fn a_viewer_that_fails_costs_the_report_not_the_file() {
     let report = closed.viewer_error.clone().expect("the viewer's failure is reported");
     assert!(report.contains(&format!("127.0.0.1:{port}")), "{report}");
     assert_eq!(closed.commit().unwrap(), Some(path.clone()));
-    assert_eq!(rows(&read(&path), "motor/current/dq").len(), 2000);
+    assert_eq!(rows(&read(&path), layout::SIGNALS_ENTITY).len(), 2000);
 }
 
 #[test]
@@ -435,7 +509,7 @@ fn recording_starts_and_stops_from_the_keyboard_with_the_faults_in_force() {
     assert!(app.events().any(|e| e.contains("recording saved")), "{:?}", app.events().collect::<Vec<_>>());
     let chunks = read(&path);
     // 1.5 s at every 10th period of 10 kHz, from 2 s of session time.
-    let dq = rows(&chunks, "motor/current/dq");
+    let dq = rows(&chunks, layout::SIGNALS_ENTITY);
     assert_eq!(dq.len(), 1500);
     assert!((dq[0].0 - 2.0).abs() < 2e-4, "{}", dq[0].0);
     // The gust in force when the recording began is in it, at its time.

@@ -7,7 +7,7 @@ mod classify;
 mod monitor;
 mod plots;
 mod stop;
-mod trace;
+pub(crate) mod trace;
 
 use crate::analysis::reproduce::{Reproduction, paper_cycle, reproduce};
 use crate::analysis::summary::{Summary, run, run_until};

@@ -4,8 +4,10 @@
 //! into place when the recording is closed and committed; a recording dropped without that (an
 //! early return, a panic unwinding) is closed and committed by its `Drop`.
 
-use super::buffer::{ScalarRows, TextRows, nanos};
-use super::layout::{self, RESIDUAL_Z, SIGNAL_VALUES, SIGNALS, TEXT_LOGS, VOTES};
+use super::buffer::{ScalarRows, StructRows, TextRows, nanos};
+use super::layout::{
+    self, RESIDUAL_Z, SIGNAL_VALUES, SIGNALS_ARCHETYPE, SIGNALS_COMPONENT, SIGNALS_ENTITY, TEXT_LOGS, VOTES,
+};
 use super::{DEFAULT_VIEWER, RecordError, RecordOptions, TIMELINE};
 use crate::analysis::alarms::{AlarmFlags, AlarmKind};
 use crate::health::class::HealthClass;
@@ -49,7 +51,7 @@ pub struct Recorder {
     verdict: Option<ClassSet>,
     detectors: [bool; DETECTORS],
     monitor_count: u64,
-    signals: ScalarRows,
+    signals: StructRows,
     votes: ScalarRows,
     residual: ScalarRows,
     /// One per [`TEXT_LOGS`] entity.
@@ -147,7 +149,7 @@ impl Recorder {
             }
             None => None,
         };
-        let widths: Vec<usize> = SIGNALS.iter().map(|s| s.names.len()).collect();
+        let names: Vec<&str> = layout::fields().map(|f| f.name).collect();
         let mut r = Self {
             file,
             viewer,
@@ -158,7 +160,7 @@ impl Recorder {
             verdict: None,
             detectors: [false; DETECTORS],
             monitor_count: 0,
-            signals: ScalarRows::new(&widths, MAX_ROWS),
+            signals: StructRows::new(SIGNALS_ARCHETYPE, SIGNALS_COMPONENT, &names, MAX_ROWS),
             votes: ScalarRows::new(&[VOTES.names.len()], 64),
             residual: ScalarRows::new(&[RESIDUAL_Z.names.len()], 64),
             texts: Default::default(),
@@ -188,12 +190,12 @@ impl Recorder {
         self.file.iter().map(|f| &f.rec).chain(self.viewer.iter().map(|(_, r)| r))
     }
 
-    /// Series names and colours (static), sent ahead of all data: the stream's batcher then holds
-    /// nothing that could land between two of the recorder's own chunks at a timing-dependent
-    /// place.
+    /// Series names and colours of the health entities (static; the signals' are in the
+    /// blueprint), sent ahead of all data: the stream's batcher then holds nothing that could
+    /// land between two of the recorder's own chunks at a timing-dependent place.
     fn styles(&self) {
         for rec in self.streams() {
-            for s in SIGNALS.iter().chain([&VOTES, &RESIDUAL_Z]) {
+            for s in [&VOTES, &RESIDUAL_Z] {
                 let lines = SeriesLines::new()
                     .with_names(s.names.iter().copied())
                     .with_colors(s.colours.iter().copied());
@@ -290,8 +292,7 @@ impl Recorder {
     fn send_buffered(&mut self) {
         let mut chunks = Vec::new();
         if !self.signals.is_empty() {
-            let cols = self.signals.take(TIMELINE);
-            chunks.extend(SIGNALS.iter().map(|s| s.path).zip(cols));
+            chunks.push((SIGNALS_ENTITY, self.signals.take(TIMELINE)));
         }
         for (sig, rows) in [(&VOTES, &mut self.votes), (&RESIDUAL_Z, &mut self.residual)] {
             if !rows.is_empty() {
