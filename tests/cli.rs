@@ -383,3 +383,36 @@ fn signals_end_the_batch_commands_with_their_status_and_leave_nothing() {
         }
     }
 }
+
+/// A plotting command whose last output fails replaces none of the files of its previous run:
+/// all are renamed into place together at the end.
+#[test]
+fn a_plot_set_that_fails_at_its_last_file_replaces_none_of_the_previous_set() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = tempfile::tempdir().unwrap();
+    for (args, last) in [
+        (&["figures", "out"][..], "fig22_confusion.csv"),
+        (&["classify", "--seeds", "2", "--plots", "out"][..], "scatter.csv"),
+    ] {
+        let out_dir = dir.path().join("out");
+        let _ = std::fs::remove_dir_all(&out_dir);
+        let ok = bin().args(args).current_dir(dir.path()).output().unwrap();
+        assert!(ok.status.success(), "{args:?}: {ok:?}");
+        // The last file the command writes becomes a folder, which it refuses to replace.
+        std::fs::remove_file(out_dir.join(last)).unwrap();
+        std::fs::create_dir(out_dir.join(last)).unwrap();
+        let inodes = |d: &std::path::Path| -> Vec<(String, u64)> {
+            listing(d)
+                .into_iter()
+                .map(|f| (f.clone(), std::fs::metadata(d.join(&f)).unwrap().ino()))
+                .collect()
+        };
+        let before = inodes(&out_dir);
+        assert!(before.len() > 3, "{before:?}");
+        let failed = bin().args(args).current_dir(dir.path()).output().unwrap();
+        assert_eq!(failed.status.code(), Some(2), "{args:?}: {failed:?}");
+        let err = String::from_utf8_lossy(&failed.stderr);
+        assert!(err.contains(last) && err.contains("a folder"), "{err}");
+        assert_eq!(inodes(&out_dir), before, "{args:?}: files replaced or left behind");
+    }
+}

@@ -59,18 +59,58 @@ impl AtomicFile {
 
     /// Flushes, syncs and renames into place; on error the temporary file is removed.
     pub fn commit(self) -> Result<(), std::io::Error> {
+        persist_all(vec![self.finish()?])
+    }
+
+    /// Flushes and syncs: the file is complete under its temporary name, still pending.
+    fn finish(self) -> Result<(NamedTempFile, PathBuf), std::io::Error> {
         let target = self.target;
         let tmp = self.out.into_inner().map_err(|e| with_path(e.into_error(), &target))?;
         tmp.as_file().sync_all().map_err(|e| with_path(e, &target))?;
-        // Locked through the rename: a watchdog cleaning up for a signal waits for it, or has
-        // already removed the file.
-        let mut pending = PENDING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        let Some(i) = pending.iter().position(|p| p == tmp.path()) else {
-            return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted by a signal"));
-        };
-        pending.swap_remove(i);
+        Ok((tmp, target))
+    }
+}
+
+/// Renames complete temporary files into place, all while the registry is locked: a watchdog
+/// cleaning up for a signal waits for every rename, or has already removed every file.
+fn persist_all(files: Vec<(NamedTempFile, PathBuf)>) -> Result<(), std::io::Error> {
+    let mut pending = PENDING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if files.iter().any(|(tmp, _)| !pending.iter().any(|p| p == tmp.path())) {
+        return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted by a signal"));
+    }
+    pending.retain(|p| !files.iter().any(|(tmp, _)| p == tmp.path()));
+    // Past the first rename only a failing file system stops the others; the files not yet
+    // renamed are then removed as their handles drop.
+    for (tmp, target) in files {
         tmp.persist(&target).map_err(|e| with_path(e.error, &target))?;
+    }
+    Ok(())
+}
+
+/// Outputs of one command, each written whole under a temporary name and all renamed into place
+/// by [`commit`](Self::commit): a command that fails or is interrupted before it replaces none
+/// of them, and dropping the set uncommitted removes its files.
+#[derive(Default)]
+pub struct OutputSet {
+    ready: Vec<(NamedTempFile, PathBuf)>,
+}
+
+impl OutputSet {
+    /// Writes `target` with `fill`, to be renamed into place with the others.
+    pub fn write(
+        &mut self,
+        target: &Path,
+        fill: impl FnOnce(&mut AtomicFile) -> std::io::Result<()>,
+    ) -> std::io::Result<()> {
+        let mut f = AtomicFile::create(target)?;
+        fill(&mut f).map_err(|e| with_path(e, target))?;
+        self.ready.push(f.finish()?);
         Ok(())
+    }
+
+    /// Renames every file into place.
+    pub fn commit(self) -> Result<(), std::io::Error> {
+        persist_all(self.ready)
     }
 }
 
@@ -146,7 +186,70 @@ pub fn write_atomically(
     target: &Path,
     fill: impl FnOnce(&mut AtomicFile) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let mut f = AtomicFile::create(target)?;
-    fill(&mut f).map_err(|e| with_path(e, target))?;
-    f.commit()
+    let mut set = OutputSet::default();
+    set.write(target, fill)?;
+    set.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_set_replaces_nothing_until_committed_and_everything_then() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+        std::fs::write(&a, "old a").unwrap();
+        let names = || {
+            let mut v: Vec<_> =
+                std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+            v.sort();
+            v
+        };
+        // Dropped uncommitted: the old file stays and no temporary file is left.
+        let mut set = OutputSet::default();
+        set.write(&a, |f| f.write_all(b"new a")).unwrap();
+        set.write(&b, |f| f.write_all(b"new b")).unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        assert!(!b.exists());
+        drop(set);
+        assert_eq!(names(), vec!["a.csv"]);
+        // A failed write in the middle: the set is abandoned, nothing replaced.
+        let mut set = OutputSet::default();
+        set.write(&b, |f| f.write_all(b"new b")).unwrap();
+        let e = set.write(&a, |_| Err(std::io::Error::other("disk on fire"))).unwrap_err();
+        assert!(e.to_string().contains("a.csv") && e.to_string().contains("disk on fire"), "{e}");
+        drop(set);
+        assert_eq!(names(), vec!["a.csv"]);
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        // Committed: both in place.
+        let mut set = OutputSet::default();
+        set.write(&a, |f| f.write_all(b"new a")).unwrap();
+        set.write(&b, |f| f.write_all(b"new b")).unwrap();
+        set.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "new a");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "new b");
+        assert_eq!(names(), vec!["a.csv", "b.csv"]);
+    }
+
+    #[test]
+    fn a_signal_before_the_commit_removes_every_file_of_the_set() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.csv");
+        let mut set = OutputSet::default();
+        set.write(&a, |f| f.write_all(b"x")).unwrap();
+        // What the watchdog does on a signal, to this set's files only (other tests run in
+        // this process).
+        {
+            let mut pending = PENDING.lock().unwrap();
+            for (tmp, _) in &set.ready {
+                pending.retain(|p| p != tmp.path());
+                std::fs::remove_file(tmp.path()).unwrap();
+            }
+        }
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        let e = set.commit().unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::Interrupted);
+        assert!(!a.exists());
+    }
 }

@@ -310,13 +310,16 @@ pub fn cmd_figures(dir: &Path) -> CmdResult {
     let bar = progress_bar(7, "figures");
     type Make = fn() -> crate::analysis::figures::Figure;
     let makers: [Make; 5] = [figures::fig12, figures::fig14, figures::fig15, figures::fig19, figures::fig20];
+    // Every figure is renamed into place at the end, so that a failed or interrupted run
+    // replaces none of the previous set.
+    let mut files = super::atomic::OutputSet::default();
     for make in makers {
         let f = make();
-        super::plots::figure(dir, &f)?;
+        super::plots::figure(&mut files, dir, &f)?;
         bar.inc(1);
     }
     let rows = dataset::default_dataset();
-    super::plots::scatter(&dir.join("fig21_scatter.svg"), &rows)?;
+    super::plots::scatter(&mut files, &dir.join("fig21_scatter.svg"), &rows)?;
     bar.inc(1);
     let args = ClassifyArgs {
         data: None,
@@ -331,7 +334,8 @@ pub fn cmd_figures(dir: &Path) -> CmdResult {
         json: false,
     };
     let paper = report(&rows, Protocol::Paper, 1, &args);
-    super::plots::confusion(&dir.join("fig22_confusion.svg"), &paper)?;
+    super::plots::confusion(&mut files, &dir.join("fig22_confusion.svg"), &paper)?;
+    files.commit()?;
     bar.finish_and_clear();
     writeln!(std::io::stdout(), "7 figures in {:.1} s -> {}", t0.elapsed().as_secs_f64(), dir.display())?;
     Ok(std::process::ExitCode::SUCCESS)

@@ -1,6 +1,6 @@
 //! SVG plots (plotters): the confusion matrix and the Figure 21-style scatter.
 
-use super::atomic::write_atomically;
+use super::atomic::OutputSet;
 use super::classify::ProtocolReport;
 use crate::health::class::HealthClass;
 use crate::health::dataset::Row;
@@ -20,8 +20,9 @@ pub fn class_colour(c: HealthClass) -> RGBColor {
     }
 }
 
-/// Renders an SVG into a string with `draw`, then writes it atomically to `path`.
+/// Renders an SVG into a string with `draw`, then adds it to `out` as `path`.
 pub fn svg(
+    out: &mut OutputSet,
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(DrawingArea<SVGBackend, plotters::coord::Shift>) -> PlotResult,
@@ -33,31 +34,33 @@ pub fn svg(
         draw(root.clone())?;
         root.present()?;
     }
-    write_atomically(path, |f| f.write_all(s.as_bytes()))?;
+    out.write(path, |f| f.write_all(s.as_bytes()))?;
     Ok(())
 }
 
 /// Writes the confusion matrix of each protocol (`confusion_paper.svg`,
 /// `confusion_improved.svg`) and the Figure 21 scatter (`scatter.svg`), each with its CSV,
-/// into `dir`.
+/// into `dir`, all renamed into place together once every one is written.
 pub fn classification(dir: &Path, rows: &[Row], reports: &[&ProtocolReport]) -> PlotResult {
+    let mut out = OutputSet::default();
     std::fs::create_dir_all(dir).map_err(|err| format!("cannot create {}: {err}", dir.display()))?;
     for r in reports {
         let name = match r.protocol {
             Protocol::Paper => "confusion_paper.svg",
             Protocol::Improved => "confusion_improved.svg",
         };
-        confusion(&dir.join(name), r)?;
+        confusion(&mut out, &dir.join(name), r)?;
     }
-    scatter(&dir.join("scatter.svg"), rows)
+    scatter(&mut out, &dir.join("scatter.svg"), rows)?;
+    Ok(out.commit()?)
 }
 
 /// The leave-one-out confusion matrix of a protocol as a 3x3 grid of counts and row
 /// percentages (Figure 22), with recall per true class, precision per predicted class, and a
 /// title that says the protocol, k, folds and seeds; its counts as CSV beside it.
-pub fn confusion(path: &Path, r: &ProtocolReport) -> PlotResult {
+pub fn confusion(out: &mut OutputSet, path: &Path, r: &ProtocolReport) -> PlotResult {
     let e = &r.assessment;
-    write_atomically(&path.with_extension("csv"), |f| {
+    out.write(&path.with_extension("csv"), |f| {
         writeln!(f, "true_class,predicted_class,count")?;
         for t in HealthClass::ALL {
             for p in HealthClass::ALL {
@@ -70,7 +73,7 @@ pub fn confusion(path: &Path, r: &ProtocolReport) -> PlotResult {
         Protocol::Paper => ("Paper protocol", "raw Euclidean"),
         Protocol::Improved => ("Improved protocol", "standardised"),
     };
-    svg(path, (760, 660), |root| {
+    svg(out, path, (760, 660), |root| {
         let t1 = format!("{name}: k-NN, k = {}, {scaling}, [{}]", e.k, r.protocol.feature_names().join(", "));
         let t2 = format!(
             "{}-fold CV over {} seeds: {:.1} +- {:.1} %; leave-one-out {:.1} % (the counts below)",
@@ -126,8 +129,8 @@ const CLASS_OFFSET_RPM: f64 = 80.0;
 /// Peak steady Iq against demand speed by class (Figure 21) on a log current axis, filled
 /// markers without and hollow ones with the x1.2 load, the legend outside the plot; with its
 /// data as CSV beside it.
-pub fn scatter(path: &Path, rows: &[Row]) -> PlotResult {
-    write_atomically(&path.with_extension("csv"), |f| {
+pub fn scatter(out: &mut OutputSet, path: &Path, rows: &[Row]) -> PlotResult {
+    out.write(&path.with_extension("csv"), |f| {
         writeln!(f, "class,subtype,demand_rpm,peak_iq_steady_a,load_factor")?;
         for r in rows {
             let iq = r.peak_iq_steady_a.map(|v| v.to_string()).unwrap_or_default();
@@ -148,7 +151,7 @@ pub fn scatter(path: &Path, rows: &[Row]) -> PlotResult {
         pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &(_, i)| (a.min(i), b.max(i)));
     let (ylo, yhi) = if ylo.is_finite() && ylo > 0.0 { (ylo / 1.25, yhi * 1.25) } else { (0.5, 100.0) };
     let xmax = pts.iter().map(|(r, _)| r.demand_rpm).fold(3000.0, f64::max) + 300.0;
-    svg(path, (1000, 620), |root| {
+    svg(out, path, (1000, 620), |root| {
         let (plot, legend) = root.split_horizontally(820);
         let caption = if discrete {
             format!(
@@ -217,7 +220,7 @@ pub fn scatter(path: &Path, rows: &[Row]) -> PlotResult {
 }
 
 /// A line (or point) plot of a figure's series, with its data as CSV (`series,x,y`) beside it.
-pub fn figure(dir: &Path, f: &crate::analysis::figures::Figure) -> PlotResult {
+pub fn figure(out: &mut OutputSet, dir: &Path, f: &crate::analysis::figures::Figure) -> PlotResult {
     let all = f.series.iter().flat_map(|s| s.points.iter());
     let (mut x0, mut x1, mut y0, mut y1) =
         (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
@@ -233,7 +236,7 @@ pub fn figure(dir: &Path, f: &crate::analysis::figures::Figure) -> PlotResult {
         RGBColor(148, 103, 189),
         RGBColor(255, 127, 14),
     ];
-    svg(&dir.join(format!("{}.svg", f.name)), (900, 560), |root| {
+    svg(out, &dir.join(format!("{}.svg", f.name)), (900, 560), |root| {
         let mut chart = ChartBuilder::on(&root)
             .caption(&f.title, ("sans-serif", 20))
             .margin(15)
@@ -255,7 +258,7 @@ pub fn figure(dir: &Path, f: &crate::analysis::figures::Figure) -> PlotResult {
         chart.configure_series_labels().border_style(BLACK).background_style(WHITE).draw()?;
         Ok(())
     })?;
-    write_atomically(&dir.join(format!("{}.csv", f.name)), |w| {
+    out.write(&dir.join(format!("{}.csv", f.name)), |w| {
         writeln!(w, "series,x,y")?;
         for s in &f.series {
             for (x, y) in &s.points {
