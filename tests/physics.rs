@@ -44,6 +44,30 @@ fn halving_the_step_moves_peak_iq_by_less_than_a_tenth_of_a_percent() {
     }
 }
 
+/// The integration is of second order through the start-up spike: the back-EMF is taken at the
+/// mid-step speed and the load slope, the Stribeck fall's included, in a trapezoidal step. So
+/// each halving of the step divides the peak current's error by about four (it halved it when
+/// the speed was frozen over a step and the Stribeck fall explicit: 0.22 % at one substep).
+#[test]
+fn the_start_up_spike_converges_at_second_order_in_the_step() {
+    let sc =
+        ema_twin::scenario::Scenario::load(std::path::Path::new("scenarios/paper_1500rpm.toml")).unwrap();
+    // The first 1.5 s: standstill, breakaway and the start of the ramp.
+    let peak = |substeps: u32| {
+        let mut cfg = sc.config.clone();
+        cfg.params.drive.substeps = substeps;
+        let mut twin = ema_twin::twin::Twin::new(cfg);
+        (0..15_000).map(|_| twin.step().i_dq.norm()).fold(0.0, f64::max)
+    };
+    let reference = peak(64);
+    let err: Vec<f64> = [1, 2, 4].iter().map(|&n| (peak(n) - reference).abs() / reference).collect();
+    assert!(err[0] < 1e-4, "{:.2e} at one substep", err[0]);
+    for w in err.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((3.0..6.0).contains(&ratio), "error ratio {ratio:.2} per halving: {err:?}");
+    }
+}
+
 #[test]
 fn same_input_same_output() {
     let noisy = |seed| {

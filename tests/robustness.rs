@@ -432,13 +432,12 @@ fn out_of_range_values_outside_params_are_refused_by_name_and_range() {
 }
 
 /// Halving the integration step moves a run's peak current by under 0.1 % (of the peak, or of
-/// 1 % of the current limit where the run barely draws current) for at least 97 % of the
+/// 1 % of the current limit where the run barely draws current) for at least 99 % of the
 /// parameter sets drawn across the validator's ranges, each given the substeps the validator
 /// asks for and a profile speed its sampling rule allows. Before the electromechanical rule, 75
-/// of 1500 draws failed, most with a step longer than a fiftieth of that time constant. Over
-/// 4996 simulated draws (SEED = 3, 5, 11, 99 with N = 1500) 53, about 1 %, still do, nearly
-/// all of them motors that cannot break their screw away at the current limit: docs/model.md,
-/// section 7.
+/// of 1500 draws failed, most with a step longer than a fiftieth of that time constant; with it
+/// and a first-order step, 53 of 4996 (SEED = 3, 5, 11, 99 with N = 1500); with the second-order
+/// step, 9 of those 4996: docs/model.md, section 7.
 #[test]
 fn halving_the_step_converges_the_peak_current_for_nearly_every_accepted_parameter_set() {
     use rand_chacha::ChaCha8Rng;
@@ -491,7 +490,7 @@ fn halving_the_step_converges_the_peak_current_for_nearly_every_accepted_paramet
         }
     }
     println!("{checked} sets checked, {} not converged to 0.1 %: {failed:#?}", failed.len());
-    assert!(failed.len() * 100 <= 3 * checked, "{} of {checked} not converged: {failed:#?}", failed.len());
+    assert!(failed.len() * 100 <= checked, "{} of {checked} not converged: {failed:#?}", failed.len());
     assert!(checked > n / 2, "{checked} of {n} drawn sets could be simulated");
 }
 

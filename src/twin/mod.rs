@@ -108,7 +108,8 @@ pub struct Twin {
     actions: Vec<TimedAction>,
     next_action: usize,
     sensors: Sensors,
-    inertia_kg_m2: f64,
+    /// 1 / (total inertia at the motor, kg m^2).
+    inv_inertia: f64,
     viscous_nm_s_per_rad: f64,
     ts: f64,
     substeps: u32,
@@ -118,6 +119,8 @@ pub struct Twin {
     i: Vector2<f64>,
     /// Mechanical speed, rad/s.
     omega: f64,
+    /// The speed's change over the last integration step, rad/s.
+    domega: f64,
     /// Mechanical angle, rad.
     theta: f64,
     /// (sin, cos) of the electrical angle, advanced with it by small rotations and re-taken
@@ -176,7 +179,7 @@ impl Twin {
             position: cfg.position,
             faults,
             sensors: Sensors::new(cfg.sensors, cfg.seed, p.drive.sample_time_s()),
-            inertia_kg_m2: inertia,
+            inv_inertia: 1.0 / inertia,
             viscous_nm_s_per_rad: p.motor.viscous_nm_s_per_rad,
             ts: p.drive.sample_time_s(),
             substeps: p.drive.substeps.max(1),
@@ -192,6 +195,7 @@ impl Twin {
             k: 0,
             i: Vector2::zeros(),
             omega: 0.0,
+            domega: 0.0,
             theta: 0.0,
         }
     }
@@ -317,16 +321,12 @@ impl Twin {
     }
 
     /// One integration step of length `h` (s) with the voltage held (zero-order hold): the
-    /// exact solution for the currents at frozen speed, then a linearly implicit Euler step for
-    /// the speed, which stays stable however steep friction is around standstill.
+    /// exact solution for the currents at the extrapolated mid-step speed, then a linearly
+    /// implicit step for the speed (trapezoidal where that is stable without ringing, landing
+    /// on the equilibrium where friction around standstill is steeper).
     #[inline]
     fn advance(&mut self, v: &Vector2<f64>, load: &crate::model::ballscrew::LoadTorque, h: f64) {
         let m = &self.motor;
-        let we = m.pole_pairs * self.omega;
-        let i0 = self.i;
-        let i1 = m.step_currents_with(&i0, v, we, h, self.decay);
-
-        let te = m.torque_nm(&((i0 + i1) * 0.5));
         let b = self.viscous_nm_s_per_rad;
         // An end stop is a spring and damper on the nut, taken implicitly (the spring through
         // the angle the step is about to cover), so any stiffness is stable at any step.
@@ -334,15 +334,28 @@ impl Twin {
         let lead = self.screw.lead_per_rad();
         let stop_nm = stop.stiffness_nm_per_rad * (stop.penetration_m / lead + h * self.omega)
             + stop.damping_nm_s_per_rad * self.omega;
-        let accel =
-            (te - load.friction_nm - load.external_nm - b * self.omega - stop_nm) / self.inertia_kg_m2;
-        // Only the stabilising (positive) part of the slope is taken implicitly; the Stribeck
-        // fall's negative slope stays explicit so the denominator never drops below 1.
-        let stiff = ((load.slope_nm_s_per_rad + b).max(0.0)
-            + stop.damping_nm_s_per_rad
-            + h * stop.stiffness_nm_per_rad)
-            / self.inertia_kg_m2;
-        let mut omega1 = self.omega + h * accel / (1.0 + h * stiff);
+        let resisting = load.friction_nm + load.external_nm + b * self.omega + stop_nm;
+        let stiff = (load.slope_nm_s_per_rad + b + stop.damping_nm_s_per_rad + h * stop.stiffness_nm_per_rad)
+            * self.inv_inertia;
+        // The theta method: weight 1/2 (the trapezoidal rule, second order) while h x stiff <= 2,
+        // past that the weight that lands on the linearised equilibrium, so the speed never
+        // rings. The Stribeck fall's negative slope is taken as well (second order through the
+        // breakaway), but never so far that the denominator drops under 1/2.
+        // `gain` is h / (J (1 + weight h stiff)).
+        let x = h * stiff;
+        let gain = h * self.inv_inertia / if x <= 2.0 { 1.0 + 0.5 * x.max(-1.0) } else { x };
+        let i0 = self.i;
+        // The back-EMF at the mid-step speed, extrapolated from the last step's change: at the
+        // step's start speed it would lag by h/2, an error of first order in h (1 % in the first
+        // period of a motor back-driven from rest). A predictor from this step's starting torque
+        // does no better on the convergence test and costs a fifth of the throughput, as the
+        // current step then waits for it.
+        let mid = self.omega + 0.5 * self.domega;
+        let i1 = m.step_currents_with(&i0, v, m.pole_pairs * mid, h, self.decay);
+
+        let te = m.torque_nm(&((i0 + i1) * 0.5));
+        let mut omega1 = self.omega + gain * (te - resisting);
+        self.domega = omega1 - self.omega;
         // Karnopp stick band: ending the step at (or through) rest while the drive's torque
         // is below breakaway, the screw holds: friction takes up that torque exactly.
         if self.stick_nm > 0.0
@@ -350,6 +363,8 @@ impl Twin {
             && (te - load.external_nm - b * self.omega).abs() <= self.stick_nm
         {
             omega1 = 0.0;
+            // Held: the next step starts from rest, not from this step's change.
+            self.domega = 0.0;
         }
         let dtheta = 0.5 * h * (self.omega + omega1);
         self.theta += dtheta;
