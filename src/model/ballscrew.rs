@@ -151,7 +151,8 @@ pub struct LoadTorque {
     pub friction_nm: f64,
     /// External axial force reflected to the motor, N m.
     pub external_nm: f64,
-    /// d(friction + external)/d omega, N m s/rad (for the semi-implicit step).
+    /// d(friction)/d omega, N m s/rad (for the semi-implicit step; the external force's blend
+    /// through standstill is left out).
     pub slope_nm_s_per_rad: f64,
 }
 
