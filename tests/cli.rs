@@ -415,4 +415,14 @@ fn a_plot_set_that_fails_at_its_last_file_replaces_none_of_the_previous_set() {
         assert!(err.contains(last) && err.contains("a folder"), "{err}");
         assert_eq!(inodes(&out_dir), before, "{args:?}: files replaced or left behind");
     }
+    // `classify --plots` checks its files before cross-validating: nothing is computed or
+    // printed for a target it would refuse.
+    let refused = bin()
+        .args(["classify", "--forest", "--seeds", "1000", "--plots", "out"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2), "{refused:?}");
+    assert!(refused.stdout.is_empty(), "{}", String::from_utf8_lossy(&refused.stdout));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--plots: refusing to write"), "{refused:?}");
 }

@@ -140,6 +140,12 @@ pub fn report(rows: &[Row], protocol: Protocol, k: usize, a: &ClassifyArgs) -> P
 
 /// `ema-twin classify`.
 pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
+    if let Some(dir) = &a.plots {
+        let files = super::plots::classification_files(dir);
+        let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--plots", f.as_path())).collect();
+        let inputs: Vec<&Path> = a.data.iter().map(PathBuf::as_path).collect();
+        super::atomic::check_outputs(&inputs, &outputs)?;
+    }
     let rows = load(&a.data)?;
     let mut out = std::io::stdout().lock();
     if a.queries {

@@ -38,6 +38,21 @@ pub fn svg(
     Ok(())
 }
 
+/// The chart of `protocol`'s confusion matrix, in a `--plots` folder.
+fn confusion_name(protocol: Protocol) -> &'static str {
+    match protocol {
+        Protocol::Paper => "confusion_paper.svg",
+        Protocol::Improved => "confusion_improved.svg",
+    }
+}
+
+/// Every file [`classification`] writes into `dir`: so that a target it would refuse is
+/// refused before the (possibly long) cross-validation, not after it.
+pub fn classification_files(dir: &Path) -> Vec<std::path::PathBuf> {
+    let svgs = [confusion_name(Protocol::Paper), confusion_name(Protocol::Improved), "scatter.svg"];
+    svgs.iter().flat_map(|n| [dir.join(n), dir.join(n).with_extension("csv")]).collect()
+}
+
 /// Writes the confusion matrix of each protocol (`confusion_paper.svg`,
 /// `confusion_improved.svg`) and the Figure 21 scatter (`scatter.svg`), each with its CSV,
 /// into `dir`, all renamed into place together once every one is written.
@@ -45,11 +60,7 @@ pub fn classification(dir: &Path, rows: &[Row], reports: &[&ProtocolReport]) -> 
     let mut out = OutputSet::default();
     std::fs::create_dir_all(dir).map_err(|err| format!("cannot create {}: {err}", dir.display()))?;
     for r in reports {
-        let name = match r.protocol {
-            Protocol::Paper => "confusion_paper.svg",
-            Protocol::Improved => "confusion_improved.svg",
-        };
-        confusion(&mut out, &dir.join(name), r)?;
+        confusion(&mut out, &dir.join(confusion_name(r.protocol)), r)?;
     }
     scatter(&mut out, &dir.join("scatter.svg"), rows)?;
     Ok(out.commit()?)
