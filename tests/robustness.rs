@@ -437,7 +437,7 @@ fn out_of_range_values_outside_params_are_refused_by_name_and_range() {
 /// asks for and a profile speed its sampling rule allows. Before the electromechanical rule, 75
 /// of 1500 draws failed, most with a step longer than a fiftieth of that time constant; with it
 /// and a first-order step, 53 of 4996 (SEED = 3, 5, 11, 99 with N = 1500); with the second-order
-/// step, 9 of those 4996: docs/model.md, section 7.
+/// step, 10 of those 4996: docs/model.md, section 7.
 #[test]
 fn halving_the_step_converges_the_peak_current_for_nearly_every_accepted_parameter_set() {
     use rand_chacha::ChaCha8Rng;

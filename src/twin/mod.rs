@@ -355,7 +355,9 @@ impl Twin {
 
         let te = m.torque_nm(&((i0 + i1) * 0.5));
         let mut omega1 = self.omega + gain * (te - resisting);
-        self.domega = omega1 - self.omega;
+        // A stiff step's change is a jump onto the equilibrium (a seizure's damper stops the
+        // rotor within microseconds), not a trend to extrapolate into the next step's back-EMF.
+        self.domega = if x <= 2.0 { omega1 - self.omega } else { 0.0 };
         // Karnopp stick band: ending the step at (or through) rest while the drive's torque
         // is below breakaway, the screw holds: friction takes up that torque exactly.
         if self.stick_nm > 0.0
