@@ -33,18 +33,23 @@ contact = "screw"
 severity = 0.5
 "#;
 
-/// Recording-store chunks of an .rrd file; panics if the file does not decode to its end.
-fn read(path: &Path) -> Vec<Chunk> {
+/// The chunks of one store kind in an .rrd file; panics if the file does not decode to its end.
+fn chunks_of(path: &Path, kind: StoreKind) -> Vec<Chunk> {
     let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
     let mut chunks = Vec::new();
     for msg in DecoderApp::decode_eager(file).unwrap() {
         if let LogMsg::ArrowMsg(store, arrow) = msg.expect("every message decodes")
-            && store.kind() == StoreKind::Recording
+            && store.kind() == kind
         {
             chunks.push(Chunk::from_arrow_msg(&arrow).unwrap());
         }
     }
     chunks
+}
+
+/// Recording-store chunks of an .rrd file.
+fn read(path: &Path) -> Vec<Chunk> {
+    chunks_of(path, StoreKind::Recording)
 }
 
 /// (time s, row) of every non-static row of `entity`, in time order.
@@ -152,20 +157,6 @@ fn a_recorded_run_reads_back_with_its_own_values() {
     assert!(at(2.5, "jam onset ball-nut severity 0.30"), "{faults:?}");
 }
 
-/// Blueprint-store chunks of an .rrd file.
-fn blueprint_chunks(path: &Path) -> Vec<Chunk> {
-    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
-    let mut chunks = Vec::new();
-    for msg in DecoderApp::decode_eager(file).unwrap() {
-        if let LogMsg::ArrowMsg(store, arrow) = msg.unwrap()
-            && store.kind() == StoreKind::Blueprint
-        {
-            chunks.push(Chunk::from_arrow_msg(&arrow).unwrap());
-        }
-    }
-    chunks
-}
-
 #[test]
 fn the_blueprint_plots_every_recorded_field_and_nothing_else() {
     use re_sdk::external::arrow::array::{Array, AsArray};
@@ -182,7 +173,7 @@ fn the_blueprint_plots_every_recorded_field_and_nothing_else() {
     let map_id =
         re_sdk_types::blueprint::archetypes::VisualizerInstruction::descriptor_component_map().component;
     let mut selectors = Vec::new();
-    for c in blueprint_chunks(&path) {
+    for c in chunks_of(&path, StoreKind::Blueprint) {
         let Some(maps) = c.raw_component_array(map_id) else { continue };
         let maps = maps.as_struct();
         let source = maps.column_by_name("source_component").unwrap().as_string::<i32>();
