@@ -389,6 +389,8 @@ fn out_of_range_values_outside_params_are_refused_by_name_and_range() {
             "-10000 to 10000 rpm (speed)",
         ),
         ("[noise]\nspeed_rpm = 5000\n", "noise.speed_rpm", "0 to 1000 rpm rms"),
+        ("[output]\ncsv_every = 0\n", "output.csv_every", "1 to 1000000 control periods"),
+        ("[output]\ncsv_every = 2000000\n", "output.csv_every", "1 to 1000000 control periods"),
         (
             "[[faults]]\nkind = \"efficiency_drop\"\ndrop_pct = 100\nat_s = 1\n",
             "faults[0].drop_pct",

@@ -57,7 +57,7 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
         /// One CSV row every N control periods (overrides the scenario's output.csv_every).
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=crate::scenario::MAX_EVERY))]
         every: Option<u64>,
         /// Print the summary as one JSON object.
         #[arg(long)]
@@ -293,7 +293,7 @@ struct RecordArgs {
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
     connect: Option<String>,
     /// Record the signals every N control periods (default 10: 1 kHz at 10 kHz).
-    #[arg(long, value_name = "N", default_value_t = crate::recording::DEFAULT_EVERY, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "N", default_value_t = crate::recording::DEFAULT_EVERY, value_parser = clap::value_parser!(u64).range(1..=crate::scenario::MAX_EVERY))]
     record_every: u64,
 }
 

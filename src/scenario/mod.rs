@@ -348,6 +348,10 @@ struct FaultFile {
     force_n: Option<f64>,
 }
 
+/// The most control periods between two CSV or recorded rows (a row every 100 s at 10 kHz):
+/// beyond it a trace would hold next to nothing.
+pub const MAX_EVERY: u64 = 1_000_000;
+
 /// Output options of a scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -555,10 +559,13 @@ impl Scenario {
                     .map_err(|(field, m)| err(Some(format!("expect[{i}].{field}")), m))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        if raw.output.csv_every == 0 {
+        if !(1..=MAX_EVERY).contains(&raw.output.csv_every) {
             return Err(err(
                 Some("output.csv_every".into()),
-                "0 is outside 1 to 2^64-1 control periods".into(),
+                format!(
+                    "{} is outside the allowed range 1 to {MAX_EVERY} control periods",
+                    raw.output.csv_every
+                ),
             ));
         }
         let name = raw.name.unwrap_or_else(|| {
