@@ -96,3 +96,34 @@ fn the_computation_delay_applies_each_voltage_one_period_late() {
     // And the delay changes what follows (it is not a relabelled sample).
     assert!((late[20].i_dq - prompt[20].i_dq).norm() > 1e-6);
 }
+
+#[test]
+fn field_weakening_leaves_a_stalled_motor_alone_and_its_current_settles_on_the_limit() {
+    // A salient 32-pole-pair motor (Lq = 35.8 mH) with its screw seized from the start, asked
+    // for 1500 rpm: the speed loop asks for the 6.7 A limit, and the q loop, with
+    // Kp = Lq wc = 226 V/A, commands far more than the 356 V there are. A rotor that does not
+    // turn has no back-EMF to weaken: id stays 0 and the current settles on the limit. Taking
+    // the rotational voltage from the unsaturated command instead read the saturation as
+    // back-EMF and drove id* to the limit at standstill, into a limit cycle between the
+    // current and voltage limits (|i| 6.25 to 6.73 A, id to -6.7 A) whose peak no step size
+    // settled (found by the convergence property test in tests/robustness.rs).
+    let src = "[params.motor]\nresistance_ohm = 0.394\ninductance_d_h = 0.0083\ninductance_q_h = 0.0358\n\
+               pole_pairs = 32\nflux_linkage_wb = 0.455\ninertia_kg_m2 = 87.8\n\
+               [params.drive]\ncurrent_bandwidth_rad_s = 6300\ncurrent_limit_a = 6.7\ndc_link_v = 616\n\
+               sample_rate_hz = 26000\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\nstart_s = 0\n\
+               [[faults]]\nkind = \"seizure\"\nat_s = 0.0\n";
+    let sc = Scenario::parse(src, Path::new("stall.toml")).unwrap();
+    let limit = sc.config.params.drive.effective_current_limit_a();
+    let s = run(sc.config, 1.0);
+    let late: Vec<&Sample> = s.iter().filter(|x| x.t_s >= 0.5).collect();
+    assert!(late.iter().all(|x| x.speed_rad_s.abs() < 0.05), "the seizure holds the rotor");
+    let id = late.iter().map(|x| x.i_dq.x.abs()).fold(0.0, f64::max);
+    assert!(id < 1e-3, "|id| up to {id} A at standstill");
+    let (lo, hi) = late
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x.i_dq.norm()), hi.max(x.i_dq.norm())));
+    assert!(
+        hi - lo < 1e-3 * limit && (hi - limit).abs() < 0.01 * limit,
+        "|i| from {lo} to {hi} A, limit {limit} A"
+    );
+}

@@ -69,6 +69,34 @@ fn the_start_up_spike_converges_at_second_order_in_the_step() {
 }
 
 #[test]
+fn a_rotor_back_driven_from_rest_converges_in_its_first_periods() {
+    // The paper's actuator at rest with 50 or 100 kN suddenly on the nut, over its breakaway:
+    // the screw back-drives the rotor from the first microseconds, far faster than one 100 us
+    // step can follow, and the back-EMF of that jump drives the current. A step that assumed
+    // the speed at its start was 7 % off at one substep, and halving the step took it to
+    // 2 % and 0.4 %; refining only the steps whose assumed back-EMF departs from their own
+    // mean speed brings every step count within 0.05 % of 256 substeps.
+    for force in [-5e4, -1e5] {
+        let src = format!(
+            "[params.ballscrew]\nexternal_force_n = {force}\nload_mass_kg = 0\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 500\n"
+        );
+        let sc = ema_twin::scenario::Scenario::parse(&src, std::path::Path::new("x.toml")).unwrap();
+        let peak = |substeps: u32| {
+            let mut cfg = sc.config.clone();
+            cfg.params.drive.substeps = substeps;
+            let mut twin = ema_twin::twin::Twin::new(cfg);
+            (0..20).map(|_| twin.step().i_dq.norm()).fold(0.0, f64::max)
+        };
+        let reference = peak(256);
+        assert!(reference > 0.5, "{force} N back-drives the rotor: {reference} A");
+        for n in [1, 2, 4] {
+            let err = (peak(n) - reference).abs() / reference;
+            assert!(err < 5e-4, "{force} N, {n} substeps: {err:.2e}");
+        }
+    }
+}
+
+#[test]
 fn same_input_same_output() {
     let noisy = |seed| {
         run_cycle(1500.0, vec![fault(FaultKind::EfficiencyDrop { drop: 0.2 }, 5.0)], |c| {

@@ -434,14 +434,16 @@ fn out_of_range_values_outside_params_are_refused_by_name_and_range() {
 }
 
 /// Halving the integration step moves a run's peak current by under 0.1 % (of the peak, or of
-/// 1 % of the current limit where the run barely draws current) for at least 99 % of the
-/// parameter sets drawn across the validator's ranges, each given the substeps the validator
-/// asks for and a profile speed its sampling rule allows. Before the electromechanical rule, 75
-/// of 1500 draws failed, most with a step longer than a fiftieth of that time constant; with it
-/// and a first-order step, 53 of 4996 (SEED = 3, 5, 11, 99 with N = 1500); with the second-order
-/// step, 10 of those 4996: docs/model.md, section 7.
+/// 1 % of the current limit where the run barely draws current) for every parameter set drawn
+/// across the validator's ranges, each given the substeps the validator asks for and a profile
+/// speed its sampling rule allows (`SEED` and `N` draw others, `VERBOSE` prints a failing set as
+/// a scenario file). Before the electromechanical rule, 75 of 1500 draws failed; with it and a
+/// first-order step, 53 of 4996 (SEED = 3, 5, 11, 99 with N = 1500); with the second-order
+/// step, 10 of those 4996; with field weakening taken
+/// from the flux and the refinement of steps that cannot follow the speed, none of 14 994
+/// (those seeds and 1, 2, 4, 6, 7, 8, 13, 21): docs/model.md, section 7.
 #[test]
-fn halving_the_step_converges_the_peak_current_for_nearly_every_accepted_parameter_set() {
+fn halving_the_step_converges_the_peak_current_for_every_accepted_parameter_set() {
     use rand_chacha::ChaCha8Rng;
     use rand_chacha::rand_core::{Rng, SeedableRng};
     let mut rng = ChaCha8Rng::seed_from_u64(std::env::var("SEED").map_or(7, |s| s.parse().unwrap()));
@@ -489,10 +491,13 @@ fn halving_the_step_converges_the_peak_current_for_nearly_every_accepted_paramet
                 "case {case}{}: {a} -> {b} A",
                 if la || lb { " (at the current limit)" } else { "" }
             ));
+            if std::env::var_os("VERBOSE").is_some() {
+                println!("# case {case}\n{src}");
+            }
         }
     }
     println!("{checked} sets checked, {} not converged to 0.1 %: {failed:#?}", failed.len());
-    assert!(failed.len() * 100 <= checked, "{} of {checked} not converged: {failed:#?}", failed.len());
+    assert!(failed.is_empty(), "{} of {checked} not converged: {failed:#?}", failed.len());
     assert!(checked > n / 2, "{checked} of {n} drawn sets could be simulated");
 }
 

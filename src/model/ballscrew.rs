@@ -151,8 +151,8 @@ pub struct LoadTorque {
     pub friction_nm: f64,
     /// External axial force reflected to the motor, N m.
     pub external_nm: f64,
-    /// d(friction)/d omega, N m s/rad (for the semi-implicit step; the external force's blend
-    /// through standstill is left out).
+    /// d(friction + external)/d omega, N m s/rad, for the linearly implicit step: the external
+    /// force's share is its blend from 1/eta to eta through standstill, steep at low efficiency.
     pub slope_nm_s_per_rad: f64,
 }
 
@@ -306,7 +306,13 @@ impl Ballscrew {
         let force = self.load_factor * self.external_force_n;
         let motoring = 0.5 * (1.0 + dir * force.signum());
         let eff = motoring / self.efficiency + (1.0 - motoring) * self.efficiency;
-        LoadTorque { friction_nm, external_nm: force * self.lead_per_rad * eff, slope_nm_s_per_rad: slope }
+        let external_slope =
+            0.5 * force.abs() * self.lead_per_rad * ddir * (1.0 / self.efficiency - self.efficiency);
+        LoadTorque {
+            friction_nm,
+            external_nm: force * self.lead_per_rad * eff,
+            slope_nm_s_per_rad: slope + external_slope,
+        }
     }
 }
 
@@ -351,6 +357,30 @@ mod tests {
             let neg = b.torque(-w).friction_nm;
             assert!(pos > 0.0 && pos.is_finite(), "w={w}");
             assert!((pos + neg).abs() < 1e-9 * pos, "odd in speed at w={w}");
+        }
+    }
+
+    #[test]
+    fn the_slope_is_the_derivative_of_friction_and_external_torque() {
+        // With a 20 kN force on the nut at 20 % efficiency, through the blend around standstill
+        // (where the force's reflection swings from 1/eta to eta) and beyond it, by central
+        // differences.
+        let (p, mut c) = setup();
+        c.external_force_n = -2e4;
+        c.efficiency = 0.2;
+        let b = Ballscrew::new(&p.ballscrew, &p.friction, &c);
+        let total = |w: f64| {
+            let t = b.torque(w);
+            t.friction_nm + t.external_nm
+        };
+        for w in [-3.0, -0.04, -0.01, 0.0, 0.003, 0.02, 0.05, 0.5, 40.0] {
+            let d = 1e-6;
+            let numeric = (total(w + d) - total(w - d)) / (2.0 * d);
+            let slope = b.torque(w).slope_nm_s_per_rad;
+            assert!(
+                (slope - numeric).abs() < 1e-4 * numeric.abs().max(1.0),
+                "w={w}: {slope} against {numeric}"
+            );
         }
     }
 

@@ -72,15 +72,20 @@ pub struct Foc {
     field_weakening: bool,
     /// Rotational voltage (we |psi|) field weakening regulates to, V.
     fw_voltage_v: f64,
+    /// Field-weakening loop bandwidth, rad/s.
+    fw_bandwidth_rad_s: f64,
     /// d-current reference, A (<= 0; the field-weakening integrator).
     pub id_ref_a: f64,
 }
 
 /// Fraction of the current limit the measured current must reach for the limit to count.
 const LIMIT_REACHED: f64 = 0.95;
-/// Field-weakening loop bandwidth, rad/s: a decade under the current loops, a little above the
-/// speed loop, so the d-current settles before the speed loop notices the lost voltage.
-const FW_BANDWIDTH_RAD_S: f64 = 200.0;
+/// Field-weakening loop bandwidth over the current loops' (200 rad/s under the paper drive's
+/// 2000): a decade under them, so a voltage excess moves id* no faster than the d loop can
+/// follow, and above the paper's speed loop, so the d-current settles before the speed loop
+/// notices the lost voltage. A fixed 200 rad/s made a drive with slow current loops step id by
+/// tens of amperes per period.
+const FW_BANDWIDTH_RATIO: f64 = 0.1;
 /// Electrical speed below which the field-weakening gain stops growing, rad/s.
 const FW_MIN_SPEED_RAD_S: f64 = 50.0;
 
@@ -105,6 +110,7 @@ impl Foc {
             voltage_limit_v: drive.voltage_limit_v(),
             field_weakening: drive.field_weakening,
             fw_voltage_v: drive.voltage_margin * drive.voltage_limit_v(),
+            fw_bandwidth_rad_s: FW_BANDWIDTH_RATIO * wc,
             id_ref_a: 0.0,
         }
     }
@@ -152,12 +158,17 @@ impl Foc {
             self.speed.integral = speed_int;
         }
         if self.field_weakening {
-            // The flux's share of the voltage, we |psi| = |v - Rs i|: regulating it rather than
-            // |v| leaves the resistive drop and the loops' transients the rest of the limit
-            // (motulator's voltage utilisation factor k_u means the same).
-            let rotational = (v - i_dq * m.rs_ohm).norm();
-            // d|v|/d id is about we Ld at speed: this gain gives the loop FW_BANDWIDTH_RAD_S.
-            let gain = FW_BANDWIDTH_RAD_S / (omega_e.abs().max(FW_MIN_SPEED_RAD_S) * m.ld_h);
+            // The flux's share of the voltage, we |psi|, psi = (Ld id + psi_m, Lq iq): regulating
+            // it rather than |v| leaves the resistive drop and the loops' transients the rest of
+            // the limit (motulator's voltage utilisation factor k_u means the same). It equals
+            // |v - Rs i| in steady state, but it is taken from the flux rather than from the
+            // command, because a current loop saturating at standstill (a stall against the
+            // limit) would otherwise read as back-EMF and weaken a motor that is not turning,
+            // into a chattering limit cycle between the current and voltage limits.
+            let flux = Vector2::new(m.ld_h * i_dq.x + m.flux_wb, m.lq_h * i_dq.y);
+            let rotational = omega_e.abs() * flux.norm();
+            // d|v|/d id is about we Ld at speed: this gain gives the loop its bandwidth.
+            let gain = self.fw_bandwidth_rad_s / (omega_e.abs().max(FW_MIN_SPEED_RAD_S) * m.ld_h);
             let id = id_ref + gain * self.ts * (self.fw_voltage_v - rotational);
             // Never magnetising, never beyond the current limit (or the flux it takes to
             // cancel the magnet, past which weakening only costs current).

@@ -121,6 +121,8 @@ pub struct Twin {
     omega: f64,
     /// The speed's change over the last integration step, rad/s.
     domega: f64,
+    /// Whether the last integration step was stiff (landed on the load's equilibrium).
+    was_stiff: bool,
     /// Mechanical angle, rad.
     theta: f64,
     /// (sin, cos) of the electrical angle, advanced with it by small rotations and re-taken
@@ -138,7 +140,30 @@ pub struct Twin {
     stick_nm: f64,
     /// The voltage computed last period, waiting to go out (with the delay on), V.
     v_pending: Vector2<f64>,
+    /// Current error per second of step and rad/s of back-EMF speed error, A / (s rad/s):
+    /// p psi / min(Ld, Lq).
+    emf_error_a_per_rad_s: f64,
+    /// Current under which a step's error is judged against this instead, A (1 % of the
+    /// current limit).
+    refine_floor_a: f64,
 }
+
+/// The state one integration step changes.
+#[derive(Clone, Copy)]
+struct IntegrationState {
+    i: Vector2<f64>,
+    omega: f64,
+    domega: f64,
+    was_stiff: bool,
+    theta: f64,
+    rotor: (f64, f64),
+}
+
+/// Current error one step may make through its back-EMF, as a fraction of the current: a
+/// step over it is done again in halves.
+const REFINE_TOLERANCE: f64 = 1e-6;
+/// Halvings a step may be refined by (64 parts).
+const MAX_REFINEMENTS: u32 = 6;
 
 /// Speed under which the stick model counts the screw as at rest, rad/s: well under the
 /// smooth law's creep (the regularisation speed, 0.05 rad/s) and over one step's rounding.
@@ -190,12 +215,15 @@ impl Twin {
             delay: p.drive.computation_delay,
             stick_nm: stick,
             v_pending: Vector2::zeros(),
+            emf_error_a_per_rad_s: motor.pole_pairs * motor.flux_wb / motor.ld_h.min(motor.lq_h),
+            refine_floor_a: 1e-2 * p.drive.current_limit_a,
             motor,
             params: p,
             k: 0,
             i: Vector2::zeros(),
             omega: 0.0,
             domega: 0.0,
+            was_stiff: false,
             theta: 0.0,
         }
     }
@@ -308,24 +336,78 @@ impl Twin {
             voltage_saturated: cmd.voltage_saturated,
         };
 
-        let h = self.h;
+        let (h, decay) = (self.h, self.decay);
         let mut load = load0;
         for n in 0..self.substeps {
             if n > 0 {
                 load = self.screw.torque(self.omega);
             }
-            self.advance(&v, &load, h);
+            self.advance_refined(&v, &load, h, decay, 0);
         }
         self.k += 1;
         sample
     }
 
+    /// One integration step of length `h` (s), refined where it cannot follow the speed (a
+    /// step load on a rotor at rest, a breakaway): there the back-EMF it assumed departs from
+    /// the step's own mean speed, and past a tolerance the step is done again as two halves,
+    /// down to [`MAX_REFINEMENTS`] halvings. Smooth stretches of a run never refine, so the
+    /// fixed step stays the rule, and the refinement allocates nothing.
+    #[inline]
+    fn advance_refined(
+        &mut self,
+        v: &Vector2<f64>,
+        load: &crate::model::ballscrew::LoadTorque,
+        h: f64,
+        decay: f64,
+        depth: u32,
+    ) {
+        let start = self.integration_state();
+        let used = self.advance(v, load, h, decay);
+        let error_a = (used - 0.5 * (start.omega + self.omega)).abs() * self.emf_error_a_per_rad_s * h;
+        if depth < MAX_REFINEMENTS && error_a > REFINE_TOLERANCE * (self.i.norm() + self.refine_floor_a) {
+            self.restore(start);
+            // The extrapolation is per step: half a step changes the speed by half as much.
+            self.domega *= 0.5;
+            let (h2, decay2) = (0.5 * h, self.motor.decay(0.5 * h));
+            self.advance_refined(v, load, h2, decay2, depth + 1);
+            let load = self.screw.torque(self.omega);
+            self.advance_refined(v, &load, h2, decay2, depth + 1);
+            self.domega *= 2.0;
+        }
+    }
+
+    /// What one integration step changes, to undo it.
+    #[inline]
+    fn integration_state(&self) -> IntegrationState {
+        IntegrationState {
+            i: self.i,
+            omega: self.omega,
+            domega: self.domega,
+            was_stiff: self.was_stiff,
+            theta: self.theta,
+            rotor: self.rotor,
+        }
+    }
+
+    fn restore(&mut self, s: IntegrationState) {
+        (self.i, self.omega, self.domega, self.was_stiff, self.theta, self.rotor) =
+            (s.i, s.omega, s.domega, s.was_stiff, s.theta, s.rotor);
+    }
+
     /// One integration step of length `h` (s) with the voltage held (zero-order hold): the
     /// exact solution for the currents at the extrapolated mid-step speed, then a linearly
     /// implicit step for the speed (trapezoidal where that is stable without ringing, landing
-    /// on the equilibrium where friction around standstill is steeper).
+    /// on the equilibrium where friction around standstill is steeper). Returns the speed the
+    /// back-EMF was taken at, rad/s.
     #[inline]
-    fn advance(&mut self, v: &Vector2<f64>, load: &crate::model::ballscrew::LoadTorque, h: f64) {
+    fn advance(
+        &mut self,
+        v: &Vector2<f64>,
+        load: &crate::model::ballscrew::LoadTorque,
+        h: f64,
+        decay: f64,
+    ) -> f64 {
         let m = &self.motor;
         let b = self.viscous_nm_s_per_rad;
         // An end stop is a spring and damper on the nut, taken implicitly (the spring through
@@ -351,13 +433,32 @@ impl Twin {
         // does no better on the convergence test and costs a fifth of the throughput, as the
         // current step then waits for it.
         let mid = self.omega + 0.5 * self.domega;
-        let i1 = m.step_currents_with(&i0, v, m.pole_pairs * mid, h, self.decay);
-
-        let te = m.torque_nm(&((i0 + i1) * 0.5));
-        let mut omega1 = self.omega + gain * (te - resisting);
-        // A stiff step's change is a jump onto the equilibrium (a seizure's damper stops the
-        // rotor within microseconds), not a trend to extrapolate into the next step's back-EMF.
-        self.domega = if x <= 2.0 { omega1 - self.omega } else { 0.0 };
+        // The theta method weighs the step's end torque as it weighs its end speed: a stiff
+        // step lands on the equilibrium under the torque at its end, not at its middle (a lag
+        // of h/2, first order, where friction around standstill follows a rising current).
+        let lean = if x <= 2.0 { 0.0 } else { 0.5 - 1.0 / x };
+        let speed_step = |i1: &Vector2<f64>| {
+            let te = m.torque_nm(&((i0 + i1) * 0.5));
+            let te_theta = te + lean * (m.torque_nm(i1) - m.torque_nm(&i0));
+            (te, self.omega + gain * (te_theta - resisting))
+        };
+        let mut used = mid;
+        let mut i1 = m.step_currents_with(&i0, v, m.pole_pairs * mid, h, decay);
+        let (mut te, mut omega1) = speed_step(&i1);
+        if x > 2.0 && !self.was_stiff {
+            // A jump onto the equilibrium: the speed gets there within the step, relaxing with
+            // the time constant h / x, so the back-EMF over the step is that exponential's
+            // mean, not the start speed (an error of first order in h after a step load).
+            let mean = omega1 - (omega1 - self.omega) * (1.0 - (-x).exp()) / x;
+            i1 = m.step_currents_with(&i0, v, m.pole_pairs * mean, h, decay);
+            (te, omega1) = speed_step(&i1);
+            used = mean;
+        }
+        // The first stiff step's change is a jump onto the equilibrium (a seizure's damper stops
+        // the rotor within microseconds), not a trend to extrapolate into the next step's
+        // back-EMF; the following ones track the equilibrium as it moves.
+        self.domega = if x <= 2.0 || self.was_stiff { omega1 - self.omega } else { 0.0 };
+        self.was_stiff = x > 2.0;
         // Karnopp stick band: ending the step at (or through) rest while the drive's torque
         // is below breakaway, the screw holds: friction takes up that torque exactly.
         if self.stick_nm > 0.0
@@ -365,8 +466,14 @@ impl Twin {
             && (te - load.external_nm - b * self.omega).abs() <= self.stick_nm
         {
             omega1 = 0.0;
+            if self.omega == 0.0 && used != 0.0 {
+                // At rest throughout: no back-EMF (the jump a stiff step assumed never came).
+                i1 = m.step_currents_with(&i0, v, 0.0, h, decay);
+                used = 0.0;
+            }
             // Held: the next step starts from rest, not from this step's change.
             self.domega = 0.0;
+            self.was_stiff = false;
         }
         let dtheta = 0.5 * h * (self.omega + omega1);
         self.theta += dtheta;
@@ -377,5 +484,6 @@ impl Twin {
         }
         self.omega = omega1;
         self.i = i1;
+        used
     }
 }
