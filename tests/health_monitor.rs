@@ -1,6 +1,6 @@
 //! The model-based monitor against what was done to the actuator: no false alarm on the
 //! realistic healthy units, every jam onset and efficiency loss of the grid detected within
-//! 1 s and classed by Table 3, a seizure alarmed within 100 ms at any speed, and recorded
+//! 1 s and classed by Table 3, every Stribeck rise at the next start, a seizure alarmed within 100 ms at any speed, and recorded
 //! traces analysed to the same verdict as the live run.
 
 use ema_twin::analysis::alarms::{AlarmKind, AlarmMonitor};
@@ -29,6 +29,13 @@ fn healthy_units_raise_no_detector() {
         assert!(raised.is_empty(), "{}: {raised:?}", o.case);
         // Within the thresholds with a margin, so the zero is not luck.
         assert!(o.max_z < 0.8 * ema_twin::health::monitor::Z_EXCESS, "{}: z {}", o.case, o.max_z);
+        // Each unit starts twice: the second start calibrates the breakaway detector.
+        let ratio = o.breakaway_ratio.expect("two starts judged");
+        assert!(
+            (0.95..1.0 + 0.8 * ema_twin::health::monitor::BREAKAWAY_RISE).contains(&ratio),
+            "{}: breakaway ratio {ratio}",
+            o.case
+        );
         assert!(!o.end.verdict.classes.contains(HealthClass::Faulty), "{}", o.case);
     }
 }
@@ -85,6 +92,23 @@ fn the_fault_grid_is_detected_within_a_second_and_classed_by_table_3() {
                 // shown the excess at other speeds.
                 if o.end.detector(Detector::Jam) || o.first_s[Detector::Jam as usize].is_some() {
                     wrong.push(format!("{label}: gust taken for a jam"));
+                }
+            }
+            FaultKind::Stribeck { .. } => {
+                // Switched in at standstill: the next start, 1 s later, shows it once its
+                // breakaway window has passed. Friction degrading at the contacts is Degrading
+                // (Faulty where the efficiency already was), never a jam.
+                let next_start = ema_twin::model::profile::paper_cycle::START_S;
+                let brk = o.first_s[Detector::Breakaway as usize];
+                if brk.is_none_or(|t| !(next_start..next_start + 0.6).contains(&t)) {
+                    wrong.push(format!("{label}: breakaway detector at {brk:?} s"));
+                }
+                if end.contains(HealthClass::Healthy) || o.end.detector(Detector::Jam) {
+                    wrong.push(format!(
+                        "{label}: ends {} (jam {})",
+                        end.label(),
+                        o.end.detector(Detector::Jam)
+                    ));
                 }
             }
             _ => unreachable!(),

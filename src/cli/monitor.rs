@@ -68,6 +68,15 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
         "  largest |innovation|: {imax:.2} (change threshold {})",
         crate::health::monitor::Z_CHANGE
     )?;
+    let ratios: Vec<f64> = healthy.iter().filter_map(|o| o.breakaway_ratio).collect();
+    writeln!(
+        out,
+        "  breakaway ratio at the second start: {} units judged, {:.3} to {:.3} (breakaway threshold {})",
+        ratios.len(),
+        ratios.iter().copied().fold(f64::INFINITY, f64::min),
+        ratios.iter().copied().fold(0.0, f64::max),
+        1.0 + crate::health::monitor::BREAKAWAY_RISE
+    )?;
     let verdicts = |f: &dyn Fn(HealthClass) -> bool| healthy.iter().filter(|o| f_any(&o.end, f)).count();
     writeln!(
         out,
@@ -76,7 +85,14 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
         verdicts(&|c| c == HealthClass::Degrading),
         verdicts(&|c| c == HealthClass::Faulty),
     )?;
-    writeln!(out, "\nfaults switched in at {} s (detection delay from then, s):", trials::INJECT_S)?;
+    writeln!(
+        out,
+        "\nfaults switched in at {} s, a Stribeck rise at standstill at {} s before a second cycle \
+         starting {} s later (detection delay from then, s):",
+        trials::INJECT_S,
+        crate::model::profile::paper_cycle::DURATION_S,
+        crate::model::profile::paper_cycle::START_S
+    )?;
     let mut families: Vec<String> = faults.iter().map(|o| o.case.clone()).collect();
     families.dedup();
     families.sort();

@@ -5,7 +5,7 @@
 use super::dataset::{self, Measurement, Speeds, Subtype};
 use super::monitor::{DETECTORS, Detector, HealthMonitor, MonitorState};
 use crate::model::params::Params;
-use crate::model::profile::paper_cycle;
+use crate::model::profile::{SpeedProfile, paper_cycle};
 use crate::twin::faults::{Contact, Fault, FaultKind};
 use crate::twin::sensors::SensorConfig;
 use crate::twin::{Twin, TwinConfig};
@@ -33,6 +33,9 @@ pub struct Outcome {
     pub max_z: f64,
     /// Largest |innovation| of the change detector before the fault, in its spreads.
     pub max_innovation: f64,
+    /// Largest breakaway ratio judged (a start's over the first start's, load rise taken out);
+    /// None with one start.
+    pub breakaway_ratio: Option<f64>,
     /// State at the end of the plateau (the verdict before the ramp down) ...
     pub plateau: MonitorState,
     /// ... and at the end of the cycle, after the ramp down showed other speeds.
@@ -46,8 +49,20 @@ impl Outcome {
     }
 }
 
+/// The paper's cycle of `cfg` (lasting `duration_s`, s) run twice back to back, so that a
+/// unit starts twice; returns the new duration, s.
+pub fn twice(cfg: &mut TwinConfig, duration_s: f64) -> f64 {
+    let first = cfg.profile.points().to_vec();
+    let end_s = first.last().map_or(0.0, |p| p.0);
+    let mut points = first.clone();
+    points.extend(first.iter().map(|&(t, w)| (t + duration_s, w)).filter(|&(t, _)| t > end_s));
+    cfg.profile = SpeedProfile::new(points).expect("a cycle repeated after its end is a valid profile");
+    2.0 * duration_s
+}
+
 /// Runs `cfg` for `duration_s` with a monitor built on `nominal`; detector rises before
-/// `fault_s` (s) count as false alarms, times are reported from `fault_s`.
+/// `fault_s` (s) count as false alarms, times are reported from `fault_s`; the plateau verdict
+/// is the last cycle's (`duration_s` holds whole cycles of the paper's).
 pub fn run(case: String, cfg: TwinConfig, nominal: &Params, duration_s: f64, fault_s: f64) -> Outcome {
     let rpm = (cfg.profile.points().iter().map(|p| p.1.abs()).fold(0.0, f64::max) * 30.0
         / std::f64::consts::PI)
@@ -61,8 +76,9 @@ pub fn run(case: String, cfg: TwinConfig, nominal: &Params, duration_s: f64, fau
     let mut was = [false; DETECTORS];
     let mut plateau = MonitorState::default();
     let (mut max_z, mut max_innovation) = (0.0f64, 0.0f64);
+    let mut breakaway_ratio: Option<f64> = None;
     let steps = (duration_s / ts).round() as u64;
-    let plateau_end_s = paper_cycle::DECEL_START_S;
+    let plateau_end_s = duration_s - paper_cycle::DURATION_S + paper_cycle::DECEL_START_S;
     for _ in 0..steps {
         let s = twin.step();
         m.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
@@ -85,13 +101,29 @@ pub fn run(case: String, cfg: TwinConfig, nominal: &Params, duration_s: f64, fau
         if s.t_s < plateau_end_s {
             plateau = *st;
         }
+        if let Some(r) = st.breakaway_ratio {
+            breakaway_ratio = Some(breakaway_ratio.map_or(r, |b: f64| b.max(r)));
+        }
     }
-    Outcome { case, rpm, efficiency_pct, first_s, early, max_z, max_innovation, plateau, end: *m.state() }
+    let end = *m.state();
+    Outcome {
+        case,
+        rpm,
+        efficiency_pct,
+        first_s,
+        early,
+        max_z,
+        max_innovation,
+        breakaway_ratio,
+        plateau,
+        end,
+    }
 }
 
 /// The healthy runs of the realistic dataset (`runs` runs seeded `seed`, envelope speeds):
-/// each against its own nominal model, without the unit's friction spread; `progress` is
-/// called once per finished run (from any thread).
+/// each against its own nominal model, without the unit's friction spread, over two cycles
+/// so that the second start calibrates the `breakaway` detector; `progress` is called once per
+/// finished run (from any thread).
 pub fn healthy(runs: usize, seed: u64, progress: impl Fn() + Sync) -> Vec<Outcome> {
     let conds: Vec<_> = dataset::conditions(runs, seed, Speeds::Envelope, Measurement::Realistic)
         .into_iter()
@@ -100,7 +132,8 @@ pub fn healthy(runs: usize, seed: u64, progress: impl Fn() + Sync) -> Vec<Outcom
     conds
         .par_iter()
         .map(|c| {
-            let (cfg, nominal, duration, _) = dataset::setup(c);
+            let (mut cfg, nominal, duration, _) = dataset::setup(c);
+            let duration = twice(&mut cfg, duration);
             let case = format!("healthy run {} (x{} load)", c.run, c.load_factor);
             let o = run(case, cfg, &nominal, duration, f64::INFINITY);
             progress();
@@ -108,6 +141,10 @@ pub fn healthy(runs: usize, seed: u64, progress: impl Fn() + Sync) -> Vec<Outcom
         })
         .collect()
 }
+
+/// The Stribeck rise of the grid, switched in at standstill between two cycles: the paper's
+/// x1.5 (Figure 14).
+pub const STRIBECK_FACTOR: f64 = 1.5;
 
 /// A fault case of the grid.
 #[derive(Debug, Clone, Copy)]
@@ -121,7 +158,8 @@ pub struct Case {
 }
 
 /// The detection grid: jam onsets (severity 0.3 and 1 at each contact), efficiency losses of
-/// 10 points and a gust, at 250-3000 rpm and 15-80 %.
+/// 10 points and a gust switched in mid-plateau, and a Stribeck rise switched in at standstill
+/// before a second cycle, at 250-3000 rpm and 15-80 %.
 pub fn grid() -> Vec<Case> {
     let mut v = Vec::new();
     for rpm in [250.0, 500.0, 1500.0, 3000.0] {
@@ -136,22 +174,32 @@ pub fn grid() -> Vec<Case> {
                 kinds.push(FaultKind::EfficiencyDrop { drop: 0.1 });
             }
             kinds.push(FaultKind::LoadFactor { factor: 1.2 });
+            kinds.push(FaultKind::Stribeck { factor: STRIBECK_FACTOR });
             v.extend(kinds.into_iter().map(|kind| Case { rpm, efficiency_pct: eff, kind }));
         }
     }
     v
 }
 
-/// Runs case `c` on the paper's cycle with realistic sensors (seed `seed`), current limit off.
+/// Runs case `c` on the paper's cycle with realistic sensors (seed `seed`), current limit off;
+/// a Stribeck rise, which only a start shows, over two cycles with the rise switched in at the
+/// end of the first (the second start comes [`paper_cycle::START_S`] later).
 pub fn fault(c: &Case, seed: u64) -> Outcome {
-    let (mut cfg, duration, _) = crate::analysis::reproduce::paper_cycle(c.rpm);
+    let (mut cfg, mut duration, _) = crate::analysis::reproduce::paper_cycle(c.rpm);
     cfg.params.drive.current_limit_enabled = false;
     cfg.params.ballscrew.efficiency = c.efficiency_pct / 100.0;
     cfg.sensors = SensorConfig::realistic(cfg.params.drive.sample_time_s());
     cfg.seed = seed;
     let nominal = cfg.params.clone();
-    cfg.faults.push(Fault { kind: c.kind, at_s: INJECT_S, ramp_s: 0.0, until_s: None });
-    run(describe(&c.kind), cfg, &nominal, duration, INJECT_S)
+    let at_s = if matches!(c.kind, FaultKind::Stribeck { .. }) {
+        let first = duration;
+        duration = twice(&mut cfg, duration);
+        first
+    } else {
+        INJECT_S
+    };
+    cfg.faults.push(Fault { kind: c.kind, at_s, ramp_s: 0.0, until_s: None });
+    run(describe(&c.kind), cfg, &nominal, duration, at_s)
 }
 
 /// A fault in a few words.
