@@ -181,7 +181,8 @@ pub enum Reason {
     /// Nothing judged yet (standstill, or no full window since the start).
     #[default]
     NoData,
-    /// The load is what the nominal model expects.
+    /// The load is what the nominal model expects, which an angle offset of a few degrees
+    /// (Degrading by Table 3) also gives: the paper's finding, said with the verdict.
     Nominal,
     /// The load changed but stays in the healthy band: an angle offset or a small loss, which
     /// current cannot tell from health (the paper's finding).
@@ -206,7 +207,7 @@ impl Reason {
     pub fn short(self) -> &'static str {
         match self {
             Reason::NoData => "not judged yet",
-            Reason::Nominal => "as the nominal model",
+            Reason::Nominal => "nominal; angles not seen",
             Reason::SmallChange => "small change (angle?)",
             Reason::Proportional => "load scaled: eff. or gust",
             Reason::Jam => "jam shape identified",
@@ -221,7 +222,10 @@ impl Reason {
     pub fn text(self) -> &'static str {
         match self {
             Reason::NoData => "not judged yet",
-            Reason::Nominal => "load as the nominal model",
+            Reason::Nominal => {
+                "load as the nominal model; a contact-angle offset of a few degrees (Degrading by \
+                 Table 3) draws the same current"
+            }
             Reason::SmallChange => "small change: angle offset or slight loss, not separable by current",
             Reason::Proportional => "load scaled: efficiency loss or gust, not separable by current",
             Reason::Jam => "friction lifted towards breakaway: jam onset",
