@@ -77,6 +77,7 @@ fn fault_keys_lead_to_the_table_3_verdicts() {
         ("g", "gust x1.2", &[Healthy, Degrading]),
         ("a", "axial gust 3 kN for 2 s", &[Healthy, Degrading]),
         ("f", "Stribeck x1.5", &[Healthy, Degrading]),
+        ("F", "Coulomb x1.5", &[Faulty]),
         ("ge", "gust and efficiency 75 %", &[Healthy, Degrading]),
         ("eej", "efficiency 70 % and a nut jam", &[Faulty]),
         ("gk", "gust and a screw jam", &[Faulty]),
@@ -103,9 +104,10 @@ fn fault_keys_lead_to_the_table_3_verdicts() {
             (false, None) => {}
             (_, t) => wrong.push(format!("{k:?} ({what}): jam alarm after {t:?} s")),
         }
-        // Faults the issue names (jams, efficiency losses of 10 points or more) are detected
-        // within 1 s; a healthy session raises nothing.
-        let must_detect = !k.contains('C') && (k.contains(['j', 'k', 'b']) || k.matches('e').count() >= 2);
+        // Faults the issue names (jams, efficiency losses of 10 points or more, a Coulomb rise
+        // of 50 %) are detected within 1 s; a healthy session raises nothing.
+        let must_detect =
+            !k.contains('C') && (k.contains(['j', 'k', 'b', 'F']) || k.matches('e').count() >= 2);
         match (must_detect, s.first_detection_s) {
             (true, Some(t)) if t <= 1.0 => {}
             (true, t) => wrong.push(format!("{k:?} ({what}): detected after {t:?} s")),

@@ -94,6 +94,17 @@ fn the_fault_grid_is_detected_within_a_second_and_classed_by_table_3() {
                     wrong.push(format!("{label}: gust taken for a jam"));
                 }
             }
+            FaultKind::Coulomb { .. } => {
+                // Fc x1.5 lifts friction by half its breakaway force at every speed, as a jam
+                // onset does (friction towards breakaway), more than the healthy load: seen
+                // at once, and Faulty by the time the ramp down has shown it at other speeds.
+                if o.delay_s().is_none_or(|d| d > 1.0) {
+                    wrong.push(format!("{label}: detected after {:?} s", o.delay_s()));
+                }
+                if end.single() != Some(HealthClass::Faulty) {
+                    wrong.push(format!("{label}: ends {}", end.label()));
+                }
+            }
             FaultKind::Stribeck { .. } => {
                 // Switched in at standstill: the next start, 1 s later, shows it once its
                 // breakaway window has passed. Friction degrading at the contacts is Degrading

@@ -254,7 +254,7 @@ fn fault(kind: usize, u: f64, at_s: f64) -> toml::Table {
         f.insert(k.to_string(), v);
     };
     put("at_s", toml::Value::Float(at_s));
-    match kind % 6 {
+    match kind % 7 {
         0 => {
             put("kind", "contact_angle".into());
             put("contact", ["nut", "screw", "both"][(u * 3.0) as usize % 3].into());
@@ -276,9 +276,13 @@ fn fault(kind: usize, u: f64, at_s: f64) -> toml::Table {
             put("kind", "axial_force".into());
             put("force_n", toml::Value::Float(-1e6 + 2e6 * u));
         }
-        _ => {
+        5 => {
             put("kind", "stribeck".into());
             put("factor", toml::Value::Float(100.0 * u));
+        }
+        _ => {
+            put("kind", "coulomb".into());
+            put("factor", toml::Value::Float(1.0 + 99.0 * u));
         }
     }
     f
@@ -294,7 +298,7 @@ proptest! {
     fn random_valid_parameters_never_give_nan_or_infinity(
         u in prop::collection::vec(0.0..1.0f64, 48),
         profile in (0.0..1.0f64, 0.0..1.0f64, 0.0..1.0f64),
-        fault_kind in 0usize..6,
+        fault_kind in 0usize..7,
         fault_u in 0.0..1.0f64,
         noise in 0.0..1.0f64,
     ) {

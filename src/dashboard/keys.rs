@@ -30,7 +30,7 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
             ("", "at full jam: seizure"),
             ("g", "gust: load factor x1.2"),
             ("a", "axial gust 3 kN, 2 s"),
-            ("f", "Stribeck friction x1.5"),
+            ("f / F", "Stribeck / Coulomb x1.5"),
             ("c / C", "clear last kind / all"),
         ],
     ),
@@ -70,6 +70,8 @@ pub mod faults {
     pub const AXIAL_GUST: (f64, f64, f64) = (3000.0, 0.2, 2.0);
     /// Raised Stribeck friction factor.
     pub const STRIBECK_FACTOR: f64 = 1.5;
+    /// Raised Coulomb friction factor.
+    pub const COULOMB_FACTOR: f64 = 1.5;
 
     /// Contact-angle shift of `sign` x one step at `contact`.
     pub fn angle(contact: Contact, sign: f64) -> Action {
@@ -95,6 +97,10 @@ pub mod faults {
     /// Raised Stribeck friction.
     pub fn stribeck() -> Action {
         Action::step(FaultKind::Stribeck { factor: STRIBECK_FACTOR })
+    }
+    /// Raised Coulomb friction (equation 1's Fc, at every speed).
+    pub fn coulomb() -> Action {
+        Action::step(FaultKind::Coulomb { factor: COULOMB_FACTOR })
     }
 }
 
@@ -141,6 +147,7 @@ pub fn command(key: KeyEvent, help_open: bool) -> Option<Command> {
         KeyCode::Char('g') => act(faults::gust()),
         KeyCode::Char('a') => act(faults::axial_gust()),
         KeyCode::Char('f') => act(faults::stribeck()),
+        KeyCode::Char('F') => act(faults::coulomb()),
         KeyCode::Char('c') => Some(Command::ClearLast),
         KeyCode::Char('C') => act(Action::Clear(None)),
         KeyCode::Char('x') => Some(Command::Acknowledge),

@@ -146,6 +146,9 @@ pub fn healthy(runs: usize, seed: u64, progress: impl Fn() + Sync) -> Vec<Outcom
 /// x1.5 (Figure 14).
 pub const STRIBECK_FACTOR: f64 = 1.5;
 
+/// The Coulomb rise of the grid, switched in mid-plateau: Fc x1.5 at both contacts.
+pub const COULOMB_FACTOR: f64 = 1.5;
+
 /// A fault case of the grid.
 #[derive(Debug, Clone, Copy)]
 pub struct Case {
@@ -158,7 +161,7 @@ pub struct Case {
 }
 
 /// The detection grid: jam onsets (severity 0.3 and 1 at each contact), efficiency losses of
-/// 10 points and a gust switched in mid-plateau, and a Stribeck rise switched in at standstill
+/// 10 points, a gust and a Coulomb rise switched in mid-plateau, and a Stribeck rise switched in at standstill
 /// before a second cycle, at 250-3000 rpm and 15-80 %.
 pub fn grid() -> Vec<Case> {
     let mut v = Vec::new();
@@ -175,6 +178,7 @@ pub fn grid() -> Vec<Case> {
             }
             kinds.push(FaultKind::LoadFactor { factor: 1.2 });
             kinds.push(FaultKind::Stribeck { factor: STRIBECK_FACTOR });
+            kinds.push(FaultKind::Coulomb { factor: COULOMB_FACTOR });
             v.extend(kinds.into_iter().map(|kind| Case { rpm, efficiency_pct: eff, kind }));
         }
     }
@@ -209,6 +213,7 @@ pub fn describe(k: &FaultKind) -> String {
         FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", 100.0 * drop),
         FaultKind::LoadFactor { factor } => format!("gust x{factor}"),
         FaultKind::Stribeck { factor } => format!("stribeck x{factor}"),
+        FaultKind::Coulomb { factor } => format!("coulomb x{factor}"),
         FaultKind::ContactAngle { contact, shift_rad } => {
             format!("angle {contact:?} {:+.0} deg", shift_rad.to_degrees()).to_lowercase()
         }

@@ -24,6 +24,9 @@ pub struct Condition {
     pub external_force_n: f64,
     /// Multiplier on both contacts' Stribeck fall Fs, dimensionless.
     pub stribeck_factor: f64,
+    /// Multiplier on both contacts' Coulomb coefficient Fc (friction at zero speed),
+    /// dimensionless.
+    pub coulomb_factor: f64,
     /// Seizure: 0 free, 1 locked (a damping of [`SEIZED_DAMPING_NM_S_PER_RAD`] at the motor).
     pub seized: f64,
 }
@@ -46,6 +49,7 @@ impl Condition {
             load_factor: p.load_factor,
             external_force_n: p.external_force_n,
             stribeck_factor: 1.0,
+            coulomb_factor: 1.0,
             seized: 0.0,
         }
     }
@@ -57,6 +61,7 @@ impl Condition {
         self.jam_screw = self.jam_screw.clamp(0.0, 1.0);
         self.load_factor = self.load_factor.max(0.0);
         self.stribeck_factor = self.stribeck_factor.max(0.0);
+        self.coulomb_factor = self.coulomb_factor.max(0.0);
         self.seized = self.seized.clamp(0.0, 1.0);
         let lim = 89f64.to_radians();
         self.contact_angle_nut_rad = self.contact_angle_nut_rad.clamp(1f64.to_radians(), lim);
@@ -203,13 +208,13 @@ impl Ballscrew {
         let (k_nut, k_screw) = sliding_speed_per_motor_speed(p, c);
         Self {
             nut: ContactLoad {
-                law: Stribeck::new(&f.nut, c.stribeck_factor),
+                law: Stribeck::new(&f.nut, c.stribeck_factor, c.coulomb_factor),
                 speed_per_omega: k_nut,
                 gain: conformity_factor(&f.nut, c.contact_angle_nut_rad),
                 jam: c.jam_nut,
             },
             screw: ContactLoad {
-                law: Stribeck::new(&f.screw, c.stribeck_factor),
+                law: Stribeck::new(&f.screw, c.stribeck_factor, c.coulomb_factor),
                 speed_per_omega: k_screw,
                 gain: conformity_factor(&f.screw, c.contact_angle_screw_rad),
                 jam: c.jam_screw,
@@ -443,7 +448,7 @@ mod tests {
         let free = Ballscrew::new(&p.ballscrew, &p.friction, &c);
         // At 300 rad/s the jammed screw contact contributes its breakaway force times g.
         let (_, ks) = sliding_speed_per_motor_speed(&p.ballscrew, &c);
-        let screw_free = g * Stribeck::new(&p.friction.screw, 1.0).force_and_slope(ks * 300.0).0;
+        let screw_free = g * Stribeck::new(&p.friction.screw, 1.0, 1.0).force_and_slope(ks * 300.0).0;
         let diff = j.end_friction_n(300.0) - free.end_friction_n(300.0);
         assert!((diff - (g * p.friction.screw.breakaway_n - screw_free)).abs() < 1e-6);
     }

@@ -20,12 +20,14 @@ pub struct Stribeck {
 }
 
 impl Stribeck {
-    /// The law of contact `c` with its Stribeck fall scaled by `factor`. The Coulomb level
-    /// Fc - Fs stays put, so a raised Stribeck coefficient raises the breakaway spike.
-    pub fn new(c: &ContactFriction, factor: f64) -> Self {
+    /// The law of contact `c` with its Stribeck fall Fs scaled by `stribeck` and its Coulomb
+    /// coefficient Fc (equation 1's friction at zero speed) by `coulomb`. A raised Stribeck
+    /// coefficient keeps the Coulomb level Fc - Fs, so it raises the breakaway spike alone; a
+    /// raised Coulomb coefficient keeps Fs, so it raises the friction at every speed.
+    pub fn new(c: &ContactFriction, stribeck: f64, coulomb: f64) -> Self {
         Self {
-            breakaway_n: c.breakaway_n + (factor - 1.0) * c.stribeck_n,
-            stribeck_n: factor * c.stribeck_n,
+            breakaway_n: coulomb * c.breakaway_n + (stribeck - 1.0) * c.stribeck_n,
+            stribeck_n: stribeck * c.stribeck_n,
             viscous_n_s_per_m: c.viscous_n_s_per_m,
             stribeck_velocity_m_s: c.stribeck_velocity_m_s,
         }
@@ -89,10 +91,33 @@ mod tests {
             design_angle_rad: 0.6,
             conformity_per_rad: 0.0,
         };
-        let base = Stribeck::new(&c, 1.0);
-        let raised = Stribeck::new(&c, 2.0);
+        let base = Stribeck::new(&c, 1.0, 1.0);
+        let raised = Stribeck::new(&c, 2.0, 1.0);
         assert_eq!(raised.force_and_slope(0.0).0, 160.0);
         assert!((raised.force_and_slope(1.0).0 - base.force_and_slope(1.0).0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn coulomb_factor_raises_friction_at_every_speed() {
+        // Fc = Fs = 100 N (the calibration's kind: no Coulomb level of its own): Fc x1.5 with
+        // Fs kept gives a breakaway of 150 N and a Coulomb level of 50 N, so the friction is
+        // 50 N higher at any speed, by hand.
+        let c = ContactFriction {
+            breakaway_n: 100.0,
+            stribeck_n: 100.0,
+            viscous_n_s_per_m: 10.0,
+            stribeck_velocity_m_s: 0.01,
+            design_angle_rad: 0.6,
+            conformity_per_rad: 0.0,
+        };
+        let base = Stribeck::new(&c, 1.0, 1.0);
+        let raised = Stribeck::new(&c, 1.0, 1.5);
+        for v in [0.0, 0.005, 0.01, 0.1, 2.0] {
+            let (a, sa) = base.force_and_slope(v);
+            let (b, sb) = raised.force_and_slope(v);
+            assert!((b - a - 50.0).abs() < 1e-9 && sa == sb, "v={v}: {a} -> {b}");
+        }
+        assert!((raised.force_and_slope(2.0).0 - (50.0 + 10.0 * 2.0)).abs() < 1e-9);
     }
 
     #[test]

@@ -243,6 +243,7 @@ enum ActionName {
     Gust,
     AxialForce,
     Stribeck,
+    Coulomb,
     Seizure,
     Clear,
     ClearAll,
@@ -287,6 +288,7 @@ enum FaultName {
     Gust,
     AxialForce,
     Stribeck,
+    Coulomb,
     Seizure,
 }
 
@@ -300,6 +302,7 @@ impl FaultName {
             FaultName::Gust => "gust",
             FaultName::AxialForce => "axial_force",
             FaultName::Stribeck => "stribeck",
+            FaultName::Coulomb => "coulomb",
             FaultName::Seizure => "seizure",
         }
     }
@@ -310,7 +313,7 @@ impl FaultName {
             FaultName::ContactAngle => &["contact", "shift_deg"],
             FaultName::EfficiencyDrop => &["drop_pct"],
             FaultName::Jam => &["contact", "severity"],
-            FaultName::Gust | FaultName::Stribeck => &["factor"],
+            FaultName::Gust | FaultName::Stribeck | FaultName::Coulomb => &["factor"],
             FaultName::AxialForce => &["force_n"],
             FaultName::Seizure => &[],
         }
@@ -944,6 +947,12 @@ fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, FieldError> {
             range("factor", k, 0.0, 100.0, "(multiplier on Fs)")?;
             FaultKind::Stribeck { factor: k }
         }
+        FaultName::Coulomb => {
+            let k = need("factor", f.factor)?;
+            // A rise: below 1 the Coulomb level Fc - Fs of the calibration (0) would go negative.
+            range("factor", k, 1.0, 100.0, "(multiplier on Fc, the friction at zero speed)")?;
+            FaultKind::Coulomb { factor: k }
+        }
         FaultName::Seizure => FaultKind::Seizure,
     };
     Ok(Fault { kind, at_s: f.at_s, ramp_s: f.ramp_s, until_s: f.until_s })
@@ -964,6 +973,7 @@ fn build_action(a: &ActionFile, duration_s: f64) -> Result<TimedAction, FieldErr
                 FaultName::Gust => FaultClass::LoadFactor,
                 FaultName::AxialForce => FaultClass::AxialForce,
                 FaultName::Stribeck => FaultClass::Stribeck,
+                FaultName::Coulomb => FaultClass::Coulomb,
             };
             return Ok(TimedAction { at_s: a.at_s, action: Action::Clear(Some(class)) });
         }
@@ -974,6 +984,7 @@ fn build_action(a: &ActionFile, duration_s: f64) -> Result<TimedAction, FieldErr
         ActionName::Gust => FaultName::Gust,
         ActionName::AxialForce => FaultName::AxialForce,
         ActionName::Stribeck => FaultName::Stribeck,
+        ActionName::Coulomb => FaultName::Coulomb,
         ActionName::Seizure => FaultName::Seizure,
     };
     if let Some(d) = a.duration_s {

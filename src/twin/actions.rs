@@ -18,6 +18,8 @@ pub enum FaultClass {
     AxialForce,
     /// Raised Stribeck friction.
     Stribeck,
+    /// Raised Coulomb friction.
+    Coulomb,
 }
 
 impl FaultClass {
@@ -30,6 +32,7 @@ impl FaultClass {
             FaultKind::LoadFactor { .. } => FaultClass::LoadFactor,
             FaultKind::AxialForce { .. } => FaultClass::AxialForce,
             FaultKind::Stribeck { .. } => FaultClass::Stribeck,
+            FaultKind::Coulomb { .. } => FaultClass::Coulomb,
         }
     }
 }
@@ -44,6 +47,7 @@ impl FaultClass {
             FaultClass::LoadFactor => "gust (load factor)",
             FaultClass::AxialForce => "axial-force",
             FaultClass::Stribeck => "Stribeck",
+            FaultClass::Coulomb => "Coulomb",
         }
     }
 }

@@ -63,6 +63,13 @@ pub enum FaultKind {
         /// Factor, dimensionless.
         factor: f64,
     },
+    /// The Coulomb coefficient Fc of equation (1), the friction at zero sliding speed, of both
+    /// contacts multiplied by `factor` with the Stribeck fall Fs kept: the friction rises by
+    /// (factor - 1) Fc at every sliding speed.
+    Coulomb {
+        /// Factor, dimensionless.
+        factor: f64,
+    },
     /// The screw locked mechanically (balls wedged, a broken return): it holds far more torque
     /// than the motor makes, beyond the paper's onset of jamming.
     Seizure,
@@ -82,6 +89,7 @@ impl FaultKind {
             FaultKind::LoadFactor { factor } => format!("gust: load factor x{factor}"),
             FaultKind::AxialForce { force_n } => format!("axial-force gust {force_n:.0} N"),
             FaultKind::Stribeck { factor } => format!("Stribeck friction x{factor}"),
+            FaultKind::Coulomb { factor } => format!("Coulomb friction x{factor}"),
             FaultKind::Seizure => "seizure: screw locked".to_string(),
         }
     }
@@ -102,6 +110,7 @@ impl FaultKind {
             FaultKind::LoadFactor { factor } => format!("gust x{factor}"),
             FaultKind::AxialForce { force_n } => format!("axial {force_n:.0} N"),
             FaultKind::Stribeck { factor } => format!("Stribeck x{factor}"),
+            FaultKind::Coulomb { factor } => format!("Coulomb x{factor}"),
             FaultKind::Seizure => "seizure".to_string(),
         }
     }
@@ -171,6 +180,7 @@ impl Fault {
             FaultKind::LoadFactor { factor } => c.load_factor *= 1.0 + w * (factor - 1.0),
             FaultKind::AxialForce { force_n } => c.external_force_n += w * force_n,
             FaultKind::Stribeck { factor } => c.stribeck_factor *= 1.0 + w * (factor - 1.0),
+            FaultKind::Coulomb { factor } => c.coulomb_factor *= 1.0 + w * (factor - 1.0),
             FaultKind::Seizure => c.seized += w,
         }
     }
