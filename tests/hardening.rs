@@ -185,6 +185,30 @@ fn scenario_mistakes_get_exact_printable_messages() {
     );
     let e = msg("name = \"x\"\n\n[profile]\nkind = \"points\"\npoints = [[0, 0], [1, \"a\"]]\n");
     assert!(e.starts_with("m.toml:5: field `profile.points"), "{e}");
+    // So does one in a fault, an expectation or a plain table, and at the top level.
+    let t = "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 100\n";
+    assert_eq!(
+        msg(&format!(
+            "{t}[[faults]]\nkind = \"jam\"\nseverity = 1\nat_s = 1\n[[faults]]\nkind = \"coulomb\"\nfactor = \"x\"\n"
+        )),
+        "m.toml:10: field `faults[1].factor`: invalid type: string \"x\", expected a number"
+    );
+    assert_eq!(
+        msg(&format!("{t}[[faults]]\nkind = \"jam\"\nseverity = 1\n")),
+        "m.toml:4: field `faults[0]`: missing field `at_s`"
+    );
+    assert_eq!(
+        msg(&format!("{t}[[expect]]\nsignal = \"iq_a\"\nmax = true\n")),
+        "m.toml:6: field `expect[0].max`: invalid type: boolean `true`, expected a number"
+    );
+    assert_eq!(
+        msg(&format!("seed = -1\n{t}")),
+        "m.toml:1: field `seed`: invalid value: integer `-1`, expected a whole number"
+    );
+    assert_eq!(
+        msg(&format!("{t}[sensors]\nmodel = 3\n")),
+        "m.toml:5: field `sensors.model`: invalid type: integer `3`, expected a string"
+    );
     let e = msg(
         "[profile]\nkind = \"position_sine\"\noffset_mm = 100\namplitude_mm = 10\nfrequency_hz = 1\ncycles = 2\nstroke = 3\n",
     );

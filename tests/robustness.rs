@@ -444,8 +444,8 @@ fn out_of_range_values_outside_params_are_refused_by_name_and_range() {
 /// a scenario file). Before the electromechanical rule, 75 of 1500 draws failed; with it and a
 /// first-order step, 53 of 4996 (SEED = 3, 5, 11, 99 with N = 1500); with the second-order
 /// step, 10 of those 4996; with field weakening taken
-/// from the flux and the refinement of steps that cannot follow the speed, none of 14 994
-/// (those seeds and 1, 2, 4, 6, 7, 8, 13, 21): docs/model.md, section 7.
+/// from the flux and the refinement of steps that cannot follow the speed, none of 22 475
+/// (those seeds and 1, 2, 4, 6, 7, 8, 13, 21, 100-105): docs/model.md, section 7.
 #[test]
 fn halving_the_step_converges_the_peak_current_for_every_accepted_parameter_set() {
     use rand_chacha::ChaCha8Rng;

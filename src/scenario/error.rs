@@ -100,9 +100,64 @@ pub fn line_of(src: &str, path: &str) -> Option<usize> {
     Some(src[..start.min(src.len())].matches('\n').count() + 1)
 }
 
+/// The dotted field (`faults[1].factor`) whose `key = value` line holds byte `offset` of TOML
+/// `src`, from the key on that line and the table header above it, or the table (`faults[1]`)
+/// whose header line holds it; `None` for any other line. For parser errors that point at a
+/// value or a table without naming it.
+pub fn field_at(src: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(src.len());
+    let start = src[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = src[start..].lines().next().unwrap_or("");
+    let above = &src[..start];
+    let count = |name: &str| above.lines().filter(|l| header(l) == Some((name, true))).count();
+    if let Some((name, array)) = header(line) {
+        return Some(if array { format!("{name}[{}]", count(name)) } else { name.to_string() });
+    }
+    let (key, _) = line.split_once('=')?;
+    let key = key.trim().trim_matches(['"', '\'']);
+    if key.is_empty() || key.starts_with('[') || key.contains(['{', '#']) {
+        return None;
+    }
+    let Some((name, array)) = above.lines().rev().find_map(header) else { return Some(key.to_string()) };
+    if !array {
+        return Some(format!("{name}.{key}"));
+    }
+    Some(format!("{name}[{}].{key}", count(name).checked_sub(1)?))
+}
+
+/// The table a header line opens (`[a.b]`, or `[[faults]]` with `true`), if it is one: not a
+/// line of a multi-line array such as `[1.0, 0.0],`.
+fn header(line: &str) -> Option<(&str, bool)> {
+    let line = line.split('#').next().unwrap_or("").trim();
+    let (name, array) = match line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
+        Some(n) => (n, true),
+        None => (line.strip_prefix('[')?.strip_suffix(']')?, false),
+    };
+    let name = name.trim();
+    let key_like = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '"' | ' ');
+    (!name.is_empty() && name.chars().all(key_like) && name.chars().any(|c| c.is_ascii_alphabetic()))
+        .then_some((name, array))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn names_the_field_on_a_line() {
+        let src = "seed = 1\n[profile]\nkind = \"points\"\npoints = [\n  [0.0, 0.0],\n  [1.0, 5.0]\n]\nduration_s = \"x\"\n\
+                   [[faults]]\nkind = \"jam\"\n[[faults]] # second\nfactor = \"x\"\n";
+        let at = |needle: &str| src.find(needle).unwrap();
+        assert_eq!(field_at(src, at("1")).as_deref(), Some("seed"));
+        assert_eq!(field_at(src, at("\"points")).as_deref(), Some("profile.kind"));
+        // Past a multi-line array, still the table's field.
+        assert_eq!(field_at(src, at("\"x")).as_deref(), Some("profile.duration_s"));
+        assert_eq!(field_at(src, at("\"jam")).as_deref(), Some("faults[0].kind"));
+        assert_eq!(field_at(src, src.rfind("\"x").unwrap()).as_deref(), Some("faults[1].factor"));
+        assert_eq!(field_at(src, at("[[faults]] #")).as_deref(), Some("faults[1]"));
+        assert_eq!(field_at(src, at("[profile]")).as_deref(), Some("profile"));
+        assert_eq!(field_at(src, at("  [1.0")), None);
+    }
 
     #[test]
     fn finds_lines_of_nested_and_array_fields() {

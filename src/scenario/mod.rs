@@ -487,7 +487,11 @@ impl Scenario {
                     message = format!("duplicate key `{key}`: each key once per table");
                 }
             }
-            ScenarioError { file: file.to_path_buf(), field: None, line, message }
+            // A value of the wrong type, or a table missing a field, is pointed at but not
+            // named: name it from its line.
+            let named = message.starts_with("invalid") || message.starts_with("missing field");
+            let field = if named { at.and_then(|a| error::field_at(src, a)) } else { None };
+            ScenarioError { file: file.to_path_buf(), field, line, message }
         })?;
         let params = Params::with_overrides(&raw.params).map_err(|e| {
             let msg = e.to_string();
