@@ -444,36 +444,34 @@ impl Twin {
         };
         let mut used = mid;
         let mut i1 = m.step_currents_with(&i0, v, m.pole_pairs * mid, h, decay);
-        let (mut te, mut omega1) = speed_step(&i1);
-        if x > 2.0 && !self.was_stiff {
-            // A jump onto the equilibrium: the speed gets there within the step, relaxing with
-            // the time constant h / x, so the back-EMF over the step is that exponential's
-            // mean, not the start speed (an error of first order in h after a step load).
-            let mean = omega1 - (omega1 - self.omega) * (1.0 - (-x).exp()) / x;
-            i1 = m.step_currents_with(&i0, v, m.pole_pairs * mean, h, decay);
-            (te, omega1) = speed_step(&i1);
-            used = mean;
-        }
-        // The first stiff step's change is a jump onto the equilibrium (a seizure's damper stops
-        // the rotor within microseconds), not a trend to extrapolate into the next step's
-        // back-EMF; the following ones track the equilibrium as it moves.
-        self.domega = if x <= 2.0 || self.was_stiff { omega1 - self.omega } else { 0.0 };
-        self.was_stiff = x > 2.0;
+        let (te, mut omega1) = speed_step(&i1);
         // Karnopp stick band: ending the step at (or through) rest while the drive's torque
-        // is below breakaway, the screw holds: friction takes up that torque exactly.
-        if self.stick_nm > 0.0
+        // is below breakaway, the screw holds: friction takes up that torque exactly. Judged
+        // first, so a held step keeps its currents (from rest, with no back-EMF: `mid` is 0).
+        let held = self.stick_nm > 0.0
             && (self.omega == 0.0 || omega1.abs() < STICK_BAND_RAD_S || omega1 * self.omega < 0.0)
-            && (te - load.external_nm - b * self.omega).abs() <= self.stick_nm
-        {
+            && (te - load.external_nm - b * self.omega).abs() <= self.stick_nm;
+        if held {
             omega1 = 0.0;
-            if self.omega == 0.0 && used != 0.0 {
-                // At rest throughout: no back-EMF (the jump a stiff step assumed never came).
-                i1 = m.step_currents_with(&i0, v, 0.0, h, decay);
-                used = 0.0;
-            }
             // Held: the next step starts from rest, not from this step's change.
             self.domega = 0.0;
             self.was_stiff = false;
+        } else {
+            if x > 2.0 && !self.was_stiff {
+                // A jump onto the equilibrium: the speed gets there within the step, relaxing
+                // with the time constant h / x, so the back-EMF over the step is that
+                // exponential's mean, not the start speed (an error of first order in h after
+                // a step load).
+                let mean = omega1 - (omega1 - self.omega) * (1.0 - (-x).exp()) / x;
+                i1 = m.step_currents_with(&i0, v, m.pole_pairs * mean, h, decay);
+                omega1 = speed_step(&i1).1;
+                used = mean;
+            }
+            // The first stiff step's change is a jump onto the equilibrium (a seizure's damper
+            // stops the rotor within microseconds), not a trend to extrapolate into the next
+            // step's back-EMF; the following ones track the equilibrium as it moves.
+            self.domega = if x <= 2.0 || self.was_stiff { omega1 - self.omega } else { 0.0 };
+            self.was_stiff = x > 2.0;
         }
         let dtheta = 0.5 * h * (self.omega + omega1);
         self.theta += dtheta;
