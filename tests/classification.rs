@@ -6,7 +6,7 @@ use ema_twin::analysis::reproduce::{cases, paper_cycle};
 use ema_twin::health::class::HealthClass;
 use ema_twin::health::crossval::{KnnSpec, leave_one_out};
 use ema_twin::health::dataset::{
-    self, Condition, DEFAULT_RUNS, DEFAULT_SEED, JamSite, Measurement, Row, Speeds, Subtype, UNIT_SPREAD,
+    self, Condition, DEFAULT_RUNS, Design, JamSite, Measurement, Row, Speeds, Subtype, UNIT_SPREAD,
     UnitFriction, conditions, default_dataset, simulate,
 };
 use ema_twin::health::features::FeatureExtractor;
@@ -29,7 +29,7 @@ const PAPER: f64 = 0.736;
 const BAND: f64 = 0.03;
 
 fn shipped_conditions() -> Vec<Condition> {
-    conditions(DEFAULT_RUNS, DEFAULT_SEED, Speeds::Paper, Measurement::Realistic)
+    conditions(&Design::SHIPPED)
 }
 
 #[test]
@@ -46,7 +46,7 @@ fn shipped_dataset_is_regenerated_exactly() {
 fn generation_does_not_depend_on_the_thread_count() {
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| dataset::generate(30, 99, Speeds::Paper, Measurement::Realistic, || {}))
+        pool.install(|| dataset::generate(&Design { runs: 30, seed: 99, ..Design::SHIPPED }, || {}))
     };
     let one = run(1);
     assert_eq!(one, run(2));
@@ -236,6 +236,51 @@ fn improved_protocol_beats_the_paper_on_the_same_folds() {
 }
 
 #[test]
+fn the_angle_offsets_hold_both_protocols_down_together() {
+    // Table 3's angle offsets at 70-80 % draw what healthy units draw (test
+    // `an_angle_offset_hides_inside_the_unit_to_unit_spread`), so no current feature sees them.
+    // Without them both protocols rise together: the paper protocol far above the band
+    // of 73.6 +- 3 %, the improved one to about 92 %. A share of angle offsets that brings the
+    // paper protocol into its band holds the improved one near 80 % (docs/dataset.md).
+    let rows: Vec<Row> =
+        default_dataset().into_iter().filter(|r| r.subtype != Subtype::AngleOffset).collect();
+    assert_eq!(rows.len(), DEFAULT_RUNS - 78);
+    let paper = Protocol::Paper.assess(&rows, 1, TieRule::Smallest, 10, 10);
+    let improved = Protocol::Improved.assess(&rows, 5, TieRule::Smallest, 10, 10);
+    assert!(paper.accuracy > PAPER + BAND + 0.05, "paper protocol {}", paper.accuracy);
+    assert!(improved.accuracy > 0.90, "improved {}", improved.accuracy);
+    assert_eq!(improved.healthy_faulty_confusions(), 0);
+}
+
+#[test]
+fn a_design_draws_its_units_within_its_own_spread_and_nothing_else_changes() {
+    let shipped = shipped_conditions();
+    for spread in [0.0, 0.05, 0.5] {
+        let conds = conditions(&Design { unit_spread: spread, ..Design::SHIPPED });
+        let mut widest = 0.0_f64;
+        for (c, s) in conds.iter().zip(&shipped) {
+            let u = c.unit;
+            for f in [
+                u.viscous_nut,
+                u.viscous_screw,
+                u.breakaway_nut,
+                u.breakaway_screw,
+                u.preload,
+                u.stribeck_speed,
+            ] {
+                assert!((f - 1.0).abs() <= spread + 1e-9, "run {}: factor {f} at spread {spread}", c.run);
+                widest = widest.max((f - 1.0).abs());
+            }
+            // The same stream draws the same condition: only the unit's factors differ.
+            let same = Condition { unit: s.unit, ..*c };
+            assert_eq!(same, *s, "run {}", c.run);
+        }
+        // The spread is used, not just bounded: 4002 uniform draws reach its last 2 %.
+        assert!(widest >= 0.98 * spread, "{widest} at spread {spread}");
+    }
+}
+
+#[test]
 fn paper_queries_are_classified_like_the_paper_where_the_data_decide() {
     let q = queries::compare(&default_dataset(), TieRule::Smallest).unwrap();
     assert_eq!((q.total, q.rows.len(), q.k.clone()), (55, 11, vec![1, 2, 3, 5, 10]));
@@ -400,7 +445,8 @@ fn envelope_set_covers_the_operating_range() {
             );
         }
     }
-    let conds = conditions(dataset::ENVELOPE_RUNS, DEFAULT_SEED, Speeds::Envelope, Measurement::Realistic);
+    let conds =
+        conditions(&Design { runs: dataset::ENVELOPE_RUNS, speeds: Speeds::Envelope, ..Design::SHIPPED });
     assert_eq!(simulate(&conds[17]), rows[17]);
 }
 

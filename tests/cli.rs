@@ -91,6 +91,15 @@ fn bad_input_exits_non_zero_and_writes_nothing() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("tests/bad_scenarios/jam_severity.toml:7: field `faults[0].severity`"), "{err}");
     assert!(!csv.exists());
+    // An out-of-range unit spread names the option and its range, and writes nothing.
+    for bad in ["51", "-1", "nan", "x"] {
+        let flag = format!("--unit-spread-pct={bad}");
+        let out = bin().args(["dataset", flag.as_str(), "--out"]).arg(&csv).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--unit-spread-pct") && err.contains("0 to 50 %"), "{bad}: {err}");
+        assert!(!csv.exists());
+    }
     let out = bin().args(["run", "nope.toml"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     // An unwritable target is an error, not a panic.

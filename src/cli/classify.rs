@@ -4,7 +4,7 @@ use super::atomic::write_atomically;
 use crate::analysis::figures;
 use crate::health::class::HealthClass;
 use crate::health::crossval::{Assessment, assess};
-use crate::health::dataset::{self, Measurement, Row, Speeds};
+use crate::health::dataset::{self, Design, Measurement, Row};
 use crate::health::forest::{ForestAssessment, assess_forest};
 use crate::health::knn::TieRule;
 use crate::health::protocol::Protocol;
@@ -31,48 +31,37 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
     bar
 }
 
-/// Generates the dataset with `jobs` threads (0 = all cores).
-pub fn generate(
-    runs: usize,
-    seed: u64,
-    speeds: Speeds,
-    measurement: Measurement,
-    jobs: usize,
-) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
+/// Generates the dataset of `design` with `jobs` threads (0 = all cores).
+pub fn generate(design: &Design, jobs: usize) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
-    let bar = progress_bar(runs as u64, "simulating");
-    let rows = pool.install(|| dataset::generate(runs, seed, speeds, measurement, || bar.inc(1)));
+    let bar = progress_bar(design.runs as u64, "simulating");
+    let rows = pool.install(|| dataset::generate(design, || bar.inc(1)));
     bar.finish_and_clear();
     Ok(rows)
 }
 
 /// `ema-twin dataset`.
-pub fn cmd_dataset(
-    out: &Path,
-    runs: usize,
-    seed: u64,
-    speeds: Speeds,
-    measurement: Measurement,
-    jobs: usize,
-) -> CmdResult {
+pub fn cmd_dataset(out: &Path, design: &Design, jobs: usize) -> CmdResult {
     // A target that cannot be written is refused before minutes of generation.
     super::atomic::check_outputs(&[], &[("--out", out)])?;
     let t0 = Instant::now();
-    let rows = generate(runs, seed, speeds, measurement, jobs)?;
+    let rows = generate(design, jobs)?;
     let secs = t0.elapsed().as_secs_f64();
     write_atomically(out, |f| dataset::write_csv(&rows, f).map_err(std::io::Error::other))?;
     let count = |c: HealthClass| rows.iter().filter(|r| r.class == c).count();
-    let how = match measurement {
+    let how = match design.measurement {
         Measurement::Realistic => "realistic measurement",
         Measurement::Ideal => "ideal measurement",
     };
     writeln!(
         std::io::stdout(),
-        "{} runs (Healthy {}, Degrading {}, Faulty {}), seed {seed}, {how}, in {secs:.2} s -> {}",
+        "{} runs (Healthy {}, Degrading {}, Faulty {}), seed {}, {how}, units +-{} %, in {secs:.2} s -> {}",
         rows.len(),
         count(HealthClass::Healthy),
         count(HealthClass::Degrading),
         count(HealthClass::Faulty),
+        design.seed,
+        design.unit_spread * 100.0,
         out.display()
     )?;
     Ok(std::process::ExitCode::SUCCESS)

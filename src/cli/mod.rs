@@ -11,7 +11,7 @@ pub(crate) mod trace;
 
 use crate::analysis::reproduce::{Reproduction, paper_cycle, reproduce};
 use crate::analysis::summary::{Summary, run, run_until};
-use crate::health::dataset::Measurement;
+use crate::health::dataset::{Design, Measurement};
 use crate::scenario::Scenario;
 use crate::twin::Twin;
 use clap::{Parser, Subcommand};
@@ -106,6 +106,9 @@ enum Command {
         /// Measure with ideal, noise-free sensors instead of a servo drive's (docs/dataset.md).
         #[arg(long)]
         ideal: bool,
+        /// Unit-to-unit spread of every friction coefficient, +- percent of nominal (0-50).
+        #[arg(long, default_value_t = crate::health::dataset::UNIT_SPREAD * 100.0, value_parser = parse_unit_spread)]
+        unit_spread_pct: f64,
     },
     /// Cross-validate k-NN on a dataset (paper protocol and improved), or classify the paper's queries.
     Classify {
@@ -197,6 +200,17 @@ impl From<SpeedsArg> for crate::health::dataset::Speeds {
     }
 }
 
+/// `--unit-spread-pct` of `dataset`: a finite percentage within 0 to
+/// [`MAX_UNIT_SPREAD`](crate::health::dataset::MAX_UNIT_SPREAD).
+fn parse_unit_spread(s: &str) -> Result<f64, String> {
+    let max = crate::health::dataset::MAX_UNIT_SPREAD * 100.0;
+    let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number (allowed: 0 to {max} %)"))?;
+    if !(0.0..=max).contains(&v) {
+        return Err(format!("{v} % is outside the allowed 0 to {max} %"));
+    }
+    Ok(v)
+}
+
 /// `--tie` of `classify`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum TieArg {
@@ -234,9 +248,11 @@ pub fn main() -> ExitCode {
         }
         Some(Command::Monitor { runs, seed, json }) => watched(|| monitor::cmd_monitor(runs, seed, json)),
         Some(Command::Figures { dir }) => watched(|| classify::cmd_figures(&dir)),
-        Some(Command::Dataset { out, runs, seed, jobs, speeds, ideal }) => watched(|| {
-            let m = if ideal { Measurement::Ideal } else { Measurement::Realistic };
-            classify::cmd_dataset(&out, runs, seed, speeds.into(), m, usize::from(jobs))
+        Some(Command::Dataset { out, runs, seed, jobs, speeds, ideal, unit_spread_pct }) => watched(|| {
+            let measurement = if ideal { Measurement::Ideal } else { Measurement::Realistic };
+            let unit_spread = unit_spread_pct / 100.0;
+            let design = Design { runs, seed, speeds: speeds.into(), measurement, unit_spread };
+            classify::cmd_dataset(&out, &design, usize::from(jobs))
         }),
         Some(Command::Classify { data, k, k_improved, folds, seeds, tie, queries, plots, forest, json }) => {
             watched(|| {

@@ -5,7 +5,8 @@
 //! dealt to the runs in a seeded random order, so that a run's index says nothing about its
 //! class. Within a cell the conditions are drawn from Table 3's ranges by a ChaCha8 stream of
 //! the run's own (seed, stream = run index), together with the unit's own friction
-//! coefficients (each within +-[`UNIT_SPREAD`] of nominal) and its sensor-noise seed; any row
+//! coefficients (each within +-[`Design::unit_spread`] of nominal, [`UNIT_SPREAD`] by default)
+//! and its sensor-noise seed; any row
 //! can be regenerated alone and the dataset does not depend on the number of threads.
 
 use super::class::HealthClass;
@@ -32,8 +33,12 @@ pub const DEFAULT_RUNS: usize = 667;
 pub const DEFAULT_SEED: u64 = 2018;
 /// The paper's demand speeds, rpm.
 pub const PAPER_SPEEDS_RPM: [f64; 3] = [500.0, 1500.0, 3000.0];
-/// Unit-to-unit spread of every friction coefficient, +- fraction of nominal.
+/// Unit-to-unit spread of every friction coefficient in the shipped dataset, +- fraction of
+/// nominal.
 pub const UNIT_SPREAD: f64 = 0.15;
+/// The largest unit-to-unit spread a design accepts, +- fraction of nominal: beyond it a
+/// coefficient could fall to zero or below.
+pub const MAX_UNIT_SPREAD: f64 = 0.5;
 /// Jam severity of a jam-onset run, drawn uniformly in this range.
 pub const JAM_SEVERITY: (f64, f64) = (0.3, 1.0);
 /// Lowest and highest demand speed of the envelope set, rpm.
@@ -117,8 +122,36 @@ pub enum Speeds {
     Envelope,
 }
 
+/// What a dataset is drawn from: its size, seed, speeds, measurement and unit spread.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Design {
+    /// Number of runs.
+    pub runs: usize,
+    /// Seed of the condition draws.
+    pub seed: u64,
+    /// Which demand speeds it covers.
+    pub speeds: Speeds,
+    /// How the runs are measured.
+    pub measurement: Measurement,
+    /// Unit-to-unit spread of every friction coefficient, +- fraction of nominal (0 to
+    /// [`MAX_UNIT_SPREAD`]).
+    pub unit_spread: f64,
+}
+
+impl Design {
+    /// The shipped dataset's design: 667 runs, seed 2018, the paper's speeds, realistic
+    /// measurement, +-15 % units.
+    pub const SHIPPED: Self = Self {
+        runs: DEFAULT_RUNS,
+        seed: DEFAULT_SEED,
+        speeds: Speeds::Paper,
+        measurement: Measurement::Realistic,
+        unit_spread: UNIT_SPREAD,
+    };
+}
+
 /// A unit's own friction: multipliers on the nominal coefficients, each within
-/// 1 +- [`UNIT_SPREAD`].
+/// 1 +- [`Design::unit_spread`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct UnitFriction {
     /// On the ball-nut viscous coefficient.
@@ -275,27 +308,27 @@ fn cell_order(runs: usize, seed: u64) -> Vec<usize> {
     order
 }
 
-/// The conditions of a dataset of `runs` runs over `speeds`, seeded with `seed`, measured by
-/// `measurement`.
-pub fn conditions(runs: usize, seed: u64, speeds: Speeds, measurement: Measurement) -> Vec<Condition> {
-    cell_order(runs, seed)
+/// The conditions of a dataset drawn from `design`.
+pub fn conditions(design: &Design) -> Vec<Condition> {
+    cell_order(design.runs, design.seed)
         .into_iter()
         .enumerate()
-        .map(|(i, cell)| condition_of(i, cell, seed, speeds, measurement))
+        .map(|(i, cell)| condition_of(i, cell, design))
         .collect()
 }
 
-/// The condition of run `i` of the paper's dataset of `runs` runs seeded with `seed`
-/// (realistic measurement).
+/// The condition of run `i` of the shipped design with `runs` runs seeded with `seed`.
 pub fn condition(i: usize, runs: usize, seed: u64) -> Condition {
-    condition_of(i, cell_order(runs, seed)[i], seed, Speeds::Paper, Measurement::Realistic)
+    let design = Design { runs, seed, ..Design::SHIPPED };
+    condition_of(i, cell_order(runs, seed)[i], &design)
 }
 
 /// Run `i` placed in design cell `cell`: class = cell mod 3, speed = (cell div 3) mod 3,
 /// load = (cell div 9) mod 2; r = cell div 18 picks the subtype: a third of the Degrading
 /// runs are angle offsets at 70-80 % (r mod 3 = 0; the paper "also tested" them beside its
 /// main degraded state, 35-65 %), half the Faulty runs are jam onsets (r odd).
-fn condition_of(i: usize, cell: usize, seed: u64, speeds: Speeds, measurement: Measurement) -> Condition {
+fn condition_of(i: usize, cell: usize, design: &Design) -> Condition {
+    let Design { seed, speeds, measurement, unit_spread, .. } = *design;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(i as u64);
     let class = HealthClass::ALL[cell % 3];
@@ -329,7 +362,7 @@ fn condition_of(i: usize, cell: usize, seed: u64, speeds: Speeds, measurement: M
     } else {
         (JamSite::None, 0.0)
     };
-    let mut factor = || r3(uniform(&mut rng, 1.0 - UNIT_SPREAD, 1.0 + UNIT_SPREAD));
+    let mut factor = || r3(uniform(&mut rng, 1.0 - unit_spread, 1.0 + unit_spread));
     let unit = UnitFriction {
         viscous_nut: factor(),
         viscous_screw: factor(),
@@ -496,16 +529,10 @@ impl Row {
     }
 }
 
-/// Generates `runs` rows over `speeds` seeded with `seed` in parallel on the current rayon
-/// pool; `progress` is called once per finished run (from any thread). Row order is run order.
-pub fn generate(
-    runs: usize,
-    seed: u64,
-    speeds: Speeds,
-    measurement: Measurement,
-    progress: impl Fn() + Sync,
-) -> Vec<Row> {
-    conditions(runs, seed, speeds, measurement)
+/// Generates the rows of `design` in parallel on the current rayon pool; `progress` is called
+/// once per finished run (from any thread). Row order is run order.
+pub fn generate(design: &Design, progress: impl Fn() + Sync) -> Vec<Row> {
+    conditions(design)
         .into_par_iter()
         .map(|c| {
             let row = simulate(&c);

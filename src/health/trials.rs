@@ -2,7 +2,7 @@
 //! faults switched in mid-plateau for detection delays. `ema-twin monitor` runs them and
 //! docs/health.md reports them.
 
-use super::dataset::{self, Measurement, Speeds, Subtype};
+use super::dataset::{self, Design, Speeds, Subtype};
 use super::monitor::{DETECTORS, Detector, HealthMonitor, MonitorState};
 use crate::model::params::Params;
 use crate::model::profile::{SpeedProfile, paper_cycle};
@@ -125,10 +125,11 @@ pub fn run(case: String, cfg: TwinConfig, nominal: &Params, duration_s: f64, fau
 /// so that the second start calibrates the `breakaway` detector; `progress` is called once per
 /// finished run (from any thread).
 pub fn healthy(runs: usize, seed: u64, progress: impl Fn() + Sync) -> Vec<Outcome> {
-    let conds: Vec<_> = dataset::conditions(runs, seed, Speeds::Envelope, Measurement::Realistic)
-        .into_iter()
-        .filter(|c| c.subtype == Subtype::Healthy)
-        .collect();
+    let conds: Vec<_> =
+        dataset::conditions(&Design { runs, seed, speeds: Speeds::Envelope, ..Design::SHIPPED })
+            .into_iter()
+            .filter(|c| c.subtype == Subtype::Healthy)
+            .collect();
     conds
         .par_iter()
         .map(|c| {
