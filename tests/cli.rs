@@ -100,6 +100,14 @@ fn bad_input_exits_non_zero_and_writes_nothing() {
         assert!(err.contains("--unit-spread-pct") && err.contains("0 to 50 %"), "{bad}: {err}");
         assert!(!csv.exists());
     }
+    // A dataset of one row cannot be cross-validated: said so, not as a range of 2 to 1.
+    let one = dir.path().join("one.csv");
+    let shipped = std::fs::read_to_string("assets/dataset.csv").unwrap();
+    std::fs::write(&one, shipped.lines().take(2).collect::<Vec<_>>().join("\n")).unwrap();
+    let out = bin().args(["classify", "--data"]).arg(&one).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("has 1 row(s)") && err.contains("needs at least 2"), "{err}");
     let out = bin().args(["run", "nope.toml"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     // An unwritable target is an error, not a panic.

@@ -148,6 +148,13 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
     }
     for p in [Protocol::Paper, Protocol::Improved] {
         let usable = p.design(&rows).x.len();
+        // Each fold needs a row to test, and cross-validation needs two folds.
+        if usable < 2 {
+            return Err(format!(
+                "the dataset has {usable} row(s) with every feature of the {p:?} protocol; cross-validation needs at least 2"
+            )
+            .into());
+        }
         if a.folds < 2 || a.folds > usable {
             return Err(format!(
                 "--folds {} is outside 2 to {usable} (the rows with every feature of the {p:?} protocol)",
