@@ -6,8 +6,8 @@
 //! class. Within a cell the conditions are drawn from Table 3's ranges by a ChaCha8 stream of
 //! the run's own (seed, stream = run index), together with the unit's own friction
 //! coefficients (each within +-[`Design::unit_spread`] of nominal, [`UNIT_SPREAD`] by default)
-//! and its sensor-noise seed; any row
-//! can be regenerated alone and the dataset does not depend on the number of threads.
+//! and its sensor-noise seed; any row can be regenerated alone and the dataset does not depend
+//! on the number of threads.
 
 use super::class::HealthClass;
 use super::features::{FeatureExtractor, Features};
@@ -36,8 +36,8 @@ pub const PAPER_SPEEDS_RPM: [f64; 3] = [500.0, 1500.0, 3000.0];
 /// Unit-to-unit spread of every friction coefficient in the shipped dataset, +- fraction of
 /// nominal.
 pub const UNIT_SPREAD: f64 = 0.15;
-/// The largest unit-to-unit spread a design accepts, +- fraction of nominal: beyond it a
-/// coefficient could fall to zero or below.
+/// The largest unit-to-unit spread a design accepts, +- fraction of nominal: a unit with half
+/// or one and a half times the nominal friction is already far outside any catalogue tolerance.
 pub const MAX_UNIT_SPREAD: f64 = 0.5;
 /// Jam severity of a jam-onset run, drawn uniformly in this range.
 pub const JAM_SEVERITY: (f64, f64) = (0.3, 1.0);
