@@ -2,7 +2,7 @@
 //! classes, the paper's ~74 % reported over fold seeds and leave-one-out, Tables 11-13, and
 //! identification that is physically valid or says why not.
 
-use ema_twin::analysis::reproduce::{cases, paper_cycle};
+use ema_twin::analysis::reproduce::cases;
 use ema_twin::health::class::HealthClass;
 use ema_twin::health::crossval::{KnnSpec, leave_one_out};
 use ema_twin::health::dataset::{
@@ -19,6 +19,7 @@ use ema_twin::model::mechanics::total_inertia_kg_m2;
 use ema_twin::model::params::Params;
 use ema_twin::twin::Twin;
 use ema_twin::twin::faults::{Contact, Fault, FaultKind};
+use ema_twin::twin::paper::paper_cycle;
 use ema_twin::twin::sensors::SensorConfig;
 
 /// Plain 1-NN, the nearest neighbour's class on a tie.

@@ -2,12 +2,13 @@
 //! (snapshots), and an operator session end to end through the key path.
 #![cfg(feature = "dashboard")]
 
-use ema_twin::analysis::alarms::AlarmKind;
-use ema_twin::dashboard::app::{App, Command, Pace, ProfileChoice, SPEEDS};
+use ema_twin::dashboard::app::{App, Pace, SPEEDS};
+use ema_twin::dashboard::command::{Command, ProfileChoice};
 use ema_twin::dashboard::{keys, view};
 use ema_twin::health::class::HealthClass;
 use ema_twin::health::dataset::envelope_dataset;
 use ema_twin::scenario::Scenario;
+use ema_twin::twin::alarms::AlarmKind;
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
@@ -203,7 +204,7 @@ fn layouts_at_80x24_and_160x45_keep_the_essentials() {
             "{w}x{h}: {status}"
         );
         // Every alarm is named and the mechanics keep efficiency and jam severity.
-        for k in ema_twin::analysis::alarms::AlarmKind::ALL {
+        for k in ema_twin::twin::alarms::AlarmKind::ALL {
             assert!(s.contains(k.label()) || s.contains(k.short_label()), "{w}x{h}: {} missing", k.label());
         }
         assert!(s.contains("eta 80 %") && s.contains("jam 0.33/0.00"), "{w}x{h}:\n{s}");
@@ -237,14 +238,14 @@ fn the_faults_panel_lists_what_is_in_force_with_its_times() {
 #[test]
 fn the_alarm_banner_calls_until_acknowledged_and_the_bell_rings_once_per_rise() {
     let mut a = app();
-    a.bell = true;
+    a.set_bell(true);
     a.advance(3.0);
-    assert!(!a.bell_due);
+    assert!(!a.bell_due());
     for c in "jjjj".chars() {
         press(&mut a, c); // up to a seizure
     }
     a.advance(1.0);
-    assert!(std::mem::take(&mut a.bell_due), "an alarm rose: the bell is due");
+    assert!(a.take_bell(), "an alarm rose: the bell is due");
     let status = |a: &App| screen(a, 160, 45).lines().rev().nth(1).unwrap().to_string();
     let s = status(&a);
     assert!(s.contains("ALARM: CURRENT LIMIT") && s.contains("(x ack)"), "{s}");
@@ -253,7 +254,7 @@ fn the_alarm_banner_calls_until_acknowledged_and_the_bell_rings_once_per_rise() 
     let s = status(&a);
     assert!(s.contains("alarm (ack): current limit") && !s.contains("(x ack)"), "{s}");
     a.advance(0.5);
-    assert!(!a.bell_due, "no new alarm, no bell");
+    assert!(!a.bell_due(), "no new alarm, no bell");
     // Cleared, the banner goes; a new rise calls again.
     press(&mut a, 'C');
     a.advance(2.0);
@@ -304,13 +305,13 @@ fn an_armed_freeze_holds_the_plots_at_the_alarm_while_the_twin_runs_on() {
     // The charts end at the alarm; the live history and the clock have moved on.
     let frozen_end = a.plots().iq.last().unwrap().0;
     assert!((frozen_end - t).abs() < 0.011, "{frozen_end} vs {t}");
-    assert!(a.history.iq.last().unwrap().0 > t + 1.5);
+    assert!(a.history().iq.last().unwrap().0 > t + 1.5);
     assert!(a.sim_time_s() > 7.9);
     assert!(screen(&a, 160, 45).contains(&format!("PLOTS FROZEN @ {t:.3} s (z)")));
     // z releases; freezing stays armed.
     press(&mut a, 'z');
     assert!(a.frozen_at_s().is_none() && a.freeze_armed());
-    assert_eq!(a.plots().iq.last(), a.history.iq.last());
+    assert_eq!(a.plots().iq.last(), a.history().iq.last());
     press(&mut a, 'z');
     assert!(!a.freeze_armed());
 }
@@ -325,7 +326,7 @@ fn a_snapshot_holds_the_plotted_window_and_the_screen() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "time_s,iq_a,id_a,speed_demand_rpm,speed_rpm,friction_torque_nm,load_torque_nm,position_mm"
+        "time_s,iq_a,id_a,speed_demand_rpm,speed_rpm,friction_torque_nm,load_torque_nm,position_m"
     );
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), a.plots().iq.len());
@@ -364,7 +365,7 @@ fn the_picker_loads_a_shipped_scenario_and_reports_a_bad_one() {
     // The session clock goes on; the new cycle starts at its own zero.
     assert!(a.sim_time_s() >= 2.0 && a.cycle_time_s() == 0.0);
     a.advance(10.0);
-    let iq = a.history.iq.last().unwrap().1;
+    let iq = a.history().iq.last().unwrap().1;
     assert!((iq - 1.61).abs() < 0.3, "500 rpm steady Iq {iq}");
     // A malformed file: the message names it and the line, the scenario stays.
     let dir = tempfile::tempdir().unwrap();

@@ -2,13 +2,14 @@
 //! command path: the verdict and alarms after a settling time (docs/health.md's table).
 #![cfg(feature = "dashboard")]
 
-use ema_twin::analysis::alarms::AlarmKind;
 use ema_twin::dashboard::app::App;
 use ema_twin::dashboard::keys;
 use ema_twin::health::class::HealthClass::{self, *};
 use ema_twin::health::dataset::envelope_dataset;
-use ema_twin::health::monitor::{DETECTORS, Detector, Verdict};
+use ema_twin::health::monitor::{DETECTORS, Detector};
+use ema_twin::health::verdict::Verdict;
 use ema_twin::scenario::Scenario;
+use ema_twin::twin::alarms::AlarmKind;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 /// Keys are pressed at this cycle time, s: mid-plateau of the default 3000 rpm cycle.

@@ -3,13 +3,13 @@
 //! 1 s and classed by Table 3, every Stribeck rise at the next start, a seizure alarmed within 100 ms at any speed, and recorded
 //! traces analysed to the same verdict as the live run.
 
-use ema_twin::analysis::alarms::{AlarmKind, AlarmMonitor};
-use ema_twin::analysis::reproduce::paper_cycle;
 use ema_twin::health::class::HealthClass;
 use ema_twin::health::monitor::{Detector, HealthMonitor, JAM_FAULTY};
 use ema_twin::health::trace::TraceAnalyser;
 use ema_twin::health::trials;
+use ema_twin::twin::alarms::{AlarmKind, AlarmMonitor};
 use ema_twin::twin::faults::{Fault, FaultKind};
+use ema_twin::twin::paper::paper_cycle;
 use ema_twin::twin::sensors::SensorConfig;
 use ema_twin::twin::{Sample, Twin};
 use std::process::Command;

@@ -1,11 +1,11 @@
 //! The step loop allocates nothing, with faults ramping, the realistic sensors on and the
 //! live classifier and a run's feature extractor fed every sample.
 
-use ema_twin::analysis::reproduce::paper_cycle;
 use ema_twin::health::knn::TieRule;
 use ema_twin::health::stream::LiveClassifier;
 use ema_twin::twin::Twin;
 use ema_twin::twin::faults::{Contact, Fault, FaultKind};
+use ema_twin::twin::paper::paper_cycle;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -47,7 +47,7 @@ fn stepping_allocates_nothing() {
             until_s: None,
         },
     ];
-    let windows = ema_twin::analysis::summary::Windows::for_trapezoid(1.0, 0.25, 7.5);
+    let windows = ema_twin::model::profile::Windows::for_trapezoid(1.0, 0.25, 7.5);
     let mut features = ema_twin::health::features::FeatureExtractor::new(windows, 1e-4, 1.6, 0.0138);
     let mut twin = Twin::new(cfg);
     let rows = ema_twin::health::dataset::envelope_dataset();

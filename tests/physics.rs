@@ -224,7 +224,7 @@ fn removed_fault_returns_to_the_healthy_level() {
 
 #[test]
 fn jam_with_current_limit_collapses_speed_and_raises_alarms() {
-    use ema_twin::analysis::summary::AlarmKind;
+    use ema_twin::twin::alarms::AlarmKind;
     let faults = vec![
         fault(FaultKind::LoadFactor { factor: 1.2 }, 2.0),
         Fault {
@@ -245,7 +245,7 @@ fn jam_with_current_limit_collapses_speed_and_raises_alarms() {
 
 #[test]
 fn voltage_saturation_is_reported_on_a_small_dc_link() {
-    use ema_twin::analysis::summary::AlarmKind;
+    use ema_twin::twin::alarms::AlarmKind;
     // Without field weakening 540 V cannot reach 3000 rpm: saturation, but no current-limit
     // alarm, since the current never gets near its limit (the speed integrator holds).
     let (sum, s) = run_cycle(3000.0, vec![], |c| {
@@ -293,8 +293,8 @@ fn field_weakening_settles_on_the_voltage_ellipse() {
 
 #[test]
 fn injecting_mid_run_equals_scheduling() {
-    use ema_twin::analysis::reproduce::paper_cycle;
     use ema_twin::twin::Twin;
+    use ema_twin::twin::paper::paper_cycle;
     let f = Fault {
         kind: FaultKind::Jam { contact: Contact::Nut, severity: 0.7 },
         at_s: 10.0,

@@ -39,7 +39,7 @@ fn a_position_step_is_a_speed_trapezoid_within_the_limits_that_stops_on_the_targ
 
 #[test]
 fn the_end_stop_holds_the_nut_with_the_whole_thrust_and_raises_its_alarm() {
-    use ema_twin::analysis::alarms::{AlarmKind, AlarmMonitor};
+    use ema_twin::twin::alarms::{AlarmKind, AlarmMonitor};
     let (sc, s) = run("scenarios/end_stop_overrun.toml");
     let p = &sc.config.params;
     // Stalled at the current limit against the stop: the stop carries Kt I_max / (L / 2 pi),
@@ -67,7 +67,7 @@ fn the_end_stop_holds_the_nut_with_the_whole_thrust_and_raises_its_alarm() {
 
 #[test]
 fn end_stops_are_off_by_default_so_the_paper_cycles_travel_as_published() {
-    use ema_twin::analysis::reproduce::paper_cycle;
+    use ema_twin::twin::paper::paper_cycle;
     let (cfg, duration, _) = paper_cycle(3000.0);
     assert!(!cfg.params.ballscrew.end_stops);
     let mut twin = Twin::new(cfg);

@@ -2,11 +2,11 @@
 //! times against the run's own samples.
 #![cfg(all(feature = "dashboard", feature = "recording"))]
 
-use ema_twin::analysis::alarms::AlarmMonitor;
 use ema_twin::recording::{RecordOptions, Recorder, TIMELINE, layout};
 use ema_twin::scenario::Scenario;
 use ema_twin::twin::Twin;
 use ema_twin::twin::actions::Action;
+use ema_twin::twin::alarms::AlarmMonitor;
 use ema_twin::twin::faults::{Contact, FaultKind};
 use re_chunk::Chunk;
 use re_log_encoding::DecoderApp;
@@ -204,7 +204,8 @@ fn an_unwritable_path_is_a_clear_error() {
 
 #[test]
 fn the_dashboard_records_its_session() {
-    use ema_twin::dashboard::app::{App, Command};
+    use ema_twin::dashboard::app::App;
+    use ema_twin::dashboard::command::Command;
     use ema_twin::health::dataset::envelope_dataset;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("session.rrd");
@@ -258,7 +259,7 @@ fn a_panic_still_closes_the_recording() {
         let mut twin = Twin::new(sc.config);
         for _ in 0..5_000 {
             let s = twin.step();
-            rec.sample(s.t_s, &s, &[false; ema_twin::analysis::alarms::ALARMS], None);
+            rec.sample(s.t_s, &s, &[false; ema_twin::twin::alarms::ALARMS], None);
         }
         panic!("simulated failure with the recording open");
     });
@@ -417,7 +418,7 @@ fn an_uncommitted_recording_replaces_nothing_and_leaves_nothing() {
     let mut twin = Twin::new(sc.config.clone());
     for _ in 0..1000 {
         let s = twin.step();
-        rec.sample(s.t_s, &s, &[false; ema_twin::analysis::alarms::ALARMS], None);
+        rec.sample(s.t_s, &s, &[false; ema_twin::twin::alarms::ALARMS], None);
     }
     // As `run` does when a later output fails: closed, never committed.
     drop(rec.finish().unwrap());
@@ -449,7 +450,7 @@ fn a_viewer_that_fails_costs_the_report_not_the_file() {
     let mut twin = Twin::new(sc.config.clone());
     for _ in 0..20_000 {
         let s = twin.step();
-        rec.sample(s.t_s, &s, &[false; ema_twin::analysis::alarms::ALARMS], None);
+        rec.sample(s.t_s, &s, &[false; ema_twin::twin::alarms::ALARMS], None);
     }
     let closed = rec.finish().unwrap();
     let report = closed.viewer_error.clone().expect("the viewer's failure is reported");
@@ -460,7 +461,8 @@ fn a_viewer_that_fails_costs_the_report_not_the_file() {
 
 #[test]
 fn a_dashboard_restart_logs_the_faults_it_reapplies() {
-    use ema_twin::dashboard::app::{App, Command};
+    use ema_twin::dashboard::app::App;
+    use ema_twin::dashboard::command::Command;
     use ema_twin::health::dataset::envelope_dataset;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("restart.rrd");
@@ -483,7 +485,8 @@ fn a_dashboard_restart_logs_the_faults_it_reapplies() {
 
 #[test]
 fn recording_starts_and_stops_from_the_keyboard_with_the_faults_in_force() {
-    use ema_twin::dashboard::app::{App, Command};
+    use ema_twin::dashboard::app::App;
+    use ema_twin::dashboard::command::Command;
     use ema_twin::health::dataset::envelope_dataset;
     let dir = tempfile::tempdir().unwrap();
     let mut app = App::new(Scenario::builtin_default(), &envelope_dataset());

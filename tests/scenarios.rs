@@ -1,7 +1,7 @@
 //! Scenario files: every shipped one is valid; each malformed one gives its clear error.
 
-use ema_twin::analysis::reproduce::paper_cycle;
 use ema_twin::scenario::Scenario;
+use ema_twin::twin::paper::paper_cycle;
 use std::path::Path;
 
 #[test]
@@ -189,8 +189,8 @@ fn every_shipped_scenario_states_expectations() {
 /// expectation (peak steady Iq within the reproduction's tolerance). `ema-twin check` runs them.
 #[test]
 fn paper_library_matches_the_published_tables() {
-    use ema_twin::analysis::expect::{Check, Signal, Stat, When};
     use ema_twin::analysis::reproduce::{JAM_TOLERANCE_PCT, TOLERANCE_PCT, cases};
+    use ema_twin::scenario::expectation::{Check, Stat, When};
     let all = cases();
     let files = std::fs::read_dir("scenarios/paper").unwrap().count();
     assert_eq!(files, all.len(), "one file per published cell");
@@ -208,7 +208,9 @@ fn paper_library_matches_the_published_tables() {
         let first = &sc.expectations[0];
         assert_eq!(first.when, When::Window(windows.steady_s.0, windows.steady_s.1), "{path}");
         match first.check {
-            Check::Bounds { signal: Signal::Iq, stat: Stat::Max, min: Some(lo), max: Some(hi) } => {
+            Check::Bounds { signal, stat: Stat::Max, min: Some(lo), max: Some(hi) }
+                if signal.name() == "iq_a" =>
+            {
                 assert!((lo - (paper - tol)).abs() < 1e-9 && (hi - (paper + tol)).abs() < 1e-9, "{path}");
             }
             ref other => panic!("{path}: first expectation is {other:?}"),

@@ -6,7 +6,9 @@
 //! Alone in its test binary: the allocator counts every thread's allocations.
 #![cfg(feature = "dashboard")]
 
-use ema_twin::dashboard::app::{App, Command, EVENTS};
+use ema_twin::dashboard::app::App;
+use ema_twin::dashboard::command::Command;
+use ema_twin::dashboard::log::EVENTS;
 use ema_twin::dashboard::view;
 use ema_twin::health::dataset::envelope_dataset;
 use ema_twin::scenario::Scenario;

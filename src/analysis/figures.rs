@@ -1,9 +1,10 @@
 //! Data of the paper's result figures, reproduced with the twin (the plots are drawn by the
 //! command line). Each figure is a set of named (x, y) series.
 
-use super::reproduce::paper_cycle;
 use super::summary::run;
 use crate::twin::faults::{Contact, Fault, FaultKind};
+use crate::twin::paper::paper_cycle;
+use crate::twin::run::EachSample;
 use crate::twin::{Sample, Twin, TwinConfig};
 use rayon::prelude::*;
 
@@ -40,8 +41,17 @@ pub const SWEEP_RPM: [f64; 12] =
 /// Runs `cfg` to `end_s` and keeps every `every`-th sample from `from_s` on.
 fn simulate(cfg: TwinConfig, end_s: f64, from_s: f64, every: usize) -> Vec<Sample> {
     let mut twin = Twin::new(cfg);
-    let steps = (end_s / twin.sample_time_s()).round() as u64;
-    (0..steps).map(|_| twin.step()).filter(|s| s.t_s >= from_s).step_by(every).collect()
+    let (mut kept, mut seen) = (Vec::new(), 0usize);
+    let mut keep = EachSample(|s: &Sample| {
+        if s.t_s >= from_s {
+            if seen.is_multiple_of(every) {
+                kept.push(*s);
+            }
+            seen += 1;
+        }
+    });
+    crate::twin::run::run(&mut twin, end_s, None, &mut keep);
+    kept
 }
 
 fn series(name: impl Into<String>, samples: &[Sample], y: impl Fn(&Sample) -> f64) -> Series {

@@ -1,8 +1,6 @@
-//! Run analysis: what a run amounts to (summaries, alarms), whether it did what a scenario
-//! expects, the reproduction of the paper's Tables 4-10 and its figures.
+//! Run analysis: what a run amounts to (its summary and the paper's peak features), and the
+//! reproduction of the paper's Tables 4-10 and figures.
 
-pub mod alarms;
-pub mod expect;
 pub mod figures;
 pub mod peak;
 pub mod reproduce;

@@ -1,12 +1,13 @@
 //! Reproduction of the paper's Tables 4-10: every published cell run through the twin on the
 //! paper's cycle and compared with the published peak steady-state Iq.
 
-use super::summary::{Summary, Windows, run};
+use super::summary::{Summary, run};
 use crate::model::params::Params;
-use crate::model::profile::SpeedProfile;
+use crate::model::profile::Windows;
 use crate::twin::faults::{Contact, Fault, FaultKind};
-use crate::twin::sensors::SensorConfig;
+use crate::twin::paper::paper_cycle;
 use crate::twin::{Twin, TwinConfig};
+use crate::units::pct_to_fraction;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -105,7 +106,7 @@ impl Case {
         p.drive.current_limit_enabled = false;
         p.ballscrew.contact_angle_nut_rad = self.angles_deg.0.to_radians();
         p.ballscrew.contact_angle_screw_rad = self.angles_deg.1.to_radians();
-        p.ballscrew.efficiency = self.efficiency_pct / 100.0;
+        p.ballscrew.efficiency = pct_to_fraction(self.efficiency_pct);
         p.ballscrew.load_factor = self.load_factor;
         if let Some(contact) = self.jam {
             config.faults.push(Fault {
@@ -124,26 +125,6 @@ impl Case {
         let mut twin = Twin::new(config);
         run(&mut twin, duration_s, windows, |_| {})
     }
-}
-
-/// The paper's cycle at `rpm` with default parameters: configuration, run length (s), windows.
-pub fn paper_cycle(rpm: f64) -> (TwinConfig, f64, Windows) {
-    use crate::model::profile::paper_cycle::*;
-    let rad = std::f64::consts::PI / 30.0;
-    let profile =
-        SpeedProfile::trapezoid(rpm * rad, START_S, ACCEL_RPM_PER_S * rad, DECEL_START_S, DURATION_S)
-            .expect("the paper cycle is a valid profile");
-    let windows = Windows::for_trapezoid(START_S, rpm / ACCEL_RPM_PER_S, DECEL_START_S);
-    let config = TwinConfig {
-        params: Params::default(),
-        profile,
-        position: None,
-        faults: Vec::new(),
-        sensors: SensorConfig::IDEAL,
-        seed: 0,
-        actions: Vec::new(),
-    };
-    (config, DURATION_S, windows)
 }
 
 fn contact_of(name: &str) -> Option<Contact> {

@@ -1,10 +1,12 @@
 //! What a run amounts to: the paper's features (peak steady-state and starting Iq), the peak
 //! phase current, the final speed, and the alarms raised.
 
-pub use super::alarms::AlarmKind;
-use super::alarms::AlarmMonitor;
 use super::peak::{BlockPeak, START_BLOCK_S, STEADY_BLOCK_S};
+use crate::model::profile::Windows;
 use crate::twin::Sample;
+use crate::twin::alarms::{ALARMS, AlarmFlags, AlarmKind};
+use crate::twin::run::{EachSample, Observer};
+use crate::units::rad_s_to_rpm;
 use serde::Serialize;
 
 /// An alarm with when it first rose and how long it was up in all, s.
@@ -16,25 +18,6 @@ pub struct Alarm {
     pub first_s: f64,
     /// Total time it was up, s.
     pub duration_s: f64,
-}
-
-/// Time windows the features are taken over, s.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Windows {
-    /// Start-up window (peak starting current), s.
-    pub start_s: (f64, f64),
-    /// Steady-state window (the paper's peak Iq feature), s.
-    pub steady_s: (f64, f64),
-}
-
-impl Windows {
-    /// The windows of a trapezoid starting at `start_s` with a ramp of `ramp_s` and its ramp
-    /// down at `decel_start_s`: start-up until the motor has settled, steady until the ramp down.
-    pub fn for_trapezoid(start_s: f64, ramp_s: f64, decel_start_s: f64) -> Self {
-        let settle =
-            (start_s + crate::model::profile::paper_cycle::SETTLE_S).max(start_s + ramp_s).min(decel_start_s);
-        Self { start_s: (start_s, settle), steady_s: (settle, decel_start_s) }
-    }
 }
 
 /// The summary of a run.
@@ -71,9 +54,8 @@ pub struct SummaryBuilder {
     max_track: f64,
     last: Sample,
     steps: u64,
-    monitor: AlarmMonitor,
     /// (first time, steps up) per alarm kind, in [`AlarmKind::ALL`] order.
-    alarms: [(f64, u64); crate::analysis::alarms::ALARMS],
+    alarms: [(f64, u64); ALARMS],
 }
 
 impl SummaryBuilder {
@@ -88,8 +70,7 @@ impl SummaryBuilder {
             max_track: 0.0,
             last: Sample::default(),
             steps: 0,
-            monitor: AlarmMonitor::new(ts),
-            alarms: [(f64::NAN, 0); crate::analysis::alarms::ALARMS],
+            alarms: [(f64::NAN, 0); ALARMS],
         }
     }
 
@@ -101,9 +82,9 @@ impl SummaryBuilder {
         a.1 += 1;
     }
 
-    /// Takes in one sample.
+    /// Takes in one sample with the alarms up at it.
     #[inline]
-    pub fn push(&mut self, s: &Sample) {
+    pub fn push(&mut self, s: &Sample, alarms: &AlarmFlags) {
         let t = s.t_s;
         let iq = s.i_dq_meas.y;
         let (a, b) = self.windows.steady_s;
@@ -113,7 +94,7 @@ impl SummaryBuilder {
         self.peak_steady.push(t, iq);
         self.peak_start.push(t, iq);
         self.peak_phase = self.peak_phase.max(s.i_dq.norm());
-        for (kind, up) in self.monitor.push(s).into_iter().enumerate() {
+        for (kind, &up) in alarms.iter().enumerate() {
             if up {
                 self.raise(kind, t);
             }
@@ -135,8 +116,8 @@ impl SummaryBuilder {
             peak_iq_steady_a: self.peak_steady.peak().unwrap_or(0.0),
             peak_iq_start_a: self.peak_start.peak().unwrap_or(0.0),
             peak_phase_current_a: self.peak_phase,
-            final_speed_rpm: self.last.speed_rad_s * 30.0 / std::f64::consts::PI,
-            max_tracking_error_rpm: self.max_track * 30.0 / std::f64::consts::PI,
+            final_speed_rpm: rad_s_to_rpm(self.last.speed_rad_s),
+            max_tracking_error_rpm: rad_s_to_rpm(self.max_track),
             duration_s: self.steps as f64 * self.ts,
             steps: self.steps,
             alarms,
@@ -145,35 +126,22 @@ impl SummaryBuilder {
     }
 }
 
-/// Runs `twin` to `end_s`, feeding every sample to `observe`, and summarises it.
+impl<C: ?Sized> Observer<C> for SummaryBuilder {
+    #[inline]
+    fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, _: &C) {
+        self.push(s, alarms);
+    }
+}
+
+/// Runs `twin` from its start to `end_s` (s), feeding every sample to `observe`, and
+/// summarises it.
 pub fn run(
     twin: &mut crate::twin::Twin,
     end_s: f64,
     windows: Windows,
     observe: impl FnMut(&Sample),
 ) -> Summary {
-    run_until(twin, end_s, windows, &std::sync::atomic::AtomicBool::new(false), observe)
-}
-
-/// [`run`], ending early (at a control period's end) once `stop` is set, e.g. by a signal.
-pub fn run_until(
-    twin: &mut crate::twin::Twin,
-    end_s: f64,
-    windows: Windows,
-    stop: &std::sync::atomic::AtomicBool,
-    mut observe: impl FnMut(&Sample),
-) -> Summary {
-    let ts = twin.sample_time_s();
-    let steps = (end_s / ts).round() as u64;
-    let mut b = SummaryBuilder::new(windows, ts);
-    for k in 0..steps {
-        // One relaxed load every 1024 periods keeps the check off the hot path.
-        if k % 1024 == 0 && stop.load(std::sync::atomic::Ordering::Relaxed) {
-            break;
-        }
-        let s = twin.step();
-        b.push(&s);
-        observe(&s);
-    }
+    let mut b = SummaryBuilder::new(windows, twin.sample_time_s());
+    crate::twin::run::run(twin, end_s, None, &mut (&mut b, EachSample(observe)));
     b.finish()
 }

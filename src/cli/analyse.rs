@@ -1,8 +1,10 @@
 //! `ema-twin analyse TRACE.csv`: a recorded or measured trace through the health pipeline.
 
-use super::CmdResult;
-use crate::health::monitor::{Detector, MonitorReport, Verdict};
+use super::exit::CmdResult;
+use crate::health::monitor::Detector;
+use crate::health::report::MonitorReport;
 use crate::health::trace::{Analysis, TraceAnalyser};
+use crate::health::verdict::Verdict;
 use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;

@@ -2,9 +2,9 @@
 //! parallel, prints a pass/fail table and optionally writes JUnit XML.
 
 use super::atomic::write_atomically;
-use super::classify::progress_bar;
-use crate::analysis::expect::{Outcome, run_checked};
+use super::progress::progress_bar;
 use crate::scenario::Scenario;
+use crate::scenario::checker::{Outcome, run_checked};
 use crate::twin::Twin;
 use rayon::prelude::*;
 use std::io::Write;
@@ -13,7 +13,7 @@ use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-type CmdResult = Result<ExitCode, Box<dyn std::error::Error>>;
+use super::exit::CmdResult;
 
 /// What became of one scenario file.
 #[derive(Debug)]

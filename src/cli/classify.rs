@@ -1,71 +1,14 @@
-//! `dataset` and `classify`: the paper's health-state dataset and its k-NN classification.
+//! `ema-twin classify`: k-NN on a dataset with the paper's protocol and the improved one, or the
+//! paper's Table 11 queries.
 
-use super::atomic::write_atomically;
-use crate::analysis::figures;
+use super::exit::CmdResult;
 use crate::health::class::HealthClass;
-use crate::health::crossval::{Assessment, assess};
-use crate::health::dataset::{self, Design, Measurement, Row};
-use crate::health::forest::{ForestAssessment, assess_forest};
+use crate::health::dataset::{self, Row};
 use crate::health::knn::TieRule;
-use crate::health::protocol::Protocol;
+use crate::health::protocol::{Protocol, ProtocolReport};
 use crate::health::queries::{self, QueryComparison};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
-
-type CmdResult = Result<std::process::ExitCode, Box<dyn std::error::Error>>;
-
-/// A progress bar on stderr when it is a terminal, hidden otherwise.
-pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
-    let target = if std::io::stderr().is_terminal() {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    };
-    let bar = ProgressBar::with_draw_target(Some(len), target);
-    if let Ok(style) = ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed}, {eta} left)") {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar.set_message(what.to_string());
-    bar
-}
-
-/// Generates the dataset of `design` with `jobs` threads (0 = all cores).
-pub fn generate(design: &Design, jobs: usize) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
-    let bar = progress_bar(design.runs as u64, "simulating");
-    let rows = pool.install(|| dataset::generate(design, || bar.inc(1)));
-    bar.finish_and_clear();
-    Ok(rows)
-}
-
-/// `ema-twin dataset`.
-pub fn cmd_dataset(out: &Path, design: &Design, jobs: usize) -> CmdResult {
-    // A target that cannot be written is refused before minutes of generation.
-    super::atomic::check_outputs(&[], &[("--out", out)])?;
-    let t0 = Instant::now();
-    let rows = generate(design, jobs)?;
-    let secs = t0.elapsed().as_secs_f64();
-    write_atomically(out, |f| dataset::write_csv(&rows, f).map_err(std::io::Error::other))?;
-    let count = |c: HealthClass| rows.iter().filter(|r| r.class == c).count();
-    let how = match design.measurement {
-        Measurement::Realistic => "realistic measurement",
-        Measurement::Ideal => "ideal measurement",
-    };
-    writeln!(
-        std::io::stdout(),
-        "{} runs (Healthy {}, Degrading {}, Faulty {}), seed {}, {how}, units +-{} %, in {secs:.2} s -> {}",
-        rows.len(),
-        count(HealthClass::Healthy),
-        count(HealthClass::Degrading),
-        count(HealthClass::Faulty),
-        design.seed,
-        design.unit_spread * 100.0,
-        out.display()
-    )?;
-    Ok(std::process::ExitCode::SUCCESS)
-}
 
 /// Options of `ema-twin classify`.
 #[derive(Debug, Clone)]
@@ -106,27 +49,6 @@ fn load(data: &Option<PathBuf>) -> Result<Vec<Row>, Box<dyn std::error::Error>> 
     Ok(rows)
 }
 
-/// One protocol's figures, as `classify` reports them.
-#[derive(Debug, Clone)]
-pub struct ProtocolReport {
-    /// Which protocol.
-    pub protocol: Protocol,
-    /// Its assessment.
-    pub assessment: Assessment,
-    /// Rows without every feature, left out.
-    pub left_out: usize,
-    /// A random forest on the same features and folds, when asked for.
-    pub forest: Option<ForestAssessment>,
-}
-
-/// Assesses one protocol on `rows`.
-pub fn report(rows: &[Row], protocol: Protocol, k: usize, a: &ClassifyArgs) -> ProtocolReport {
-    let design = protocol.design(rows);
-    let assessment = assess(&design.x, &design.y, protocol.spec(k, a.tie), a.folds, a.seeds);
-    let forest = if a.forest { assess_forest(&design.x, &design.y, a.folds, a.seeds) } else { None };
-    ProtocolReport { protocol, assessment, left_out: design.left_out, forest }
-}
-
 /// `ema-twin classify`.
 pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
     if let Some(dir) = &a.plots {
@@ -163,8 +85,8 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
             .into());
         }
     }
-    let paper = report(&rows, Protocol::Paper, a.k, a);
-    let improved = report(&rows, Protocol::Improved, a.k_improved, a);
+    let paper = Protocol::Paper.report(&rows, a.k, a.tie, a.folds, a.seeds, a.forest);
+    let improved = Protocol::Improved.report(&rows, a.k_improved, a.tie, a.folds, a.seeds, a.forest);
     if let Some(dir) = &a.plots {
         super::plots::classification(dir, &rows, &[&paper, &improved])?;
     }
@@ -303,42 +225,4 @@ fn print_queries(out: &mut impl Write, q: &QueryComparison) -> std::io::Result<(
          Faulty answers the twin gives {f}",
         q.agree, q.total
     )
-}
-
-/// `ema-twin figures DIR`.
-pub fn cmd_figures(dir: &Path) -> CmdResult {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let t0 = Instant::now();
-    let bar = progress_bar(7, "figures");
-    type Make = fn() -> crate::analysis::figures::Figure;
-    let makers: [Make; 5] = [figures::fig12, figures::fig14, figures::fig15, figures::fig19, figures::fig20];
-    // Every figure is renamed into place at the end, so that a failed or interrupted run
-    // replaces none of the previous set.
-    let mut files = super::atomic::OutputSet::default();
-    for make in makers {
-        let f = make();
-        super::plots::figure(&mut files, dir, &f)?;
-        bar.inc(1);
-    }
-    let rows = dataset::default_dataset();
-    super::plots::scatter(&mut files, &dir.join("fig21_scatter.svg"), &rows)?;
-    bar.inc(1);
-    let args = ClassifyArgs {
-        data: None,
-        k: 1,
-        k_improved: 5,
-        folds: 10,
-        seeds: 20,
-        tie: TieRule::Smallest,
-        queries: false,
-        plots: None,
-        forest: false,
-        json: false,
-    };
-    let paper = report(&rows, Protocol::Paper, 1, &args);
-    super::plots::confusion(&mut files, &dir.join("fig22_confusion.svg"), &paper)?;
-    files.commit()?;
-    bar.finish_and_clear();
-    writeln!(std::io::stdout(), "7 figures in {:.1} s -> {}", t0.elapsed().as_secs_f64(), dir.display())?;
-    Ok(std::process::ExitCode::SUCCESS)
 }

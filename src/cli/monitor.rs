@@ -1,8 +1,8 @@
 //! `ema-twin monitor`: the health monitor's false alarms and detection delays, measured.
 
-use super::CmdResult;
+use super::exit::CmdResult;
 use crate::health::class::HealthClass;
-use crate::health::monitor::{Detector, MonitorState};
+use crate::health::monitor::{self, Detector, MonitorState};
 use crate::health::trials::{self, Outcome};
 use std::io::Write;
 use std::process::ExitCode;
@@ -25,12 +25,12 @@ fn verdict(s: &MonitorState) -> String {
 /// Runs the trials and prints them.
 pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
     eprintln!("monitor: healthy units of a {runs}-run realistic dataset (seed {seed}) ...");
-    let bar = super::classify::progress_bar(runs.div_ceil(3) as u64, "healthy units");
+    let bar = super::progress::progress_bar(runs.div_ceil(3) as u64, "healthy units");
     let healthy = trials::healthy(runs, seed, || bar.inc(1));
     bar.finish_and_clear();
     let grid = trials::grid();
     eprintln!("monitor: {} fault cases ...", grid.len());
-    let bar = super::classify::progress_bar(grid.len() as u64, "fault cases");
+    let bar = super::progress::progress_bar(grid.len() as u64, "fault cases");
     let faults: Vec<Outcome> = {
         use rayon::prelude::*;
         grid.par_iter()
@@ -49,7 +49,7 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
         writeln!(out, "{v}")?;
         return Ok(ExitCode::SUCCESS);
     }
-    let false_alarms: Vec<u32> = (0..crate::health::monitor::DETECTORS)
+    let false_alarms: Vec<u32> = (0..monitor::DETECTORS)
         .map(|k| healthy.iter().map(|o| o.early[k] + u32::from(o.first_s[k].is_some())).sum())
         .collect();
     let zmax = healthy.iter().map(|o| o.max_z).fold(0.0, f64::max);
@@ -58,16 +58,8 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
     for (k, d) in Detector::ALL.iter().enumerate() {
         writeln!(out, "  false alarms {:8}: {}", d.name(), false_alarms[k])?;
     }
-    writeln!(
-        out,
-        "  largest |z| of the residual: {zmax:.2} (excess threshold {})",
-        crate::health::monitor::Z_EXCESS
-    )?;
-    writeln!(
-        out,
-        "  largest |innovation|: {imax:.2} (change threshold {})",
-        crate::health::monitor::Z_CHANGE
-    )?;
+    writeln!(out, "  largest |z| of the residual: {zmax:.2} (excess threshold {})", monitor::Z_EXCESS)?;
+    writeln!(out, "  largest |innovation|: {imax:.2} (change threshold {})", monitor::Z_CHANGE)?;
     let ratios: Vec<f64> = healthy.iter().filter_map(|o| o.breakaway_ratio).collect();
     writeln!(
         out,
@@ -75,7 +67,7 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
         ratios.len(),
         ratios.iter().copied().fold(f64::INFINITY, f64::min),
         ratios.iter().copied().fold(0.0, f64::max),
-        1.0 + crate::health::monitor::BREAKAWAY_RISE
+        1.0 + monitor::BREAKAWAY_RISE
     )?;
     let verdicts = |f: &dyn Fn(HealthClass) -> bool| healthy.iter().filter(|o| f_any(&o.end, f)).count();
     writeln!(

@@ -1,10 +1,9 @@
 //! SVG plots (plotters): the confusion matrix and the Figure 21-style scatter.
 
 use super::atomic::OutputSet;
-use super::classify::ProtocolReport;
 use crate::health::class::HealthClass;
 use crate::health::dataset::Row;
-use crate::health::protocol::Protocol;
+use crate::health::protocol::{Protocol, ProtocolReport};
 use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;

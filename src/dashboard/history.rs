@@ -1,7 +1,9 @@
 //! Fixed-size scrolling histories of the signals the dashboard plots, sampled in simulated time
 //! so that the plots look the same at any speed multiplier.
 
+use crate::health::class::HealthClass;
 use crate::twin::Sample;
+use crate::twin::signals::{FRICTION, ID, IQ, LOAD, POSITION, SPEED, SPEED_DEMAND, Signal};
 use std::collections::VecDeque;
 
 /// Trend signals are kept at this period, s ...
@@ -54,8 +56,11 @@ impl<T: Copy> Ring<T> {
     }
 }
 
-/// One trend point: (sim time s, value).
+/// One trend point: (sim time s, value in the signal's file units).
 pub type Point = (f64, f64);
+
+/// The signals the trends keep, in the order of [`History::trends`] and of snapshots.
+pub const TRENDS: [&Signal; 7] = [IQ, ID, SPEED_DEMAND, SPEED, FRICTION, LOAD, POSITION];
 
 /// All plotted histories.
 #[derive(Debug, Clone)]
@@ -72,7 +77,7 @@ pub struct History {
     pub friction: Ring<Point>,
     /// External-load torque at the motor, N m.
     pub load: Ring<Point>,
-    /// Nut position, mm.
+    /// Nut position over the session, m (the travel of earlier cycles added).
     pub position: Ring<Point>,
     /// Phase currents (t, ia, ib, ic), A.
     pub phases: Ring<(f64, f64, f64, f64)>,
@@ -98,19 +103,26 @@ impl Default for History {
 }
 
 impl History {
-    /// Records `s`, taken at display time `t_s` (s, cycles added up), where it is due.
+    /// The trends of [`TRENDS`], in its order.
+    pub fn trends(&self) -> [&Ring<Point>; TRENDS.len()] {
+        [&self.iq, &self.id, &self.speed_ref, &self.speed, &self.friction, &self.load, &self.position]
+    }
+
+    fn trends_mut(&mut self) -> [&mut Ring<Point>; TRENDS.len()] {
+        let Self { iq, id, speed_ref, speed, friction, load, position, .. } = self;
+        [iq, id, speed_ref, speed, friction, load, position]
+    }
+
+    /// Records `s`, taken at display time `t_s` (s, cycles added up), where it is due; the nut's
+    /// travel in earlier cycles, `position_offset_m` (m), is added to its position.
     #[inline]
     pub fn record(&mut self, t_s: f64, s: &Sample, position_offset_m: f64) {
         if t_s >= self.next_trend_s {
             self.next_trend_s = t_s + TREND_PERIOD_S;
-            let rpm = 30.0 / std::f64::consts::PI;
-            self.iq.push((t_s, s.i_dq_meas.y));
-            self.id.push((t_s, s.i_dq_meas.x));
-            self.speed_ref.push((t_s, s.speed_ref_rad_s * rpm));
-            self.speed.push((t_s, s.speed_rad_s * rpm));
-            self.friction.push((t_s, s.friction_torque_nm));
-            self.load.push((t_s, s.load_torque_nm));
-            self.position.push((t_s, (s.position_m + position_offset_m) * 1e3));
+            let session = Sample { position_m: s.position_m + position_offset_m, ..*s };
+            for (signal, ring) in TRENDS.iter().zip(self.trends_mut()) {
+                ring.push((t_s, signal.file_value(&session)));
+            }
         }
         self.wave_count += 1;
         if self.wave_count.is_multiple_of(WAVE_EVERY) {
@@ -124,9 +136,9 @@ impl History {
 /// length doubles whenever they fill (pairs merged): bounded memory however long the session.
 #[derive(Debug, Clone)]
 pub struct SessionTrend {
-    buckets: Vec<Option<crate::health::class::HealthClass>>,
+    buckets: Vec<Option<HealthClass>>,
     /// Worst class of the bucket being filled, and the entries in it.
-    open: (Option<crate::health::class::HealthClass>, usize),
+    open: (Option<HealthClass>, usize),
     /// Entries per bucket.
     per_bucket: usize,
 }
@@ -143,7 +155,7 @@ impl Default for SessionTrend {
 impl SessionTrend {
     /// Adds one entry (None: not judged; a class outranks it, Faulty outranks Degrading
     /// outranks Healthy).
-    pub fn push(&mut self, c: Option<crate::health::class::HealthClass>) {
+    pub fn push(&mut self, c: Option<HealthClass>) {
         self.open = (self.open.0.max(c), self.open.1 + 1);
         if self.open.1 < self.per_bucket {
             return;
@@ -164,7 +176,7 @@ impl SessionTrend {
 
     /// The trend in at most `width` cells, oldest first: each the worst of the buckets it
     /// covers, the bucket being filled included.
-    pub fn cells(&self, width: usize) -> Vec<Option<crate::health::class::HealthClass>> {
+    pub fn cells(&self, width: usize) -> Vec<Option<HealthClass>> {
         let mut all = self.buckets.clone();
         if self.open.1 > 0 {
             all.push(self.open.0);

@@ -1,6 +1,7 @@
 //! Key bindings: one table for the input mapping, the help overlay and the footer.
 
-use super::app::{Command, ProfileChoice};
+use super::command::{Command, ProfileChoice};
+use super::injections;
 use crate::twin::actions::Action;
 use crate::twin::faults::Contact;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
@@ -52,58 +53,6 @@ pub const HELP: &[(&str, &[(&str, &str)])] = &[
 /// The footer: the keys an operator needs most.
 pub const FOOTER: &str = " space pause  +/- speed  r restart  1/2/3 rpm  n/s angle  e eff  j/k/b jam  g gust  c/C clear  x ack  ? help  q quit";
 
-/// The operator's fault keys as actions: one step of each fault.
-pub mod faults {
-    use crate::twin::actions::Action;
-    use crate::twin::faults::{Contact, FaultKind};
-
-    /// Contact-angle step, deg.
-    pub const ANGLE_STEP_DEG: f64 = 1.0;
-    /// Efficiency step, percentage points.
-    pub const EFFICIENCY_STEP_PCT: f64 = 5.0;
-    /// Jam severity step: the first press is already a Faulty onset (0.3 or more), the third a
-    /// full jam, the fourth a seizure.
-    pub const JAM_STEP: f64 = 1.0 / 3.0;
-    /// The paper's gust load factor.
-    pub const GUST_FACTOR: f64 = 1.2;
-    /// Axial-force gust: force (N), ramp (s), length (s).
-    pub const AXIAL_GUST: (f64, f64, f64) = (3000.0, 0.2, 2.0);
-    /// Raised Stribeck friction factor.
-    pub const STRIBECK_FACTOR: f64 = 1.5;
-    /// Raised Coulomb friction factor.
-    pub const COULOMB_FACTOR: f64 = 1.5;
-
-    /// Contact-angle shift of `sign` x one step at `contact`.
-    pub fn angle(contact: Contact, sign: f64) -> Action {
-        Action::step(FaultKind::ContactAngle { contact, shift_rad: (sign * ANGLE_STEP_DEG).to_radians() })
-    }
-    /// One efficiency step down.
-    pub fn efficiency() -> Action {
-        Action::step(FaultKind::EfficiencyDrop { drop: EFFICIENCY_STEP_PCT / 100.0 })
-    }
-    /// One jam-severity step at `contact`.
-    pub fn jam(contact: Contact) -> Action {
-        Action::step(FaultKind::Jam { contact, severity: JAM_STEP })
-    }
-    /// The paper's x1.2 gust.
-    pub fn gust() -> Action {
-        Action::step(FaultKind::LoadFactor { factor: GUST_FACTOR })
-    }
-    /// A physical gust: axial force ramped in and out.
-    pub fn axial_gust() -> Action {
-        let (force_n, ramp_s, d) = AXIAL_GUST;
-        Action::Inject { kind: FaultKind::AxialForce { force_n }, ramp_s, duration_s: Some(d) }
-    }
-    /// Raised Stribeck friction.
-    pub fn stribeck() -> Action {
-        Action::step(FaultKind::Stribeck { factor: STRIBECK_FACTOR })
-    }
-    /// Raised Coulomb friction (equation 1's Fc, at every speed).
-    pub fn coulomb() -> Action {
-        Action::step(FaultKind::Coulomb { factor: COULOMB_FACTOR })
-    }
-}
-
 /// The command a key press asks for, if any, with the help overlay open or not.
 ///
 /// Ctrl-C always quits. Other Ctrl and Alt chords do nothing (Ctrl-Q must not quit, Ctrl-S
@@ -136,18 +85,18 @@ pub fn command(key: KeyEvent, help_open: bool) -> Option<Command> {
         KeyCode::Char('3') => Some(Command::Profile(ProfileChoice::Paper(3000.0))),
         KeyCode::Char('0') => Some(Command::Profile(ProfileChoice::Scenario)),
         KeyCode::Char('l') => Some(Command::ToggleContinuous),
-        KeyCode::Char('n') => act(faults::angle(Contact::Nut, -1.0)),
-        KeyCode::Char('N') => act(faults::angle(Contact::Nut, 1.0)),
-        KeyCode::Char('s') => act(faults::angle(Contact::Screw, -1.0)),
-        KeyCode::Char('S') => act(faults::angle(Contact::Screw, 1.0)),
-        KeyCode::Char('e') => act(faults::efficiency()),
+        KeyCode::Char('n') => act(injections::angle(Contact::Nut, -1.0)),
+        KeyCode::Char('N') => act(injections::angle(Contact::Nut, 1.0)),
+        KeyCode::Char('s') => act(injections::angle(Contact::Screw, -1.0)),
+        KeyCode::Char('S') => act(injections::angle(Contact::Screw, 1.0)),
+        KeyCode::Char('e') => act(injections::efficiency()),
         KeyCode::Char('j') => Some(Command::Jam(Contact::Nut)),
         KeyCode::Char('k') => Some(Command::Jam(Contact::Screw)),
         KeyCode::Char('b') => Some(Command::Jam(Contact::Both)),
-        KeyCode::Char('g') => act(faults::gust()),
-        KeyCode::Char('a') => act(faults::axial_gust()),
-        KeyCode::Char('f') => act(faults::stribeck()),
-        KeyCode::Char('F') => act(faults::coulomb()),
+        KeyCode::Char('g') => act(injections::gust()),
+        KeyCode::Char('a') => act(injections::axial_gust()),
+        KeyCode::Char('f') => act(injections::stribeck()),
+        KeyCode::Char('F') => act(injections::coulomb()),
         KeyCode::Char('c') => Some(Command::ClearLast),
         KeyCode::Char('C') => act(Action::Clear(None)),
         KeyCode::Char('x') => Some(Command::Acknowledge),

@@ -4,9 +4,14 @@
 //! this module owns the terminal, the clock and the signals. The twin advances in batches
 //! between frames, paced by the wall clock with a bounded catch-up, so drawing never slows it.
 
+pub mod alarms;
 pub mod app;
+pub mod command;
 pub mod history;
+pub mod injections;
 pub mod keys;
+pub mod live;
+pub mod log;
 pub mod picker;
 pub mod snapshot;
 pub mod view;
@@ -124,7 +129,7 @@ fn event_loop(
             };
             app.note(note);
         }
-        if std::mem::take(&mut app.bell_due) {
+        if app.take_bell() {
             use std::io::Write;
             let mut out = io::stdout();
             out.write_all(b"\x07")?;

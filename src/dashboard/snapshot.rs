@@ -2,8 +2,32 @@
 //! by the session time. Each file is written whole under a temporary name and then linked into
 //! place only if nothing has that name, so a snapshot never replaces a file.
 
+use super::history::{History, TRENDS};
+use crate::twin::signals::TIME;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// The trends of `h` as CSV: one row per trend point, the columns the signals' own names (as
+/// `run --csv` names them) and file units.
+pub fn csv(h: &History) -> String {
+    use std::fmt::Write;
+    let mut out = std::iter::once(TIME).chain(TRENDS.iter().map(|s| s.name)).collect::<Vec<_>>().join(",");
+    out.push('\n');
+    let mut columns = h.trends().map(|r| r.iter());
+    'rows: loop {
+        let mut line = String::new();
+        for (i, c) in columns.iter_mut().enumerate() {
+            let Some(&(t, v)) = c.next() else { break 'rows };
+            if i == 0 {
+                let _ = write!(line, "{t}");
+            }
+            let _ = write!(line, ",{v}");
+        }
+        out.push_str(&line);
+        out.push('\n');
+    }
+    out
+}
 
 /// Writes `csv` and `screen` into `dir` as `snapshot-TTTT.TTTs.csv` and `.txt` (session time
 /// `t_s`, s), with a `-N` suffix when those names are taken; returns the two paths.

@@ -9,7 +9,10 @@
 
 use super::identify::{FrictionEstimate, FrictionIdentifier, NotIdentified};
 use crate::analysis::peak::{BlockPeak, START_BLOCK_S, STEADY_BLOCK_S};
-use crate::analysis::summary::Windows;
+use crate::model::profile::Windows;
+use crate::twin::Sample;
+use crate::twin::alarms::AlarmFlags;
+use crate::twin::run::Observer;
 use serde::Serialize;
 
 /// What a run's measurements give.
@@ -103,5 +106,12 @@ impl FeatureExtractor {
             peak_iq_start_a: self.start.peak(),
             friction: self.ident.estimate(),
         }
+    }
+}
+
+impl<C: ?Sized> Observer<C> for FeatureExtractor {
+    #[inline]
+    fn observe(&mut self, s: &Sample, _: &AlarmFlags, _: &C) {
+        self.push(s.t_s, s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
     }
 }

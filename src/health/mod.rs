@@ -1,12 +1,14 @@
 //! Health: the paper's three states, features and friction identified from what the drive
-//! measures, the Table 3 dataset, k-NN and cross-validation, the paper's queries and the live
-//! classifier. Builds on the twin and on the run summaries of [`crate::analysis`].
+//! measures, the Table 3 dataset, k-NN and cross-validation, the paper's queries, the live
+//! classifier, and the model-based monitor with its verdict. Builds on the twin and on the run
+//! analysis of [`crate::analysis`].
 
 pub mod ceiling;
 pub mod class;
 pub mod crossval;
 pub mod dataset;
 pub mod features;
+mod fit;
 pub mod forest;
 pub mod identify;
 pub mod knn;
@@ -15,6 +17,8 @@ pub mod pipeline;
 pub mod protocol;
 pub mod queries;
 pub mod reference;
+pub mod report;
 pub mod stream;
 pub mod trace;
 pub mod trials;
+pub mod verdict;

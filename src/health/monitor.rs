@@ -18,10 +18,12 @@
 //!    the `breakaway` detector (a risen Stribeck friction).
 
 use super::class::HealthClass;
+use super::fit::Fit;
 use super::reference::{Expected, Reference};
-use crate::analysis::alarms::{STALL_S, stalled};
+use super::verdict::{ClassSet, Reason, Verdict, band_confidence, efficiency_classes};
 use crate::model::params::Params;
-use nalgebra::{Matrix3, Vector3};
+use crate::twin::alarms::{STALL_S, stalled};
+use nalgebra::Vector3;
 use serde::Serialize;
 
 /// Reference evaluation period, s.
@@ -56,22 +58,17 @@ pub const CHANGE_REL: f64 = 0.001;
 const SMALL_RISE: f64 = 0.01;
 /// A `change` stays shown this long, s.
 const CHANGE_HOLD_S: f64 = 2.0;
-/// Jam severity from which a jam onset is Faulty (Table 3, issue 11) ...
+/// Jam severity from which a jam onset is Faulty (Table 3: its jam onsets start at 0.3) ...
 pub const JAM_FAULTY: f64 = 0.3;
 /// ... and the identified severity read as one: the identification's error on the grid of
 /// docs/health.md is within 0.05.
 const JAM_FAULTY_IDENTIFIED: f64 = JAM_FAULTY - 0.05;
 /// An identified jam from this severity makes the actuator at least Degrading.
 const JAM_DEGRADING: f64 = 0.1;
-/// The fit separates proportional from jam-shaped excess only over speeds this far apart.
-const SEPARABLE_RATIO: f64 = 2.0;
 /// A start's breakaway is judged over this long from the demand leaving zero, s.
 const START_S: f64 = 0.5;
 /// A breakaway peak this much above the first start's raises the `breakaway` detector.
 pub const BREAKAWAY_RISE: f64 = 0.08;
-/// Weighted squared error (in squared measurement spreads) a jam term must remove to enter
-/// the fault fit.
-const MODEL_PENALTY: f64 = 25.0;
 
 /// Detectors, in index order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -126,131 +123,6 @@ impl Detector {
     }
 }
 
-/// A set of health classes: the verdict when current cannot tell them apart.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct ClassSet(u8);
-
-impl ClassSet {
-    /// No class (nothing judged yet).
-    pub const NONE: ClassSet = ClassSet(0);
-
-    /// The set holding `c` alone.
-    pub fn of(c: HealthClass) -> Self {
-        ClassSet(1 << c.index())
-    }
-    /// This set with `c` added.
-    pub fn with(self, c: HealthClass) -> Self {
-        ClassSet(self.0 | 1 << c.index())
-    }
-    /// Whether `c` is in the set.
-    pub fn contains(self, c: HealthClass) -> bool {
-        self.0 & (1 << c.index()) != 0
-    }
-    /// The classes, healthiest first.
-    pub fn classes(self) -> impl Iterator<Item = HealthClass> {
-        HealthClass::ALL.into_iter().filter(move |&c| self.contains(c))
-    }
-    /// The one class, when the set holds exactly one.
-    pub fn single(self) -> Option<HealthClass> {
-        (self.0.count_ones() == 1).then(|| self.classes().next()).flatten()
-    }
-    /// The worst class in the set.
-    pub fn worst(self) -> Option<HealthClass> {
-        self.classes().last()
-    }
-    /// Whether no class is in the set.
-    pub fn is_empty(self) -> bool {
-        self.0 == 0
-    }
-    /// "H", "H/D", "D/F", ...; "-" when empty: for narrow displays.
-    pub fn letters(self) -> String {
-        let l: Vec<String> = self.classes().map(|c| c.letter().to_string()).collect();
-        if l.is_empty() { "-".to_string() } else { l.join("/") }
-    }
-    /// "Healthy", "Healthy or Degrading", ...; "-" when empty.
-    pub fn label(self) -> String {
-        let names: Vec<String> = self.classes().map(|c| c.to_string()).collect();
-        if names.is_empty() { "-".to_string() } else { names.join(" or ") }
-    }
-}
-
-/// Why the verdict is what it is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Reason {
-    /// Nothing judged yet (standstill, or no full window since the start).
-    #[default]
-    NoData,
-    /// The load is what the nominal model expects, which an angle offset of a few degrees
-    /// (Degrading by Table 3) also gives: the paper's finding, said with the verdict.
-    Nominal,
-    /// The load changed but stays in the healthy band: an angle offset or a small loss, which
-    /// current cannot tell from health (the paper's finding).
-    SmallChange,
-    /// The excess load is proportional to the nominal one: an efficiency loss, or a gust
-    /// (Table 10: not separable by current).
-    Proportional,
-    /// The excess load has a jam's shape.
-    Jam,
-    /// Seen at one speed only since it appeared: a jam and an efficiency loss look alike there.
-    OneSpeed,
-    /// Stalled at the current limit.
-    Seized,
-    /// The breakaway at a start rose beyond the running load: Stribeck friction.
-    Breakaway,
-    /// The model-based monitor has judged nothing yet; the k-NN alone.
-    KnnOnly,
-}
-
-impl Reason {
-    /// At most 26 characters, for the dashboard's narrow panel.
-    pub fn short(self) -> &'static str {
-        match self {
-            Reason::NoData => "not judged yet",
-            Reason::Nominal => "nominal; angles not seen",
-            Reason::SmallChange => "small change (angle?)",
-            Reason::Proportional => "load scaled: eff. or gust",
-            Reason::Jam => "jam shape identified",
-            Reason::OneSpeed => "one speed: jam or eff.?",
-            Reason::Seized => "seized at the limit",
-            Reason::Breakaway => "breakaway risen (Stribeck)",
-            Reason::KnnOnly => "k-NN only",
-        }
-    }
-
-    /// A few words for displays.
-    pub fn text(self) -> &'static str {
-        match self {
-            Reason::NoData => "not judged yet",
-            Reason::Nominal => {
-                "load as the nominal model; a contact-angle offset of a few degrees (Degrading by \
-                 Table 3) draws the same current"
-            }
-            Reason::SmallChange => "small change: angle offset or slight loss, not separable by current",
-            Reason::Proportional => "load scaled: efficiency loss or gust, not separable by current",
-            Reason::Jam => "friction lifted towards breakaway: jam onset",
-            Reason::OneSpeed => "seen at one speed only: jam or efficiency loss, not separable yet",
-            Reason::Seized => "stalled at the current limit: screw locked",
-            Reason::Breakaway => {
-                "breakaway friction at the last start above the first's: Stribeck friction risen"
-            }
-            Reason::KnnOnly => "k-NN only: the model has not judged yet",
-        }
-    }
-}
-
-/// The monitor's health verdict.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct Verdict {
-    /// The classes current cannot tell apart; one class when it can.
-    pub classes: ClassSet,
-    /// Confidence in the verdict, 0-1: how far the identified condition lies inside its
-    /// class band, blended with the k-NN's vote share when the k-NN has a class.
-    pub confidence: f64,
-    /// Why.
-    pub reason: Reason,
-}
-
 /// What the monitor knows now.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct MonitorState {
@@ -284,132 +156,6 @@ impl MonitorState {
     pub fn detector(&self, d: Detector) -> bool {
         self.detectors[d as usize]
     }
-}
-
-/// Weighted least-squares sums of the fault fit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Fit {
-    xtx: Matrix3<f64>,
-    xty: Vector3<f64>,
-    n: u32,
-    w_min: f64,
-    w_max: f64,
-    theta: Vector3<f64>,
-    /// Jam severity (largest contact) of the models that explain the data, 0 when none needs one.
-    jam: f64,
-}
-
-impl Fit {
-    const EMPTY: Fit = Fit {
-        xtx: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        xty: Vector3::new(0.0, 0.0, 0.0),
-        n: 0,
-        w_min: f64::INFINITY,
-        w_max: 0.0,
-        theta: Vector3::new(0.0, 0.0, 0.0),
-        jam: 0.0,
-    };
-
-    fn add(&mut self, x: &Vector3<f64>, y: f64, weight: f64, speed: f64) {
-        self.xtx += weight * x * x.transpose();
-        self.xty += weight * y * x;
-        self.n += 1;
-        self.w_min = self.w_min.min(speed);
-        self.w_max = self.w_max.max(speed);
-    }
-
-    /// Whether `speed` (rad/s) lies within the speeds fitted so far, give or take 2 %.
-    fn covers(&self, speed: f64) -> bool {
-        speed >= self.w_min / 1.02 && speed <= self.w_max * 1.02
-    }
-
-    fn separable(&self) -> bool {
-        self.n > 0 && self.w_max >= SEPARABLE_RATIO * self.w_min
-    }
-
-    /// Solves for (a, b_nut, b_screw) with a free and b >= 0, only a when not separable. The
-    /// simplest model that explains the data is kept: a jam term, and then the second one,
-    /// only when it lowers the weighted squared error by [`MODEL_PENALTY`] (overlapping
-    /// windows are correlated, so a plain F-test would take noise for a jam).
-    fn solve(&mut self) {
-        let a_only = self.xty[0] / self.xtx[(0, 0)].max(f64::MIN_POSITIVE);
-        let mut best = Vector3::new(a_only, 0.0, 0.0);
-        self.jam = 0.0;
-        if !self.separable() {
-            self.theta = best;
-            return;
-        }
-        let none = self.cost(&best);
-        let mut best_cost = none;
-        let mut candidates = [(f64::INFINITY, 0.0); 3];
-        for (k, (terms, set)) in
-            [(1.0, [true, true, false]), (1.0, [true, false, true]), (2.0, [true, true, true])]
-                .into_iter()
-                .enumerate()
-        {
-            let Some(t) = self.solve_subset(set) else { continue };
-            let c = self.cost(&t) + MODEL_PENALTY * terms;
-            candidates[k] = (c, t[1].max(t[2]));
-            if c < best_cost {
-                (best, best_cost) = (t, c);
-            }
-        }
-        self.theta = best;
-        if best_cost < none {
-            // Over the speeds of one cycle the two contacts' jam shapes are close, so the
-            // contact is uncertain but the lifted torque is not: the severity reported is the
-            // largest of the models that explain the data about as well as the best.
-            self.jam = candidates
-                .iter()
-                .filter(|(c, _)| *c <= best_cost + MODEL_PENALTY)
-                .map(|&(_, j)| j)
-                .fold(0.0, f64::max);
-        }
-    }
-
-    /// The least-squares solution with the coefficients outside `set` pinned to zero, when it
-    /// is feasible (jam terms >= 0).
-    fn solve_subset(&self, set: [bool; 3]) -> Option<Vector3<f64>> {
-        let mut m = self.xtx;
-        let mut v = self.xty;
-        for (i, on) in set.iter().enumerate() {
-            if !on {
-                // Pin the coefficient to zero: an identity row and column.
-                m.set_row(i, &nalgebra::RowVector3::zeros());
-                m.set_column(i, &Vector3::zeros());
-                m[(i, i)] = 1.0;
-                v[i] = 0.0;
-            }
-        }
-        let t = m.try_inverse()? * v;
-        (t[1] >= 0.0 && t[2] >= 0.0 && t.iter().all(|x| x.is_finite())).then_some(t)
-    }
-
-    /// Weighted squared error, up to the constant y'y.
-    fn cost(&self, t: &Vector3<f64>) -> f64 {
-        (t.transpose() * self.xtx * t)[0] - 2.0 * t.dot(&self.xty)
-    }
-}
-
-/// Table 3's class (or classes, on an edge) of an efficiency, %.
-pub fn efficiency_classes(eff_pct: f64) -> ClassSet {
-    use HealthClass::*;
-    match eff_pct {
-        e if e >= 70.0 => ClassSet::of(Healthy),
-        // Table 3 leaves 65-70 % to neither class.
-        e if e >= 65.0 => ClassSet::of(Healthy).with(Degrading),
-        e if e >= 38.0 => ClassSet::of(Degrading),
-        // Around the 35 % edge the identification's spread covers both.
-        e if e >= 32.0 => ClassSet::of(Degrading).with(Faulty),
-        _ => ClassSet::of(Faulty),
-    }
-}
-
-/// How far `eff_pct` lies inside its Table 3 band, 0-1 (1 at 5 points or more from an edge).
-fn band_confidence(eff_pct: f64) -> f64 {
-    let edges = [32.0, 38.0, 65.0, 70.0];
-    let d = edges.iter().map(|e| (eff_pct - e).abs()).fold(f64::INFINITY, f64::min);
-    (d / 5.0).clamp(0.0, 1.0)
 }
 
 /// The streaming monitor.
@@ -778,89 +524,5 @@ impl HealthMonitor {
         } else {
             Verdict::default()
         };
-    }
-}
-
-/// The live verdict: the monitor's, with the k-NN's vote share blended into its confidence
-/// when the k-NN has a class; the k-NN's class alone (at half its vote share) while the
-/// monitor has judged nothing.
-pub fn fuse(monitor: &MonitorState, knn: Option<super::knn::Prediction>) -> Verdict {
-    let v = monitor.verdict;
-    let Some(p) = knn else { return v };
-    let shares = p.shares();
-    let share = shares[p.class.index()];
-    if v.classes.is_empty() {
-        return Verdict { classes: ClassSet::of(p.class), confidence: 0.5 * share, reason: Reason::KnnOnly };
-    }
-    let agree: f64 =
-        HealthClass::ALL.iter().filter(|c| v.classes.contains(**c)).map(|c| shares[c.index()]).sum();
-    Verdict { confidence: 0.5 * (v.confidence + agree), ..v }
-}
-
-/// Most verdict changes a [`MonitorReport`] keeps (a flickering trace cannot grow it without
-/// bound).
-pub const MAX_CHANGES: usize = 1000;
-
-/// A run seen through the monitor: when each detector first rose and how often, the verdict
-/// over time (its changes) and the last state.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct MonitorReport {
-    /// Per detector, in [`Detector::ALL`] order: time of the first rise, s.
-    pub first_s: [Option<f64>; DETECTORS],
-    /// Per detector: how many times it rose.
-    pub rises: [u32; DETECTORS],
-    /// (time s, verdict) at every change of the verdict's classes, up to [`MAX_CHANGES`].
-    pub verdicts: Vec<(f64, String)>,
-    /// The state at the end.
-    pub last: MonitorState,
-    #[serde(skip)]
-    was: [bool; DETECTORS],
-    #[serde(skip)]
-    classes: Option<ClassSet>,
-}
-
-impl MonitorReport {
-    /// Takes the monitor's state at time `t_s` (s) with the fused verdict `v`.
-    #[inline]
-    pub fn push(&mut self, t_s: f64, st: &MonitorState, v: &Verdict) {
-        for (k, &up) in st.detectors.iter().enumerate() {
-            if up && !self.was[k] {
-                self.rises[k] += 1;
-                self.first_s[k].get_or_insert(t_s);
-            }
-            self.was[k] = up;
-        }
-        if self.classes != Some(v.classes) && self.verdicts.len() < MAX_CHANGES {
-            self.classes = Some(v.classes);
-            self.verdicts.push((t_s, v.classes.label()));
-        }
-        self.last = *st;
-    }
-
-    /// The report as JSON: verdict, confidence, reason, detectors and the identified values.
-    pub fn to_json(&self, v: &Verdict) -> serde_json::Value {
-        let mut detectors = serde_json::Map::new();
-        for (k, d) in Detector::ALL.iter().enumerate() {
-            detectors.insert(
-                d.name().to_string(),
-                serde_json::json!({ "up": self.last.detectors[k], "first_s": self.first_s[k], "rises": self.rises[k] }),
-            );
-        }
-        let classes: Vec<String> = v.classes.classes().map(|c| c.to_string().to_lowercase()).collect();
-        serde_json::json!({
-            "verdict": v.classes.label(),
-            "classes": classes,
-            "confidence": v.confidence,
-            "reason": v.reason,
-            "reason_text": v.reason.text(),
-            "residual_a": self.last.residual_a,
-            "z": self.last.z,
-            "efficiency_eq_pct": self.last.efficiency_eq_pct,
-            "jam_severity": self.last.jam_severity,
-            "separable": self.last.separable,
-            "breakaway_ratio": self.last.breakaway_ratio,
-            "detectors": detectors,
-            "verdicts": self.verdicts,
-        })
     }
 }

@@ -4,15 +4,19 @@
 //! verdict means the same wherever it is shown.
 
 use super::dataset::Row;
-use super::monitor::{HealthMonitor, MonitorState, Verdict, fuse};
+use super::monitor::{HealthMonitor, MonitorState};
 use super::stream::{LiveClassifier, LiveState};
+use super::verdict::{Verdict, fuse};
 use crate::model::params::Params;
+use crate::twin::Sample;
 
 /// k-NN and monitor side by side.
 #[derive(Debug, Clone)]
 pub struct HealthPipeline {
     live: LiveClassifier,
     monitor: HealthMonitor,
+    /// The fused verdict after the last sample.
+    verdict: Verdict,
 }
 
 impl HealthPipeline {
@@ -22,6 +26,7 @@ impl HealthPipeline {
         Self {
             live: LiveClassifier::for_drive(training, nominal, ts),
             monitor: HealthMonitor::new(nominal, ts),
+            verdict: Verdict::default(),
         }
     }
 
@@ -31,6 +36,13 @@ impl HealthPipeline {
     pub fn push(&mut self, speed_ref: f64, speed: f64, iq: f64, current_limited: bool) {
         self.live.push(speed_ref, speed, iq);
         self.monitor.push(speed_ref, speed, iq, current_limited);
+        self.verdict = fuse(self.monitor.state().verdict, self.live.state().prediction);
+    }
+
+    /// Takes what the drive measured at sample `s`.
+    #[inline]
+    pub fn push_sample(&mut self, s: &Sample) {
+        self.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
     }
 
     /// The k-NN's state: features, class, identified friction.
@@ -45,6 +57,6 @@ impl HealthPipeline {
 
     /// The fused verdict.
     pub fn verdict(&self) -> Verdict {
-        fuse(self.monitor.state(), self.live.state().prediction)
+        self.verdict
     }
 }

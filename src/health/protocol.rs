@@ -12,6 +12,7 @@
 use super::class::HealthClass;
 use super::crossval::{Assessment, Evaluation, KnnSpec, assess, cross_validate};
 use super::dataset::Row;
+use super::forest::{ForestAssessment, assess_forest};
 use super::knn::{Knn, TieRule};
 use serde::{Deserialize, Serialize};
 
@@ -35,6 +36,19 @@ pub struct Design {
     pub y: Vec<HealthClass>,
     /// Rows left out because a feature was not identified.
     pub left_out: usize,
+}
+
+/// One protocol assessed on a dataset, as `classify` reports and plots it.
+#[derive(Debug, Clone)]
+pub struct ProtocolReport {
+    /// Which protocol.
+    pub protocol: Protocol,
+    /// Its assessment.
+    pub assessment: Assessment,
+    /// Rows without every feature, left out.
+    pub left_out: usize,
+    /// A random forest on the same features and folds, when asked for.
+    pub forest: Option<ForestAssessment>,
 }
 
 impl Protocol {
@@ -97,5 +111,22 @@ impl Protocol {
     pub fn assess(self, rows: &[Row], k: usize, tie: TieRule, folds: usize, seeds: usize) -> Assessment {
         let d = self.design(rows);
         assess(&d.x, &d.y, self.spec(k, tie), folds, seeds)
+    }
+
+    /// The protocol assessed on `rows` with `k` neighbours and tie rule `tie` over `folds`
+    /// folds and fold seeds 1..=`seeds`; with `forest`, a random forest on the same folds too.
+    pub fn report(
+        self,
+        rows: &[Row],
+        k: usize,
+        tie: TieRule,
+        folds: usize,
+        seeds: usize,
+        forest: bool,
+    ) -> ProtocolReport {
+        let design = self.design(rows);
+        let assessment = assess(&design.x, &design.y, self.spec(k, tie), folds, seeds);
+        let forest = if forest { assess_forest(&design.x, &design.y, folds, seeds) } else { None };
+        ProtocolReport { protocol: self, assessment, left_out: design.left_out, forest }
     }
 }

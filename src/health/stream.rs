@@ -182,7 +182,7 @@ impl LiveClassifier {
             ..LiveState::default()
         };
         let steady = self.plateau_s >= SETTLE_S + self.ts && self.demand.abs() >= MIN_SPEED_RAD_S;
-        let rpm = self.demand.abs() * 30.0 / std::f64::consts::PI;
+        let rpm = crate::units::rad_s_to_rpm(self.demand.abs());
         let peak = self.blocks.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         if !steady || !peak.is_finite() {
             self.state = LiveState { rpm: if steady { rpm } else { 0.0 }, ..base };

@@ -14,15 +14,22 @@
 //! `run --csv` writes all of these but the angle and the limit flag.
 
 use super::dataset::Row;
-use super::monitor::{MonitorReport, Verdict};
 use super::pipeline::HealthPipeline;
+use super::report::MonitorReport;
 use super::stream::LiveState;
+use super::verdict::Verdict;
 use crate::model::params::Params;
 use crate::model::park::park;
+use crate::twin::signals::{IQ, PHASES, SPEED, SPEED_DEMAND, SPEED_MEAS, TIME};
 use nalgebra::Vector3;
 use serde::Serialize;
 
-const RPM: f64 = std::f64::consts::PI / 30.0;
+/// Electrical-angle columns a trace with phase currents may give, rad or deg.
+const THETA_RAD: &str = "theta_e_rad";
+/// See [`THETA_RAD`].
+const THETA_DEG: &str = "theta_e_deg";
+/// The optional current-limit flag column, 0 or 1.
+const LIMITED: &str = "current_limited";
 /// Largest current a row may carry, A (a kiloampere servo is far beyond any EMA).
 const MAX_A: f64 = 1e5;
 /// Largest speed a row may carry, rpm.
@@ -128,24 +135,27 @@ impl TraceAnalyser {
     /// An analyser for a trace with `header`, judged against nominal parameters `params`, the
     /// k-NN trained on `training`.
     pub fn new(header: &[String], params: Params, training: &[Row]) -> Result<Self, TraceError> {
-        let time = find(header, "time_s").ok_or_else(|| header_error("missing column time_s".into()))?;
-        let speed =
-            find(header, "speed_meas_rpm").or_else(|| find(header, "speed_rpm")).ok_or_else(|| {
-                header_error("missing column speed_meas_rpm (or speed_rpm): the measured speed, rpm".into())
-            })?;
-        let current = match find(header, "iq_a") {
+        let time = find(header, TIME).ok_or_else(|| header_error(format!("missing column {TIME}")))?;
+        let speed = find(header, SPEED_MEAS.name).or_else(|| find(header, SPEED.name)).ok_or_else(|| {
+            header_error(format!(
+                "missing column {} (or {}): the measured speed, {}",
+                SPEED_MEAS.name, SPEED.name, SPEED.unit
+            ))
+        })?;
+        let [ia, ib, ic] = PHASES.map(|p| find(header, p.name));
+        let current = match find(header, IQ.name) {
             Some(i) => Current::Dq(i),
             None => {
-                let (ia, ib) = (find(header, "ia_a"), find(header, "ib_a"));
-                let angle = find(header, "theta_e_rad")
+                let angle = find(header, THETA_RAD)
                     .map(|i| (i, false))
-                    .or_else(|| find(header, "theta_e_deg").map(|i| (i, true)));
+                    .or_else(|| find(header, THETA_DEG).map(|i| (i, true)));
                 match (ia, ib, angle) {
-                    (Some(a), Some(b), Some((t, deg))) => Current::Phases(a, b, find(header, "ic_a"), t, deg),
+                    (Some(a), Some(b), Some((t, deg))) => Current::Phases(a, b, ic, t, deg),
                     _ => {
-                        return Err(header_error(
-                            "missing current: column iq_a, or ia_a and ib_a with theta_e_rad (or theta_e_deg)".into(),
-                        ));
+                        return Err(header_error(format!(
+                            "missing current: column {}, or {} and {} with {THETA_RAD} (or {THETA_DEG})",
+                            IQ.name, PHASES[0].name, PHASES[1].name
+                        )));
                     }
                 }
             }
@@ -153,8 +163,8 @@ impl TraceAnalyser {
         let cols = Columns {
             time,
             speed,
-            demand: find(header, "speed_demand_rpm"),
-            limited: find(header, "current_limited"),
+            demand: find(header, SPEED_DEMAND.name),
+            limited: find(header, LIMITED),
             current,
         };
         let limit_a = params.drive.effective_current_limit_a();
@@ -197,9 +207,9 @@ impl TraceAnalyser {
         };
         let c = self.cols;
         let t = num(c.time, -1e9, 1e9, "s")?;
-        let speed = num(c.speed, -MAX_RPM, MAX_RPM, "rpm")? * RPM;
+        let speed = SPEED.to_si(num(c.speed, -MAX_RPM, MAX_RPM, SPEED.unit)?);
         let demand = match c.demand {
-            Some(i) => num(i, -MAX_RPM, MAX_RPM, "rpm")? * RPM,
+            Some(i) => SPEED_DEMAND.to_si(num(i, -MAX_RPM, MAX_RPM, SPEED_DEMAND.unit)?),
             None => speed,
         };
         let iq = match c.current {
@@ -228,7 +238,7 @@ impl TraceAnalyser {
                     return Err(TraceError {
                         line: Some(line),
                         message: format!(
-                            "field time_s: step {dt:.6e} s from the first row; the monitor needs increasing times at most 0.1 s apart"
+                            "field {TIME}: step {dt:.6e} s from the first row; the monitor needs increasing times at most 0.1 s apart"
                         ),
                     });
                 }
@@ -244,7 +254,7 @@ impl TraceAnalyser {
                     return Err(TraceError {
                         line: Some(line),
                         message: format!(
-                            "field time_s: step {step:.6} s differs from the trace's {:.6} s (the samples must be evenly spaced)",
+                            "field {TIME}: step {step:.6} s differs from the trace's {:.6} s (the samples must be evenly spaced)",
                             s.dt
                         ),
                     });

@@ -6,9 +6,12 @@ use super::dataset::{self, Design, Speeds, Subtype};
 use super::monitor::{DETECTORS, Detector, HealthMonitor, MonitorState};
 use crate::model::params::Params;
 use crate::model::profile::{SpeedProfile, paper_cycle};
+use crate::twin::alarms::AlarmFlags;
 use crate::twin::faults::{Contact, Fault, FaultKind};
+use crate::twin::run::Observer;
 use crate::twin::sensors::SensorConfig;
-use crate::twin::{Twin, TwinConfig};
+use crate::twin::{Sample, Twin, TwinConfig};
+use crate::units::{fraction_to_pct, pct_to_fraction, rad_s_to_rpm};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -60,63 +63,83 @@ pub fn twice(cfg: &mut TwinConfig, duration_s: f64) -> f64 {
     2.0 * duration_s
 }
 
+/// A monitor and what it showed over a trial.
+struct Trial {
+    m: HealthMonitor,
+    /// When the fault is switched in, s.
+    fault_s: f64,
+    /// The end of the last cycle's plateau, s.
+    plateau_end_s: f64,
+    first_s: [Option<f64>; DETECTORS],
+    early: [u32; DETECTORS],
+    was: [bool; DETECTORS],
+    plateau: MonitorState,
+    max_z: f64,
+    max_innovation: f64,
+    breakaway_ratio: Option<f64>,
+}
+
+impl Observer for Trial {
+    #[inline]
+    fn observe(&mut self, s: &Sample, _: &AlarmFlags, _: &Twin) {
+        self.m.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
+        let st = self.m.state();
+        for (k, d) in Detector::ALL.iter().enumerate() {
+            let up = st.detector(*d);
+            if up && !self.was[k] {
+                if s.t_s < self.fault_s {
+                    self.early[k] += 1;
+                } else if self.first_s[k].is_none() {
+                    self.first_s[k] = Some(s.t_s - self.fault_s);
+                }
+            }
+            self.was[k] = up;
+        }
+        if s.t_s < self.fault_s {
+            self.max_z = self.max_z.max(st.z.unwrap_or(0.0).abs());
+            self.max_innovation = self.max_innovation.max(st.innovation.abs());
+        }
+        if s.t_s < self.plateau_end_s {
+            self.plateau = *st;
+        }
+        if let Some(r) = st.breakaway_ratio {
+            self.breakaway_ratio = Some(self.breakaway_ratio.map_or(r, |b: f64| b.max(r)));
+        }
+    }
+}
+
 /// Runs `cfg` for `duration_s` with a monitor built on `nominal`; detector rises before
 /// `fault_s` (s) count as false alarms, times are reported from `fault_s`; the plateau verdict
 /// is the last cycle's (`duration_s` holds whole cycles of the paper's).
 pub fn run(case: String, cfg: TwinConfig, nominal: &Params, duration_s: f64, fault_s: f64) -> Outcome {
-    let rpm = (cfg.profile.points().iter().map(|p| p.1.abs()).fold(0.0, f64::max) * 30.0
-        / std::f64::consts::PI)
-        .round();
-    let efficiency_pct = 100.0 * nominal.ballscrew.efficiency;
+    let rpm = rad_s_to_rpm(cfg.profile.points().iter().map(|p| p.1.abs()).fold(0.0, f64::max)).round();
+    let efficiency_pct = fraction_to_pct(nominal.ballscrew.efficiency);
     let ts = cfg.params.drive.sample_time_s();
     let mut twin = Twin::new(cfg);
-    let mut m = HealthMonitor::new(nominal, ts);
-    let mut first_s = [None; DETECTORS];
-    let mut early = [0; DETECTORS];
-    let mut was = [false; DETECTORS];
-    let mut plateau = MonitorState::default();
-    let (mut max_z, mut max_innovation) = (0.0f64, 0.0f64);
-    let mut breakaway_ratio: Option<f64> = None;
-    let steps = (duration_s / ts).round() as u64;
-    let plateau_end_s = duration_s - paper_cycle::DURATION_S + paper_cycle::DECEL_START_S;
-    for _ in 0..steps {
-        let s = twin.step();
-        m.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
-        let st = m.state();
-        for (k, d) in Detector::ALL.iter().enumerate() {
-            let up = st.detector(*d);
-            if up && !was[k] {
-                if s.t_s < fault_s {
-                    early[k] += 1;
-                } else if first_s[k].is_none() {
-                    first_s[k] = Some(s.t_s - fault_s);
-                }
-            }
-            was[k] = up;
-        }
-        if s.t_s < fault_s {
-            max_z = max_z.max(st.z.unwrap_or(0.0).abs());
-            max_innovation = max_innovation.max(st.innovation.abs());
-        }
-        if s.t_s < plateau_end_s {
-            plateau = *st;
-        }
-        if let Some(r) = st.breakaway_ratio {
-            breakaway_ratio = Some(breakaway_ratio.map_or(r, |b: f64| b.max(r)));
-        }
-    }
-    let end = *m.state();
+    let mut t = Trial {
+        m: HealthMonitor::new(nominal, ts),
+        fault_s,
+        plateau_end_s: duration_s - paper_cycle::DURATION_S + paper_cycle::DECEL_START_S,
+        first_s: [None; DETECTORS],
+        early: [0; DETECTORS],
+        was: [false; DETECTORS],
+        plateau: MonitorState::default(),
+        max_z: 0.0,
+        max_innovation: 0.0,
+        breakaway_ratio: None,
+    };
+    crate::twin::run::run(&mut twin, duration_s, None, &mut t);
     Outcome {
         case,
         rpm,
         efficiency_pct,
-        first_s,
-        early,
-        max_z,
-        max_innovation,
-        breakaway_ratio,
-        plateau,
-        end,
+        first_s: t.first_s,
+        early: t.early,
+        max_z: t.max_z,
+        max_innovation: t.max_innovation,
+        breakaway_ratio: t.breakaway_ratio,
+        plateau: t.plateau,
+        end: *t.m.state(),
     }
 }
 
@@ -190,9 +213,9 @@ pub fn grid() -> Vec<Case> {
 /// a Stribeck rise, which only a start shows, over two cycles with the rise switched in at the
 /// end of the first (the second start comes [`paper_cycle::START_S`] later).
 pub fn fault(c: &Case, seed: u64) -> Outcome {
-    let (mut cfg, mut duration, _) = crate::analysis::reproduce::paper_cycle(c.rpm);
+    let (mut cfg, mut duration, _) = crate::twin::paper::paper_cycle(c.rpm);
     cfg.params.drive.current_limit_enabled = false;
-    cfg.params.ballscrew.efficiency = c.efficiency_pct / 100.0;
+    cfg.params.ballscrew.efficiency = pct_to_fraction(c.efficiency_pct);
     cfg.sensors = SensorConfig::realistic(cfg.params.drive.sample_time_s());
     cfg.seed = seed;
     let nominal = cfg.params.clone();

@@ -1,11 +1,11 @@
-//! The pure physical model: no I/O, no terminal, no global state.
+//! The plant: motor, transforms, ballscrew, friction, inertia, parameters and the demand
+//! profiles it is driven through. Pure: no I/O, no terminal, no global state. The drive's
+//! control is [`crate::control`].
 
 pub mod ballscrew;
-pub mod controller;
 pub mod friction;
 pub mod mechanics;
 pub mod params;
 pub mod park;
 pub mod pmsm;
-pub mod position;
 pub mod profile;

@@ -1,4 +1,7 @@
-//! Speed demand: a piecewise-linear profile in time, with the paper's trapezoid as a builder.
+//! Demand profiles: piecewise linear in time, the paper's trapezoid among them, and the windows
+//! of a cycle in which its features are taken.
+
+use serde::Serialize;
 
 /// The paper's cycle: the motor starts at 1 s; this project's ramp rate and the start of the
 /// ramp down (the paper gives neither) keep the steady window 2-19 s clear of both ramps.
@@ -13,6 +16,25 @@ pub mod paper_cycle {
     pub const DURATION_S: f64 = 20.0;
     /// The steady-state window starts this long after the motor starts, s (the paper: 2 s).
     pub const SETTLE_S: f64 = 1.0;
+}
+
+/// Time windows the features of a cycle are taken over, s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Windows {
+    /// Start-up window (peak starting current), s.
+    pub start_s: (f64, f64),
+    /// Steady-state window (the paper's peak Iq feature), s.
+    pub steady_s: (f64, f64),
+}
+
+impl Windows {
+    /// The windows of a trapezoid starting at `start_s` with a ramp of `ramp_s` and its ramp
+    /// down at `decel_start_s` (s): start-up until the motor has settled, steady until the ramp
+    /// down.
+    pub fn for_trapezoid(start_s: f64, ramp_s: f64, decel_start_s: f64) -> Self {
+        let settle = (start_s + paper_cycle::SETTLE_S).max(start_s + ramp_s).min(decel_start_s);
+        Self { start_s: (start_s, settle), steady_s: (settle, decel_start_s) }
+    }
 }
 
 /// Piecewise-linear speed demand; holds the first value before its first point and the last
@@ -74,6 +96,16 @@ impl SpeedProfile {
         }
         pts.dedup_by(|b, a| a.0 == b.0 && a.1 == b.1);
         Self::new(pts)
+    }
+
+    /// The paper's cycle at `speed_rad_s` (rad/s, below 108 000 rpm): the trapezoid of
+    /// [`paper_cycle`].
+    pub fn paper_cycle(speed_rad_s: f64) -> Self {
+        use paper_cycle::*;
+        let accel = crate::units::rpm_to_rad_s(ACCEL_RPM_PER_S);
+        // Valid below 108 000 rpm, where the 6000 rpm/s ramp still ends before the ramp down.
+        Self::trapezoid(speed_rad_s, START_S, accel, DECEL_START_S, DURATION_S)
+            .expect("the paper's cycle is a valid profile")
     }
 
     /// The points, (time s, speed rad/s).

@@ -2,13 +2,16 @@
 //! asking for a recording is an error that says how to get one. No value of [`Recorder`] can
 //! exist, so none of its methods can run.
 
-use super::{RecordError, RecordOptions};
-use crate::analysis::alarms::AlarmFlags;
-use crate::health::monitor::{MonitorState, Verdict};
+use super::options::{RecordError, RecordOptions};
+use crate::health::monitor::MonitorState;
 use crate::health::stream::LiveState;
+use crate::health::verdict::Verdict;
+use crate::session::Context;
 use crate::twin::Sample;
 use crate::twin::actions::TimedAction;
+use crate::twin::alarms::AlarmFlags;
 use crate::twin::faults::Fault;
+use crate::twin::run::Observer;
 use std::path::PathBuf;
 
 /// A recording, which this build cannot make.
@@ -58,6 +61,12 @@ impl Recorder {
     /// Never runs.
     pub fn finish(self) -> Result<Closed, RecordError> {
         match self {}
+    }
+}
+
+impl Observer<Context> for Recorder {
+    fn observe(&mut self, _: &Sample, _: &AlarmFlags, _: &Context) {
+        match *self {}
     }
 }
 

@@ -1,7 +1,9 @@
-//! What a recording holds and how it opens: the signals struct with its fields, the health
-//! entities, and the blueprint of views that plots each field with its name and colour.
+//! What a recording holds and how it opens: the signals struct (one field per recorded signal
+//! of the twin's signal table), the health entities, and the blueprint of views that plots each
+//! field with its name and colour.
 
 use crate::twin::Sample;
+use crate::twin::signals::{self, SIGNALS, Signal, View};
 use re_sdk::blueprint::{
     Blueprint, ContainerLike, Horizontal, TextLogView, TimeSeriesView, Vertical, VisualizableArchetype as _,
     VisualizerComponentMapping,
@@ -10,7 +12,7 @@ use re_sdk_types::archetypes::{Scalars, SeriesLines};
 
 /// A scalar entity of its own (Rerun's `Scalars`): its path, series names and colours (one per
 /// value per row).
-pub struct Signal {
+pub struct Series {
     /// Entity path.
     pub path: &'static str,
     /// Series names, one per value in a row.
@@ -18,29 +20,6 @@ pub struct Signal {
     /// Series colours (RGB), one per value in a row.
     pub colours: &'static [[u8; 3]],
 }
-
-/// One field of the [`SIGNALS_ENTITY`] struct: a series of one view.
-pub struct Field {
-    /// Struct field name, the `run --csv` column of the same value (unit suffixed).
-    pub name: &'static str,
-    /// Series name in the view.
-    pub label: &'static str,
-    /// Series colour (RGB).
-    pub colour: [u8; 3],
-}
-
-/// One time-series view of the signals: its title (with the unit) and its series.
-pub struct SignalView {
-    /// View title.
-    pub title: &'static str,
-    /// The fields it plots.
-    pub fields: &'static [Field],
-}
-
-const BLUE: [u8; 3] = [31, 119, 180];
-const RED: [u8; 3] = [214, 39, 40];
-const GREEN: [u8; 3] = [44, 160, 44];
-const GREY: [u8; 3] = [128, 128, 128];
 
 /// The entity holding every signal: one struct of [`SIGNAL_VALUES`] fields per row. One entity
 /// because each entity's row costs a row id, a time and an offset (about 14 bytes on disk after
@@ -51,125 +30,82 @@ pub const SIGNALS_ARCHETYPE: &str = "ema";
 /// Its component, as Rerun names it (`archetype:field`).
 pub const SIGNALS_COMPONENT: &str = "ema:signals";
 
-/// Values per signal row, summed over [`VIEWS`].
-pub const SIGNAL_VALUES: usize = 18;
+/// Values per signal row: the recorded signals of the table.
+pub const SIGNAL_VALUES: usize = {
+    let mut n = 0;
+    let mut i = 0;
+    while i < SIGNALS.len() {
+        if SIGNALS[i].plot.is_some() {
+            n += 1;
+        }
+        i += 1;
+    }
+    n
+};
 
-const fn field(name: &'static str, label: &'static str, colour: [u8; 3]) -> Field {
-    Field { name, label, colour }
-}
-
-/// The views of the signals, in the order [`signal_values`] fills the fields.
-pub const VIEWS: [SignalView; 8] = [
-    SignalView {
-        title: "Iq, Id and iq* (A)",
-        fields: &[field("iq_a", "iq", BLUE), field("id_a", "id", RED), field("iq_ref_a", "iq*", GREY)],
-    },
-    SignalView {
-        title: "Phase currents (A)",
-        fields: &[field("ia_a", "ia", BLUE), field("ib_a", "ib", RED), field("ic_a", "ic", GREEN)],
-    },
-    SignalView { title: "Voltages (V)", fields: &[field("vd_v", "vd", BLUE), field("vq_v", "vq", RED)] },
-    SignalView {
-        title: "Speed (rpm)",
-        fields: &[field("speed_demand_rpm", "demand", GREY), field("speed_rpm", "actual", GREEN)],
-    },
-    SignalView {
-        title: "Motor torques (N m)",
-        fields: &[
-            field("torque_nm", "electromagnetic", BLUE),
-            field("motor_viscous_nm", "motor viscous", RED),
-        ],
-    },
-    SignalView {
-        title: "Power (W)",
-        fields: &[
-            field("input_power_w", "input", BLUE),
-            field("copper_loss_w", "copper loss", RED),
-            field("mech_power_w", "mechanical", GREEN),
-        ],
-    },
-    SignalView {
-        title: "Ballscrew torques (N m)",
-        fields: &[field("friction_torque_nm", "friction", BLUE), field("load_torque_nm", "load", RED)],
-    },
-    SignalView { title: "Nut position (m)", fields: &[field("position_m", "position", GREEN)] },
-];
-
-/// Every field of the signals struct, in order.
-pub fn fields() -> impl Iterator<Item = &'static Field> {
-    VIEWS.iter().flat_map(|v| v.fields.iter())
+/// Every field of the signals struct, in order: the recorded signals, named as the CSV names
+/// them.
+pub fn fields() -> impl Iterator<Item = &'static Signal> {
+    signals::recorded().map(|(s, _)| s)
 }
 
 /// The live k-NN vote shares, logged at 10 Hz.
-pub const VOTES: Signal = Signal {
+pub const VOTES: Series = Series {
     path: "health/votes",
     names: &["Healthy", "Degrading", "Faulty"],
     colours: &[[46, 139, 87], [230, 145, 30], [200, 40, 40]],
 };
 
 /// The monitor's residual in healthy spreads, logged at 10 Hz.
-pub const RESIDUAL_Z: Signal = Signal { path: "health/residual_z", names: &["z"], colours: &[BLUE] };
+pub const RESIDUAL_Z: Series =
+    Series { path: "health/residual_z", names: &["z"], colours: &[[31, 119, 180]] };
 
-/// One row of the signals in [`fields`] order (currents A, voltages V, speeds rpm, torques
-/// N m, powers W, position m).
+/// One row of the signals in [`fields`] order, in file units (the CSV's).
 pub fn signal_values(s: &Sample) -> [f64; SIGNAL_VALUES] {
-    let rpm = 30.0 / std::f64::consts::PI;
-    let abc = s.phase_currents();
-    [
-        s.i_dq_meas.y,
-        s.i_dq_meas.x,
-        s.iq_ref_a,
-        abc.x,
-        abc.y,
-        abc.z,
-        s.v_dq.x,
-        s.v_dq.y,
-        s.speed_ref_rad_s * rpm,
-        s.speed_rad_s * rpm,
-        s.torque_nm,
-        s.motor_viscous_nm,
-        s.input_power_w,
-        s.copper_loss_w,
-        s.mech_power_w,
-        s.friction_torque_nm,
-        s.load_torque_nm,
-        s.position_m,
-    ]
+    let mut row = [0.0; SIGNAL_VALUES];
+    for (v, f) in row.iter_mut().zip(fields()) {
+        *v = f.file_value(s);
+    }
+    row
 }
 
 /// The text-log entities, in the order the recorder keeps them.
 pub const TEXT_LOGS: [&str; 5] = ["faults", "alarms", "health/class", "health/verdict", "health/detectors"];
 
-/// A time-series view of the signals: one line per field, its scalars read from the field of
-/// the signals struct (the entity has no `Scalars` of its own, so nothing else is drawn).
-fn signal_view(v: &SignalView) -> ContainerLike {
-    let lines = v.fields.iter().map(|f| {
-        SeriesLines::new().with_names([f.label]).with_colors([f.colour]).visualizer().with_mappings(vec![
+/// A time-series view of the signals: one line per recorded signal of `view`, its scalars read
+/// from the field of the signals struct (the entity has no `Scalars` of its own, so nothing
+/// else is drawn).
+fn signal_view(view: View) -> ContainerLike {
+    let lines = signals::recorded().filter(|(_, p)| p.view == view).map(|(s, p)| {
+        SeriesLines::new().with_names([p.label]).with_colors([p.colour]).visualizer().with_mappings(vec![
             VisualizerComponentMapping::new_source_component_with_selector(
                 Scalars::descriptor_scalars().component.as_str(),
                 SIGNALS_COMPONENT,
-                format!(".{}", f.name),
+                format!(".{}", s.name),
             )
             .into(),
         ])
     });
-    TimeSeriesView::new(v.title).with_contents([SIGNALS_ENTITY]).with_overrides(SIGNALS_ENTITY, lines).into()
+    TimeSeriesView::new(view.title())
+        .with_contents([SIGNALS_ENTITY])
+        .with_overrides(SIGNALS_ENTITY, lines)
+        .into()
 }
+
+/// The signal views' rows in the blueprint, top to bottom.
+const VIEW_ROWS: [&[View]; 2] = [
+    &[View::Currents, View::Phases, View::Voltages],
+    &[View::Speed, View::ScrewTorques, View::Position, View::MotorTorques, View::Power],
+];
 
 /// The layout the file opens on: currents and voltages above, speed, torques, power and screw
 /// in the middle, health and logs below.
 pub fn blueprint() -> Blueprint {
-    let [dq, abc, volts, speed, torque, power, screw, position] = &VIEWS;
+    let row =
+        |views: &[View]| -> ContainerLike { Horizontal::new(views.iter().map(|&v| signal_view(v))).into() };
     Blueprint::new(Vertical::new([
-        Horizontal::new([signal_view(dq), signal_view(abc), signal_view(volts)]).into(),
-        Horizontal::new([
-            signal_view(speed),
-            signal_view(screw),
-            signal_view(position),
-            signal_view(torque),
-            signal_view(power),
-        ])
-        .into(),
+        row(VIEW_ROWS[0]),
+        row(VIEW_ROWS[1]),
         Horizontal::new([
             TimeSeriesView::new("Health votes and residual z")
                 .with_contents([VOTES.path, RESIDUAL_Z.path])
@@ -198,11 +134,14 @@ mod tests {
     }
 
     #[test]
-    fn the_field_names_are_the_csv_columns_of_the_same_values() {
-        let columns: Vec<&str> = crate::cli::trace::HEADER.split(',').collect();
+    fn every_recorded_field_is_a_csv_column_and_every_view_is_laid_out() {
         for f in fields() {
-            assert!(columns.contains(&f.name), "{} is not a CSV column", f.name);
+            assert!(f.csv_decimals.is_some(), "{} is not a CSV column", f.name);
         }
+        // The blueprint places each view once.
+        let placed: Vec<View> = VIEW_ROWS.iter().flat_map(|r| r.iter().copied()).collect();
+        assert_eq!(placed.len(), View::ALL.len());
+        assert!(View::ALL.iter().all(|v| placed.contains(v)));
     }
 
     #[test]

@@ -8,14 +8,18 @@ use super::buffer::{ScalarRows, StructRows, TextRows, nanos};
 use super::layout::{
     self, RESIDUAL_Z, SIGNAL_VALUES, SIGNALS_ARCHETYPE, SIGNALS_COMPONENT, SIGNALS_ENTITY, TEXT_LOGS, VOTES,
 };
-use super::{DEFAULT_VIEWER, RecordError, RecordOptions, TIMELINE};
-use crate::analysis::alarms::{AlarmFlags, AlarmKind};
+use super::options::{DEFAULT_VIEWER, RecordError, RecordOptions, TIMELINE};
 use crate::health::class::HealthClass;
-use crate::health::monitor::{ClassSet, DETECTORS, Detector, MonitorState, Verdict};
+use crate::health::monitor::{DETECTORS, Detector, MonitorState};
+use crate::health::pipeline::HealthPipeline;
 use crate::health::stream::LiveState;
+use crate::health::verdict::{ClassSet, Verdict};
+use crate::session::Context;
 use crate::twin::Sample;
 use crate::twin::actions::{Action, TimedAction};
+use crate::twin::alarms::{ALARMS, AlarmFlags, AlarmKind};
 use crate::twin::faults::Fault;
+use crate::twin::run::Observer;
 use re_sdk::{RecordingStream, RecordingStreamBuilder};
 use re_sdk_types::archetypes::SeriesLines;
 use re_sdk_types::components::TextLogLevel;
@@ -63,10 +67,10 @@ pub struct Recorder {
 }
 
 /// Index of `faults` in [`TEXT_LOGS`], and so on.
-const FAULTS: usize = 0;
-const ALARMS: usize = 1;
-const CLASS: usize = 2;
-const VERDICT: usize = 3;
+const FAULT_LOG: usize = 0;
+const ALARM_LOG: usize = 1;
+const CLASS_LOG: usize = 2;
+const VERDICT_LOG: usize = 3;
 const DETECTOR_LOG: usize = 4;
 
 /// Checks that something listens at the viewer address `url` (`rerun+http://HOST:PORT/...`):
@@ -156,7 +160,7 @@ impl Recorder {
             every: opts.every.max(1),
             count: 0,
             class: None,
-            alarms: [false; crate::analysis::alarms::ALARMS],
+            alarms: [false; ALARMS],
             verdict: None,
             detectors: [false; DETECTORS],
             monitor_count: 0,
@@ -208,7 +212,7 @@ impl Recorder {
 
     /// Logs a fault injection or clearing at simulated time `t_s`.
     pub fn event(&mut self, t_s: f64, text: &str) {
-        self.texts[FAULTS].push(nanos(t_s), text.to_string(), TextLogLevel::WARN);
+        self.texts[FAULT_LOG].push(nanos(t_s), text.to_string(), TextLogLevel::WARN);
     }
 
     /// Takes one sample at display time `t_s` (s) with its alarms and, if known, the live health.
@@ -222,7 +226,7 @@ impl Recorder {
                 let (text, level) =
                     if up { ("raised", TextLogLevel::ERROR) } else { ("cleared", TextLogLevel::INFO) };
                 let msg = format!("{} {text}", AlarmKind::ALL[k].label());
-                self.texts[ALARMS].push(t_ns, msg, level);
+                self.texts[ALARM_LOG].push(t_ns, msg, level);
             }
         }
         self.alarms = *alarms;
@@ -235,7 +239,7 @@ impl Recorder {
                     Some(HealthClass::Faulty) => ("Faulty", TextLogLevel::ERROR),
                     None => ("no class (not steady)", TextLogLevel::DEBUG),
                 };
-                self.texts[CLASS].push(t_ns, text.to_string(), level);
+                self.texts[CLASS_LOG].push(t_ns, text.to_string(), level);
                 self.class = Some(class);
             }
             if n.is_multiple_of(VOTES_EVERY)
@@ -269,7 +273,7 @@ impl Recorder {
                 None => TextLogLevel::DEBUG,
             };
             let text = format!("{}: {}", v.classes.label(), v.reason.text());
-            self.texts[VERDICT].push(t_ns, text, level);
+            self.texts[VERDICT_LOG].push(t_ns, text, level);
             self.verdict = Some(v.classes);
         }
         for (k, &up) in st.detectors.iter().enumerate() {
@@ -338,6 +342,16 @@ impl Recorder {
             Ok(()) => Ok(closed),
             // `closed` removes the incomplete file when dropped here.
             Err(e) => Err(RecordError::Finish { path: path.display().to_string(), message: e.to_string() }),
+        }
+    }
+}
+
+impl Observer<Context> for Recorder {
+    #[inline]
+    fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, ctx: &Context) {
+        self.sample(ctx.t_s, s, alarms, ctx.health.as_ref().map(HealthPipeline::live));
+        if let Some(h) = &ctx.health {
+            self.monitor(ctx.t_s, h.monitor(), &h.verdict());
         }
     }
 }

@@ -139,6 +139,24 @@ fn header(line: &str) -> Option<(&str, bool)> {
         .then_some((name, array))
 }
 
+/// At most 40 characters of a value from a file, for an error message (control characters are
+/// escaped by the `{:?}` it is printed with).
+pub(crate) fn clip(s: &str) -> String {
+    let mut out: String = s.chars().take(40).collect();
+    if s.chars().count() > 40 {
+        out.push_str("...");
+    }
+    out
+}
+
+/// `s` on one line: its line breaks as "; ".
+pub(crate) fn one_line(s: &str) -> String {
+    s.trim().replace('\n', "; ")
+}
+
+/// A field path and what is wrong with it.
+pub(crate) type FieldError = (String, String);
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,12 +1,13 @@
 //! `[[expect]]` entries of a scenario file, in file units, and their translation into
 //! [`Expectation`]s (SI).
 
+use super::error::FieldError;
+use super::expectation::{Check, Expectation, Quantity, Stat, When};
 use super::validate::range;
-use crate::analysis::alarms::AlarmKind;
-use crate::analysis::expect::{Check, Expectation, Signal, Stat, When, alarm_name};
-use crate::analysis::summary::Windows;
 use crate::health::class::HealthClass;
 use crate::health::monitor::Detector;
+use crate::model::profile::Windows;
+use crate::twin::alarms::AlarmKind;
 use serde::Deserialize;
 
 /// One `[[expect]]` table as written.
@@ -67,14 +68,28 @@ enum StatName {
     Mean,
 }
 
-type FieldError = (String, String);
-
 fn err<T>(field: &str, message: impl Into<String>) -> Result<T, FieldError> {
     Err((field.to_string(), message.into()))
 }
 
 fn one_of(names: impl Iterator<Item = &'static str>) -> String {
     names.map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
+}
+
+/// Names listed when a signal is mistyped.
+const LISTED: usize = 8;
+
+/// The [`LISTED`] names of `quantities` closest to the mistyped `name` (edit distance; ties in
+/// the table's order), so that the one meant heads the list, and how many there are in all.
+fn closest_first(name: &str, quantities: impl Iterator<Item = Quantity>) -> String {
+    let mut names: Vec<&'static str> = quantities.map(Quantity::name).collect();
+    names.sort_by_key(|n| strsim::levenshtein(name, n));
+    let listed = one_of(names.iter().take(LISTED).copied());
+    if names.len() > LISTED {
+        format!("{listed}, ... ({} signals, listed in docs/checking.md)", names.len())
+    } else {
+        listed
+    }
 }
 
 /// The classes named in `field` ("healthy", "degrading", "faulty"; one or a list).
@@ -146,13 +161,10 @@ pub(super) fn build(e: &ExpectFile, duration_s: f64, windows: &Windows) -> Resul
     let bounds_given = e.min.is_some() || e.max.is_some() || e.value.is_some();
     let tolerance_given = e.tolerance.is_some() || e.tolerance_pct.is_some();
     let check = if let Some(name) = &e.signal {
-        let Some(signal) = Signal::from_file_name(name) else {
+        let Some(signal) = Quantity::named(name) else {
             return err(
                 "signal",
-                format!(
-                    "unknown signal \"{name}\"; one of {}",
-                    one_of(Signal::ALL.iter().map(|s| s.file_name()))
-                ),
+                format!("unknown signal \"{name}\"; one of {}", closest_first(name, Quantity::all())),
             );
         };
         unused("raised", e.raised.is_some(), "signal")?;
@@ -170,7 +182,7 @@ pub(super) fn build(e: &ExpectFile, duration_s: f64, windows: &Windows) -> Resul
                 }
                 let tol = match (e.tolerance, e.tolerance_pct) {
                     (Some(t), None) => {
-                        range("tolerance", t, 0.0, f64::MAX, signal.file_unit())?;
+                        range("tolerance", t, 0.0, f64::MAX, signal.unit())?;
                         t
                     }
                     (None, Some(p)) => {
@@ -194,7 +206,7 @@ pub(super) fn build(e: &ExpectFile, duration_s: f64, windows: &Windows) -> Resul
         };
         for (field, v) in [("min", min), ("max", max)] {
             if let Some(v) = v {
-                range(field, v, -1e12, 1e12, signal.file_unit())?;
+                range(field, v, -1e12, 1e12, signal.unit())?;
             }
         }
         if let (Some(lo), Some(hi)) = (min, max)
@@ -202,8 +214,7 @@ pub(super) fn build(e: &ExpectFile, duration_s: f64, windows: &Windows) -> Resul
         {
             return err("max", format!("{hi} is below min {lo}"));
         }
-        let k = signal.file_scale();
-        Check::Bounds { signal, stat, min: min.map(|v| v / k), max: max.map(|v| v / k) }
+        Check::Bounds { signal, stat, min: min.map(|v| signal.to_si(v)), max: max.map(|v| signal.to_si(v)) }
     } else {
         let kind = if e.health.is_some() {
             "health"
@@ -236,12 +247,12 @@ pub(super) fn build(e: &ExpectFile, duration_s: f64, windows: &Windows) -> Resul
             Check::Detector { detector, raised: e.raised.unwrap_or(true) }
         } else {
             let name = e.alarm.as_deref().unwrap_or_default();
-            let Some(kind) = AlarmKind::ALL.into_iter().find(|&k| alarm_name(k) == name) else {
+            let Some(kind) = AlarmKind::ALL.into_iter().find(|&k| k.name() == name) else {
                 return err(
                     "alarm",
                     format!(
                         "unknown alarm \"{name}\"; one of {}",
-                        one_of(AlarmKind::ALL.into_iter().map(alarm_name))
+                        one_of(AlarmKind::ALL.into_iter().map(AlarmKind::name))
                     ),
                 );
             };

@@ -1,7 +1,7 @@
 //! Physical ranges of every parameter, checked in file units (rpm, degrees, percent).
 
-use crate::analysis::summary::Windows;
 use crate::model::params::Params;
+use crate::model::profile::Windows;
 
 type R = Result<(), (String, String)>;
 
@@ -255,7 +255,7 @@ pub fn sampling_fits_the_speed(p: &Params, top_speed_rad_s: f64) -> R {
         format!(
             "{} Hz is too slow for the profile's top speed of {} rpm: the electrical angle would turn {} rad per control period, more than the {} rad (10 periods per electrical revolution) a sampled current loop can follow; {fix}",
             d.sample_rate_hz,
-            sig(top_speed_rad_s * 30.0 / std::f64::consts::PI),
+            sig(crate::units::rad_s_to_rpm(top_speed_rad_s)),
             sig(per_period),
             sig(MAX_ELECTRICAL_ANGLE_PER_PERIOD_RAD)
         ),

@@ -253,6 +253,20 @@ impl FaultSchedule {
         self.rebuild(now_s);
         n
     }
+    /// The jam severities scheduled at `t_s` (s), (ball-nut, ball-screw): every jam fault at
+    /// its strength then, summed per contact before the condition's clamp to 1.
+    pub fn jam_severity(&self, t_s: f64) -> (f64, f64) {
+        let (mut nut, mut screw) = (0.0, 0.0);
+        for f in &self.faults {
+            if let FaultKind::Jam { contact, severity } = f.kind {
+                let w = f.weight(t_s) * severity;
+                nut += if contact != Contact::Screw { w } else { 0.0 };
+                screw += if contact != Contact::Nut { w } else { 0.0 };
+            }
+        }
+        (nut, screw)
+    }
+
     /// The condition at `t_s` if it may have changed since the last call, else `None`.
     #[inline]
     pub fn update(&mut self, t_s: f64, base: &Condition) -> Option<Condition> {

@@ -2,20 +2,26 @@
 //! with faults applied to the screw's condition as the run goes.
 
 pub mod actions;
+pub mod alarms;
 pub mod faults;
+pub mod paper;
+pub mod run;
+pub mod sample;
 pub mod sensors;
+pub mod signals;
 
-use crate::model::ballscrew::{Ballscrew, Condition};
-use crate::model::controller::Foc;
+pub use sample::Sample;
+
+use crate::control::foc::Foc;
+use crate::control::position::PositionLoop;
+use crate::model::ballscrew::{Ballscrew, Condition, LoadTorque};
 use crate::model::mechanics::total_inertia_kg_m2;
 use crate::model::params::{Params, Standstill};
-use crate::model::park::phase_currents;
 use crate::model::pmsm::Pmsm;
-use crate::model::position::PositionLoop;
 use crate::model::profile::SpeedProfile;
 use actions::{Action, FaultClass, TimedAction};
-use faults::{Fault, FaultSchedule};
-use nalgebra::{Vector2, Vector3};
+use faults::{Contact, Fault, FaultKind, FaultSchedule};
+use nalgebra::Vector2;
 use sensors::{SensorConfig, Sensors};
 
 /// Everything a run needs, in SI units.
@@ -35,62 +41,6 @@ pub struct TwinConfig {
     pub seed: u64,
     /// Operator actions applied at their times, as if typed at the dashboard.
     pub actions: Vec<TimedAction>,
-}
-
-/// One control period's worth of signals, taken at its start.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Sample {
-    /// Simulated time, s.
-    pub t_s: f64,
-    /// Speed demand, rad/s (mechanical).
-    pub speed_ref_rad_s: f64,
-    /// Actual speed, rad/s (mechanical).
-    pub speed_rad_s: f64,
-    /// Speed as the drive measures it, rad/s (mechanical).
-    pub speed_meas_rad_s: f64,
-    /// True dq currents, A.
-    pub i_dq: Vector2<f64>,
-    /// Measured dq currents, A.
-    pub i_dq_meas: Vector2<f64>,
-    /// Electrical angle, rad.
-    pub theta_e_rad: f64,
-    /// Applied dq voltage, V.
-    pub v_dq: Vector2<f64>,
-    /// q-current reference, A.
-    pub iq_ref_a: f64,
-    /// Electromagnetic torque, N m.
-    pub torque_nm: f64,
-    /// The motor's own viscous torque B w, N m.
-    pub motor_viscous_nm: f64,
-    /// Electrical power into the windings, 1.5 v.i, W.
-    pub input_power_w: f64,
-    /// Copper loss, 1.5 Rs |i|^2, W.
-    pub copper_loss_w: f64,
-    /// Mechanical power at the shaft, Te w, W.
-    pub mech_power_w: f64,
-    /// Magnetic energy in the windings, J.
-    pub stored_energy_j: f64,
-    /// Friction torque at the motor, N m.
-    pub friction_torque_nm: f64,
-    /// External-load torque at the motor, N m.
-    pub load_torque_nm: f64,
-    /// Nut position, m.
-    pub position_m: f64,
-    /// Position demand, m (the nut's own position without position control).
-    pub position_demand_m: f64,
-    /// The nut is pressed into an end stop.
-    pub at_end_stop: bool,
-    /// Speed loop held at the current limit this period.
-    pub current_limited: bool,
-    /// Inverter voltage limit reached this period.
-    pub voltage_saturated: bool,
-}
-
-impl Sample {
-    /// Measured phase currents (ia, ib, ic), A.
-    pub fn phase_currents(&self) -> Vector3<f64> {
-        phase_currents(&self.i_dq_meas, self.theta_e_rad)
-    }
 }
 
 /// The running twin.
@@ -253,6 +203,20 @@ impl Twin {
         self.ts
     }
 
+    /// Control periods left before [`Twin::time_s`] reaches `end_s` (s): those whose start
+    /// lies before it, counted as the time itself is (period count x period).
+    pub fn periods_before(&self, end_s: f64) -> u64 {
+        let at = |k: u64| k as f64 * self.ts;
+        let mut m = (end_s / self.ts).ceil().max(0.0) as u64;
+        while m > self.k && at(m - 1) >= end_s {
+            m -= 1;
+        }
+        while m < u64::MAX && at(m) < end_s {
+            m += 1;
+        }
+        m.saturating_sub(self.k)
+    }
+
     /// Adds a fault now or later (the dashboard's injections).
     pub fn inject(&mut self, fault: Fault) {
         let now = self.time_s();
@@ -274,6 +238,20 @@ impl Twin {
     /// The faults scheduled so far (scenario faults, actions and injections).
     pub fn faults(&self) -> &[Fault] {
         self.faults.faults()
+    }
+
+    /// What one more jam of `severity` (0-1) at `contact` amounts to now: a jam onset while the
+    /// jam scheduled there is short of full, a seizure once it is full (at both contacts: once
+    /// both are). Read from the schedule, not the condition, so that steps asked for within
+    /// one control period all count.
+    pub fn jam_step(&self, contact: Contact, severity: f64) -> FaultKind {
+        let (nut, screw) = self.faults.jam_severity(self.time_s());
+        let now = match contact {
+            Contact::Nut => nut,
+            Contact::Screw => screw,
+            Contact::Both => nut.min(screw),
+        };
+        if now >= 1.0 - 1e-9 { FaultKind::Seizure } else { FaultKind::Jam { contact, severity } }
     }
 
     /// Advances one control period and returns the signals at its start.
@@ -354,14 +332,7 @@ impl Twin {
     /// down to [`MAX_REFINEMENTS`] halvings. Smooth stretches of a run never refine, so the
     /// fixed step stays the rule, and the refinement allocates nothing.
     #[inline]
-    fn advance_refined(
-        &mut self,
-        v: &Vector2<f64>,
-        load: &crate::model::ballscrew::LoadTorque,
-        h: f64,
-        decay: f64,
-        depth: u32,
-    ) {
+    fn advance_refined(&mut self, v: &Vector2<f64>, load: &LoadTorque, h: f64, decay: f64, depth: u32) {
         let start = self.integration_state();
         let used = self.advance(v, load, h, decay);
         let error_a = (used - 0.5 * (start.omega + self.omega)).abs() * self.emf_error_a_per_rad_s * h;
@@ -401,13 +372,7 @@ impl Twin {
     /// on the equilibrium where friction around standstill is steeper). Returns the speed the
     /// back-EMF was taken at, rad/s.
     #[inline]
-    fn advance(
-        &mut self,
-        v: &Vector2<f64>,
-        load: &crate::model::ballscrew::LoadTorque,
-        h: f64,
-        decay: f64,
-    ) -> f64 {
+    fn advance(&mut self, v: &Vector2<f64>, load: &LoadTorque, h: f64, decay: f64) -> f64 {
         let m = &self.motor;
         let b = self.viscous_nm_s_per_rad;
         // An end stop is a spring and damper on the nut, taken implicitly (the spring through

@@ -1,9 +1,9 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use ema_twin::analysis::reproduce::paper_cycle;
 use ema_twin::analysis::summary::{Summary, run};
 use ema_twin::twin::faults::Fault;
+use ema_twin::twin::paper::paper_cycle;
 use ema_twin::twin::{Sample, Twin, TwinConfig};
 
 /// rpm -> rad/s.

@@ -1,317 +1,21 @@
-//! Expectations about a run, checked sample by sample as the twin runs: a signal within bounds
-//! at a time or over a window, the live health class, an alarm raised or not. Scenario files
-//! state them (`[[expect]]`); `ema-twin check` runs them. Values are SI here; reports give
-//! them back in the units a scenario file uses (rpm, percent).
+//! Checking expectations sample by sample as the twin runs, allocation-free per sample: the
+//! checker is one of a session's outputs.
 
-use super::alarms::{AlarmFlags, AlarmKind};
+use super::expectation::{Check, Expectation, Quantity, Stat, When, fmt_num};
+use crate::analysis::summary::{Summary, SummaryBuilder};
 use crate::health::class::HealthClass;
-use crate::health::monitor::{ClassSet, Detector, MonitorState, fuse};
+use crate::health::dataset::Row;
+use crate::health::monitor::MonitorState;
+use crate::health::pipeline::HealthPipeline;
 use crate::health::stream::LiveState;
-use crate::twin::Sample;
+use crate::health::verdict::{ClassSet, fuse};
+use crate::model::profile::Windows;
+use crate::session::{Context, Session};
+use crate::twin::alarms::AlarmFlags;
+use crate::twin::run::Observer;
+use crate::twin::{Sample, Twin};
 use serde::Serialize;
-
-const RAD_S_PER_RPM: f64 = std::f64::consts::PI / 30.0;
-
-/// A signal an expectation bounds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Signal {
-    /// Measured q current, A.
-    Iq,
-    /// Measured d current, A.
-    Id,
-    /// Measured phase-current amplitude, A.
-    PhaseCurrent,
-    /// Actual speed, rad/s (rpm in files).
-    Speed,
-    /// |speed demand - speed|, rad/s (rpm in files).
-    TrackingError,
-    /// Friction torque at the motor, N m.
-    FrictionTorque,
-    /// External-load torque at the motor, N m.
-    LoadTorque,
-    /// Nut position, m.
-    Position,
-    /// |position demand - position|, m (mm in files); 0 without position control.
-    PositionError,
-    /// Friction torque the live identification predicts at the present speed, N m.
-    FrictionEstimate,
-    /// Identified Coulomb friction, N m.
-    CoulombEstimate,
-    /// Identified viscous coefficient, N m s/rad.
-    ViscousEstimate,
-    /// Efficiency implied by the identified friction, fraction (percent in files).
-    EfficiencyEstimate,
-}
-
-impl Signal {
-    /// Every signal, in the order the docs list them.
-    pub const ALL: [Signal; 13] = [
-        Signal::Iq,
-        Signal::Id,
-        Signal::PhaseCurrent,
-        Signal::Speed,
-        Signal::TrackingError,
-        Signal::FrictionTorque,
-        Signal::LoadTorque,
-        Signal::Position,
-        Signal::PositionError,
-        Signal::FrictionEstimate,
-        Signal::CoulombEstimate,
-        Signal::ViscousEstimate,
-        Signal::EfficiencyEstimate,
-    ];
-
-    /// Its name in scenario files, unit included.
-    pub fn file_name(self) -> &'static str {
-        match self {
-            Signal::Iq => "iq_a",
-            Signal::Id => "id_a",
-            Signal::PhaseCurrent => "phase_current_a",
-            Signal::Speed => "speed_rpm",
-            Signal::TrackingError => "tracking_error_rpm",
-            Signal::FrictionTorque => "friction_torque_nm",
-            Signal::LoadTorque => "load_torque_nm",
-            Signal::Position => "position_m",
-            Signal::PositionError => "position_error_mm",
-            Signal::FrictionEstimate => "friction_estimate_nm",
-            Signal::CoulombEstimate => "coulomb_estimate_nm",
-            Signal::ViscousEstimate => "viscous_estimate_nm_s_per_rad",
-            Signal::EfficiencyEstimate => "efficiency_estimate_pct",
-        }
-    }
-
-    /// The signal a scenario file names `name`.
-    pub fn from_file_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|s| s.file_name() == name)
-    }
-
-    /// Unit label in files and reports.
-    pub fn file_unit(self) -> &'static str {
-        match self {
-            Signal::Iq | Signal::Id | Signal::PhaseCurrent => "A",
-            Signal::Speed | Signal::TrackingError => "rpm",
-            Signal::FrictionTorque
-            | Signal::LoadTorque
-            | Signal::FrictionEstimate
-            | Signal::CoulombEstimate => "N m",
-            Signal::Position => "m",
-            Signal::PositionError => "mm",
-            Signal::ViscousEstimate => "N m s/rad",
-            Signal::EfficiencyEstimate => "%",
-        }
-    }
-
-    /// File units per SI unit.
-    pub fn file_scale(self) -> f64 {
-        match self {
-            Signal::Speed | Signal::TrackingError => 1.0 / RAD_S_PER_RPM,
-            Signal::EfficiencyEstimate => 100.0,
-            Signal::PositionError => 1e3,
-            _ => 1.0,
-        }
-    }
-
-    /// Whether the live classifier must run to give this signal.
-    pub fn needs_live(self) -> bool {
-        matches!(
-            self,
-            Signal::FrictionEstimate
-                | Signal::CoulombEstimate
-                | Signal::ViscousEstimate
-                | Signal::EfficiencyEstimate
-        )
-    }
-
-    /// Its SI value at sample `s`, or `None` when the live identification has no estimate yet.
-    #[inline]
-    pub fn value(self, s: &Sample, live: Option<&LiveState>) -> Option<f64> {
-        let estimate = || live.and_then(|l| l.friction);
-        match self {
-            Signal::Iq => Some(s.i_dq_meas.y),
-            Signal::Id => Some(s.i_dq_meas.x),
-            Signal::PhaseCurrent => Some(s.i_dq_meas.norm()),
-            Signal::Speed => Some(s.speed_rad_s),
-            Signal::TrackingError => Some((s.speed_ref_rad_s - s.speed_rad_s).abs()),
-            Signal::FrictionTorque => Some(s.friction_torque_nm),
-            Signal::LoadTorque => Some(s.load_torque_nm),
-            Signal::Position => Some(s.position_m),
-            Signal::PositionError => Some((s.position_demand_m - s.position_m).abs()),
-            Signal::FrictionEstimate => estimate().map(|f| f.torque_nm(s.speed_meas_rad_s.abs())),
-            Signal::CoulombEstimate => estimate().map(|f| f.coulomb_nm),
-            Signal::ViscousEstimate => estimate().map(|f| f.viscous_nm_s_per_rad),
-            Signal::EfficiencyEstimate => live.and_then(|l| l.efficiency_est_pct).map(|p| p / 100.0),
-        }
-    }
-}
-
-/// When an expectation applies.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum When {
-    /// At the sample nearest this time, s.
-    At(f64),
-    /// Over every sample from the first time to the second, s (both included).
-    Window(f64, f64),
-}
-
-/// What a window reduces a signal to before the bounds apply.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Stat {
-    /// Every sample within the bounds.
-    All,
-    /// The largest value.
-    Max,
-    /// The smallest value.
-    Min,
-    /// The mean value.
-    Mean,
-}
-
-/// What must hold.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Check {
-    /// A signal (or its window statistic) between `min` and `max` (SI; either may be open).
-    Bounds {
-        /// The signal.
-        signal: Signal,
-        /// The window statistic (`All` at a single time).
-        stat: Stat,
-        /// Lower bound, SI.
-        min: Option<f64>,
-        /// Upper bound, SI.
-        max: Option<f64>,
-    },
-    /// The live class is one of these, at the time or at every classified sample of the window.
-    Health {
-        /// The allowed classes.
-        any_of: Vec<HealthClass>,
-    },
-    /// The fused verdict (monitor and k-NN) is judged and every class it names is one of
-    /// these, at the time or at every judged sample of the window.
-    Verdict {
-        /// The allowed classes.
-        within: Vec<HealthClass>,
-    },
-    /// A detector of the model-based monitor is (or is not) up at the time, or at some (no)
-    /// sample of the window.
-    Detector {
-        /// The detector.
-        detector: Detector,
-        /// Whether it must be raised (`true`) or must stay down.
-        raised: bool,
-    },
-    /// An alarm is (or is not) up at the time, or at some (no) sample of the window.
-    Alarm {
-        /// The alarm.
-        kind: AlarmKind,
-        /// Whether it must be raised (`true`) or must stay down.
-        raised: bool,
-    },
-}
-
-/// One expectation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Expectation {
-    /// Where it applies.
-    pub when: When,
-    /// What must hold.
-    pub check: Check,
-}
-
-impl Expectation {
-    /// Whether checking it needs the live classifier.
-    pub fn needs_live(&self) -> bool {
-        match &self.check {
-            Check::Bounds { signal, .. } => signal.needs_live(),
-            Check::Health { .. } | Check::Verdict { .. } => true,
-            Check::Alarm { .. } | Check::Detector { .. } => false,
-        }
-    }
-
-    /// Whether checking it needs the model-based monitor.
-    pub fn needs_monitor(&self) -> bool {
-        matches!(self.check, Check::Verdict { .. } | Check::Detector { .. })
-    }
-
-    /// One line in file units: `iq_a max over 2-19 s in [9.4, 9.8] A`.
-    pub fn describe(&self) -> String {
-        let when = match self.when {
-            When::At(t) => format!("at {t} s"),
-            When::Window(a, b) => format!("over {a}-{b} s"),
-        };
-        match &self.check {
-            Check::Bounds { signal, stat, min, max } => {
-                let k = signal.file_scale();
-                let bound = |b: Option<f64>| b.map_or(String::new(), |v| fmt_num(v * k));
-                let stat = match (self.when, stat) {
-                    (When::At(_), _) | (_, Stat::All) => "",
-                    (_, Stat::Max) => " max",
-                    (_, Stat::Min) => " min",
-                    (_, Stat::Mean) => " mean",
-                };
-                let range = match (min, max) {
-                    (Some(_), Some(_)) => format!("in [{}, {}]", bound(*min), bound(*max)),
-                    (Some(_), None) => format!(">= {}", bound(*min)),
-                    (None, _) => format!("<= {}", bound(*max)),
-                };
-                format!("{}{stat} {when} {range} {}", signal.file_name(), signal.file_unit())
-            }
-            Check::Health { any_of } => {
-                let names: Vec<String> = any_of.iter().map(|c| format!("{c:?}")).collect();
-                format!("health {when} {}", names.join(" or "))
-            }
-            Check::Verdict { within } => {
-                let names: Vec<String> = within.iter().map(|c| format!("{c:?}")).collect();
-                format!("verdict {when} within {}", names.join(", "))
-            }
-            Check::Alarm { kind, raised } => {
-                format!("alarm {} {} {when}", alarm_name(*kind), verb(self.when, *raised))
-            }
-            Check::Detector { detector, raised } => {
-                format!("detector {} {} {when}", detector.name(), verb(self.when, *raised))
-            }
-        }
-    }
-}
-
-fn verb(when: When, raised: bool) -> &'static str {
-    match (when, raised) {
-        (When::At(_), true) => "up",
-        (When::At(_), false) => "down",
-        (_, true) => "raised",
-        (_, false) => "never raised",
-    }
-}
-
-/// An alarm's name in scenario files.
-pub fn alarm_name(kind: AlarmKind) -> &'static str {
-    match kind {
-        AlarmKind::CurrentLimit => "current_limit",
-        AlarmKind::VoltageSaturation => "voltage_saturation",
-        AlarmKind::SpeedTracking => "speed_tracking",
-        AlarmKind::Jam => "jam",
-        AlarmKind::OverSpeed => "over_speed",
-        AlarmKind::Stall => "stall",
-        AlarmKind::EndStop => "end_stop",
-    }
-}
-
-/// Numbers in reports: five significant digits, no float noise.
-fn fmt_num(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    if v.abs() < 1e-3 {
-        return format!("{v:.3e}");
-    }
-    let decimals = (4.0 - v.abs().log10().floor()).clamp(0.0, 6.0) as usize;
-    let s = format!("{v:.decimals$}");
-    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.') } else { &s };
-    s.to_string()
-}
+use std::sync::atomic::AtomicBool;
 
 /// The result of one expectation.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -459,7 +163,7 @@ impl Checker {
                 }
                 Check::Verdict { within } => {
                     let Some(m) = monitor else { continue };
-                    let v = fuse(m, live.and_then(|l| l.prediction));
+                    let v = fuse(m.verdict, live.and_then(|l| l.prediction));
                     if v.classes.is_empty() {
                         continue;
                     }
@@ -554,13 +258,13 @@ fn outcome(e: &Expectation, a: &Acc, label: &str, ts: f64) -> Outcome {
 
 fn bounds_outcome(
     when: When,
-    signal: Signal,
+    signal: Quantity,
     stat: Stat,
     min: Option<f64>,
     max: Option<f64>,
     a: &Acc,
 ) -> (bool, String) {
-    let (k, unit) = (signal.file_scale(), signal.file_unit());
+    let (k, unit) = (signal.scale(), signal.unit());
     if a.n == 0 {
         let why = if signal.needs_live() {
             "no estimate (the identification had too little data)"
@@ -598,36 +302,40 @@ fn bounds_outcome(
     }
 }
 
-/// Runs `twin` to `end_s` (s) checking `expectations`, with the live classifier trained on
-/// `training` when an expectation needs it; ends early once `stop` is set.
+impl Observer<Context> for Checker {
+    #[inline]
+    fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, ctx: &Context) {
+        let h = ctx.health.as_ref();
+        self.push(s, alarms, h.map(HealthPipeline::live), h.map(HealthPipeline::monitor));
+    }
+}
+
+/// Runs `twin` to `end_s` (s) checking `expectations`, with the dashboard's health pipeline
+/// (trained on `training`) when an expectation needs it; ends early once `stop` is set.
 pub fn run_checked(
-    twin: &mut crate::twin::Twin,
+    twin: &mut Twin,
     end_s: f64,
-    windows: super::summary::Windows,
+    windows: Windows,
     expectations: &[Expectation],
-    training: &[crate::health::dataset::Row],
-    stop: &std::sync::atomic::AtomicBool,
-) -> (super::summary::Summary, Vec<Outcome>) {
+    training: &[Row],
+    stop: &AtomicBool,
+) -> (Summary, Vec<Outcome>) {
     let ts = twin.sample_time_s();
-    let mut checker = Checker::new(expectations, ts, end_s);
-    // The dashboard's health pipeline, when an expectation needs any of it.
-    let mut health = (checker.needs_live() || checker.needs_monitor())
-        .then(|| crate::health::pipeline::HealthPipeline::new(twin.params(), ts, training));
-    let mut alarms = super::alarms::AlarmMonitor::new(ts);
-    let summary = super::summary::run_until(twin, end_s, windows, stop, |s| {
-        let flags = alarms.push(s);
-        if let Some(h) = &mut health {
-            h.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
-        }
-        checker.push(s, &flags, health.as_ref().map(|h| h.live()), health.as_ref().map(|h| h.monitor()));
-    });
-    (summary, checker.finish())
+    let checker = Checker::new(expectations, ts, end_s);
+    let health = (checker.needs_live() || checker.needs_monitor())
+        .then(|| HealthPipeline::new(twin.params(), ts, training));
+    let mut session = Session::new(health, (SummaryBuilder::new(windows, ts), checker));
+    crate::twin::run::run(twin, end_s, Some(stop), &mut session);
+    let (summary, checker) = &session.outputs;
+    (summary.finish(), checker.finish())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::health::knn::Prediction;
+    use crate::twin::alarms::{ALARMS, AlarmKind};
+    use crate::twin::signals::IQ;
 
     const TS: f64 = 0.1;
 
@@ -638,7 +346,7 @@ mod tests {
             let t = k as f64 * TS;
             let mut s = Sample { t_s: t, ..Sample::default() };
             s.i_dq_meas.y = 10.0 * t;
-            let mut alarms = [false; crate::analysis::alarms::ALARMS];
+            let mut alarms = [false; ALARMS];
             alarms[AlarmKind::Jam.index()] = t >= 0.45;
             c.push(&s, &alarms, live, None);
         }
@@ -646,7 +354,7 @@ mod tests {
     }
 
     fn iq(when: When, stat: Stat, min: Option<f64>, max: Option<f64>) -> Expectation {
-        Expectation { when, check: Check::Bounds { signal: Signal::Iq, stat, min, max } }
+        Expectation { when, check: Check::Bounds { signal: Quantity::Signal(IQ), stat, min, max } }
     }
 
     #[test]
@@ -688,10 +396,10 @@ mod tests {
             [Stat::All, Stat::Max, Stat::Min, Stat::Mean].map(|st| iq(w, st, None, Some(1.0))).into();
         let mut c = Checker::new(&e, TS, 1.0);
         let mut s = Sample::default();
-        c.push(&s, &[false; crate::analysis::alarms::ALARMS], None, None);
+        c.push(&s, &[false; ALARMS], None, None);
         s.t_s = 0.1;
         s.i_dq_meas.y = f64::NAN;
-        c.push(&s, &[false; crate::analysis::alarms::ALARMS], None, None);
+        c.push(&s, &[false; ALARMS], None, None);
         for o in c.finish() {
             assert!(!o.pass && o.measured == "1 non-finite samples, the first at 0.1000 s", "{o:?}");
         }

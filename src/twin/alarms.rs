@@ -1,21 +1,23 @@
-//! Alarms a drive raises from its own signals, sample by sample: current at the limit, voltage
-//! saturation, speed tracking lost, and a jam (tracking lost while at the current limit, or a
-//! stall at the limit for [`STALL_S`]: a seizure is reported within 100 ms).
+//! Alarms the drive raises from its own signals, sample by sample: current at the limit,
+//! voltage saturation, speed tracking lost, and a jam (tracking lost while at the current limit,
+//! or a stall at the limit for [`STALL_S`]: a seizure is reported within 100 ms). The run loop
+//! ([`super::run`]) evaluates them once per control period for every consumer.
 
-use crate::twin::Sample;
+use super::Sample;
+use crate::units::rpm_to_rad_s;
 use serde::Serialize;
 
 /// Speed error that counts as a tracking alarm: this fraction of the demand ...
 const TRACKING_FRACTION: f64 = 0.05;
 /// ... plus this band, rad/s (50 rpm: the paper drive's lag behind its 3000 rpm/s ramps is
 /// 46 rpm, which is not a fault).
-const TRACKING_FLOOR_RAD_S: f64 = 50.0 * std::f64::consts::PI / 30.0;
+const TRACKING_FLOOR_RAD_S: f64 = rpm_to_rad_s(50.0);
 /// How long the error must last before the alarm rises, s.
 const TRACKING_DELAY_S: f64 = 0.15;
 /// Over-speed: the speed beyond this multiple of the largest demand so far ...
 const OVERSPEED_FACTOR: f64 = 1.2;
 /// ... plus this band, rad/s (100 rpm), raises the alarm at once.
-const OVERSPEED_FLOOR_RAD_S: f64 = 100.0 * std::f64::consts::PI / 30.0;
+const OVERSPEED_FLOOR_RAD_S: f64 = rpm_to_rad_s(100.0);
 /// Stall: the speed below this fraction of a demand of at least [`STALL_MIN_DEMAND_RAD_S`] ...
 const STALL_ALARM_FRACTION: f64 = 0.05;
 /// ... for this long, s, whatever the current.
@@ -75,6 +77,19 @@ impl AlarmKind {
     /// Position in [`AlarmKind::ALL`] and in [`AlarmFlags`].
     pub fn index(self) -> usize {
         self as usize
+    }
+
+    /// Its name in scenario files and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            AlarmKind::CurrentLimit => "current_limit",
+            AlarmKind::VoltageSaturation => "voltage_saturation",
+            AlarmKind::SpeedTracking => "speed_tracking",
+            AlarmKind::Jam => "jam",
+            AlarmKind::OverSpeed => "over_speed",
+            AlarmKind::Stall => "stall",
+            AlarmKind::EndStop => "end_stop",
+        }
     }
 
     /// At most 13 characters, for narrow displays.
@@ -149,11 +164,10 @@ mod tests {
     use super::*;
 
     fn sample(demand_rpm: f64, speed_rpm: f64, limited: bool) -> Sample {
-        let k = std::f64::consts::PI / 30.0;
         Sample {
-            speed_ref_rad_s: demand_rpm * k,
-            speed_rad_s: speed_rpm * k,
-            speed_meas_rad_s: speed_rpm * k,
+            speed_ref_rad_s: rpm_to_rad_s(demand_rpm),
+            speed_rad_s: rpm_to_rad_s(speed_rpm),
+            speed_meas_rad_s: rpm_to_rad_s(speed_rpm),
             current_limited: limited,
             ..Sample::default()
         }
@@ -170,6 +184,13 @@ mod tests {
             }
         }
         first
+    }
+
+    #[test]
+    fn names_are_the_json_names() {
+        for k in AlarmKind::ALL {
+            assert_eq!(serde_json::to_value(k).unwrap(), k.name());
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Position control of the nut: the outer loop that turns a position demand into the speed
 //! loop's demand, as an aircraft EMA is flown (the paper's cycles are speed demands instead).
 
-use super::profile::SpeedProfile;
+use crate::model::profile::SpeedProfile;
 
 /// Share of the acceleration limit the braking curve plans with.
 const BRAKE_SHARE: f64 = 0.5;

@@ -1,0 +1,179 @@
+//! `ema-twin run`: a scenario headless, as fast as the machine allows, with the dashboard's
+//! health pipeline, and optionally its time series as CSV and its recording.
+
+use super::exit::CmdResult;
+use super::record::RecordArgs;
+use super::stop::Stop;
+use super::trace::TraceCsv;
+use super::{analyse, atomic};
+use crate::analysis::summary::{Summary, SummaryBuilder};
+use crate::health::dataset::envelope_dataset;
+use crate::health::features::{FeatureExtractor, Identification};
+use crate::health::identify::reference_viscous_nm_s_per_rad;
+use crate::health::pipeline::HealthPipeline;
+use crate::health::report::MonitorReport;
+use crate::health::verdict::Verdict;
+use crate::model::mechanics::total_inertia_kg_m2;
+use crate::recording::{Closed, Recorder};
+use crate::scenario::Scenario;
+use crate::session::Session;
+use crate::twin::Twin;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+pub(super) fn cmd_run(
+    path: Option<PathBuf>,
+    csv_path: Option<PathBuf>,
+    every: Option<u64>,
+    json: bool,
+    rec: &RecordArgs,
+) -> CmdResult {
+    // Before any output exists, so that a signal at any moment finds a handler.
+    let stop = Stop::install()?;
+    let mut outputs: Vec<(&str, &Path)> = Vec::new();
+    if let Some(c) = csv_path.as_deref() {
+        outputs.push(("--csv", c));
+    }
+    if let Some(r) = rec.record.as_deref() {
+        outputs.push(("--record", r));
+    }
+    atomic::check_outputs(path.as_deref().as_slice(), &outputs)?;
+    let scenario = Scenario::load_or_builtin(path.as_deref())?;
+    let every = every.unwrap_or(scenario.output.csv_every);
+    let mut twin = Twin::new(scenario.config.clone());
+    let ts = twin.sample_time_s();
+    let writer = csv_path.as_deref().map(|p| TraceCsv::create(p, every)).transpose()?;
+    let recorder = rec.start(&scenario)?;
+    // The health pipeline of the dashboard (k-NN and monitor against the scenario's nominal
+    // parameters); the recording carries it and the alarms, as the dashboard shows them.
+    let health = HealthPipeline::new(twin.params(), ts, &envelope_dataset());
+    // Friction identified from what the drive measures, as the health layer does.
+    let p = twin.params();
+    let features = FeatureExtractor::new(
+        scenario.windows,
+        ts,
+        p.motor.torque_constant_nm_per_a(),
+        total_inertia_kg_m2(&p.motor, &p.ballscrew),
+    );
+    let summary = SummaryBuilder::new(scenario.windows, ts);
+    let mut session =
+        Session::new(Some(health), (summary, features, MonitorReport::default(), writer, recorder));
+    crate::twin::run::run(&mut twin, scenario.duration_s, Some(stop.flag()), &mut session);
+    let verdict = session.health().map(HealthPipeline::verdict).unwrap_or_default();
+    let (summary, features, report, writer, recorder) = session.into_outputs();
+    let summary = summary.finish();
+    let interrupted = stop.raised();
+    // Closed even when interrupted (the file holds every row logged up to here), but put in
+    // place only once nothing else can fail: a run that fails replaces none of its outputs.
+    let closed = recorder.map(Recorder::finish).transpose()?;
+    let viewer_error = closed.as_ref().and_then(|c| c.viewer_error.clone());
+    let commit_recording = |closed: Option<Closed>| -> Result<(), Box<dyn std::error::Error>> {
+        if let Some(p) = closed.map(Closed::commit).transpose()?.flatten() {
+            eprintln!("recorded {} s to {}", short_secs(summary.duration_s), p.display());
+        }
+        if let Some(e) = &viewer_error {
+            eprintln!("ema-twin: {e}");
+        }
+        Ok(())
+    };
+    if interrupted {
+        commit_recording(closed)?;
+        // A partial run is not the scenario's time series: the CSV is not written.
+        eprintln!(
+            "interrupted at {:.3} s of {:.3} s; no CSV written",
+            summary.duration_s, scenario.duration_s
+        );
+        return Ok(stop.exit_code());
+    }
+    if let Some(w) = writer {
+        w.commit()?;
+    }
+    commit_recording(closed)?;
+    let id = features.finish().identification(reference_viscous_nm_s_per_rad());
+    let mut out = std::io::stdout().lock();
+    if json {
+        let mut v = serde_json::to_value(&summary)?;
+        v["scenario"] = serde_json::Value::String(scenario.name.clone());
+        v["identification"] = serde_json::to_value(id)?;
+        v["health"] = report.to_json(&verdict);
+        writeln!(out, "{v}")?;
+    } else {
+        print_summary(&mut out, &scenario, &summary)?;
+        print_identification(&mut out, &id)?;
+        print_monitor(&mut out, &report, &verdict)?;
+    }
+    // The viewer's failure was reported with the recording; the status says a requested output
+    // was not delivered.
+    Ok(if viewer_error.is_some() { ExitCode::FAILURE } else { ExitCode::SUCCESS })
+}
+
+/// Seconds `t` in short form: to the millisecond, trailing zeros dropped (20, 0.614).
+pub(super) fn short_secs(t: f64) -> String {
+    let s = format!("{t:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+fn print_monitor(out: &mut impl Write, r: &MonitorReport, v: &Verdict) -> std::io::Result<()> {
+    analyse::print_verdict(out, v)?;
+    let dash = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".to_string(), f);
+    writeln!(
+        out,
+        "monitor             residual {} (z {}), eta~ {}, jam~ {}",
+        dash(r.last.residual_a, &|x| format!("{x:+.3} A")),
+        dash(r.last.z, &|x| format!("{x:.1}")),
+        dash(r.last.efficiency_eq_pct, &|x| format!("{x:.0} %")),
+        dash(r.last.jam_severity, &|x| format!("{x:.2}")),
+    )?;
+    analyse::print_detectors(out, r)
+}
+
+fn print_identification(out: &mut impl Write, id: &Identification) -> std::io::Result<()> {
+    match (id.friction, id.friction_reason) {
+        (Some(f), _) => writeln!(
+            out,
+            "identified friction Coulomb {:.3} N m, viscous {:.5} N m s/rad, Stribeck {:.3} N m; Coulomb fraction {:.3}",
+            f.coulomb_nm,
+            f.viscous_nm_s_per_rad,
+            f.stribeck_nm,
+            f.coulomb_fraction()
+        )?,
+        (None, why) => {
+            writeln!(out, "identified friction -  ({})", why.map(|w| w.to_string()).unwrap_or_default())?
+        }
+    }
+    match (id.efficiency_est_pct, id.efficiency_reason) {
+        (Some(e), _) => writeln!(out, "implied efficiency  {e:.1} % (efficiency / load factor)"),
+        (None, why) => {
+            writeln!(out, "implied efficiency  -  ({})", why.map(|w| w.to_string()).unwrap_or_default())
+        }
+    }
+}
+
+fn print_summary(out: &mut impl Write, sc: &Scenario, s: &Summary) -> std::io::Result<()> {
+    writeln!(out, "scenario            {} ({})", sc.name, sc.file.display())?;
+    if !sc.description.is_empty() {
+        writeln!(out, "                    {}", sc.description)?;
+    }
+    let (a, b) = s.windows.steady_s;
+    writeln!(out, "peak Iq, steady     {:.3} A   ({a:.2}-{b:.2} s)", s.peak_iq_steady_a)?;
+    let (a, b) = s.windows.start_s;
+    writeln!(out, "peak Iq, start-up   {:.3} A   ({a:.2}-{b:.2} s)", s.peak_iq_start_a)?;
+    writeln!(out, "peak phase current  {:.3} A", s.peak_phase_current_a)?;
+    writeln!(out, "final speed         {:.1} rpm", s.final_speed_rpm)?;
+    writeln!(out, "max tracking error  {:.2} rpm (steady window)", s.max_tracking_error_rpm)?;
+    writeln!(out, "simulated           {:.3} s in {} control periods", s.duration_s, s.steps)?;
+    if s.alarms.is_empty() {
+        writeln!(out, "alarms              none")?;
+    }
+    for a in &s.alarms {
+        writeln!(
+            out,
+            "alarm               {}: first at {:.4} s, {:.4} s in all",
+            a.kind.name(),
+            a.first_s,
+            a.duration_s
+        )?;
+    }
+    Ok(())
+}
