@@ -25,6 +25,18 @@ pub const fn rad_s_to_rpm(rad_s: f64) -> f64 {
     rad_s * RPM_PER_RAD_S
 }
 
+/// A length in millimetres as metres.
+#[inline]
+pub const fn mm_to_m(mm: f64) -> f64 {
+    mm * 1e-3
+}
+
+/// A length in metres as millimetres.
+#[inline]
+pub const fn m_to_mm(m: f64) -> f64 {
+    m * MM_PER_M
+}
+
 /// A percentage as a fraction (70 % -> 0.7).
 #[inline]
 pub const fn pct_to_fraction(pct: f64) -> f64 {
@@ -49,5 +61,7 @@ mod tests {
         assert_eq!(RAD_S_PER_RPM * RPM_PER_RAD_S, 1.0);
         assert_eq!(pct_to_fraction(35.0), 0.35);
         assert_eq!(fraction_to_pct(0.5), 50.0);
+        assert_eq!(mm_to_m(300.0), 0.3);
+        assert_eq!(m_to_mm(0.3), 300.0);
     }
 }

@@ -39,7 +39,7 @@ pub fn cmd_dataset(out: &Path, design: &Design, jobs: usize) -> CmdResult {
         count(HealthClass::Degrading),
         count(HealthClass::Faulty),
         design.seed,
-        design.unit_spread * 100.0,
+        crate::units::fraction_to_pct(design.unit_spread),
         out.display()
     )?;
     Ok(std::process::ExitCode::SUCCESS)

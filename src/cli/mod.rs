@@ -19,6 +19,7 @@ pub mod trace;
 mod tui;
 
 use crate::health::dataset::{Design, Measurement};
+use crate::units::{fraction_to_pct, pct_to_fraction};
 use clap::{Parser, Subcommand};
 use exit::watched;
 use record::RecordArgs;
@@ -112,7 +113,7 @@ enum Command {
         #[arg(long)]
         ideal: bool,
         /// Unit-to-unit spread of every friction coefficient, +- percent of nominal (0-50).
-        #[arg(long, default_value_t = crate::health::dataset::UNIT_SPREAD * 100.0, value_parser = parse_unit_spread)]
+        #[arg(long, default_value_t = fraction_to_pct(crate::health::dataset::UNIT_SPREAD), value_parser = parse_unit_spread)]
         unit_spread_pct: f64,
     },
     /// Cross-validate k-NN on a dataset (paper protocol and improved), or classify the paper's queries.
@@ -208,7 +209,7 @@ impl From<SpeedsArg> for crate::health::dataset::Speeds {
 /// `--unit-spread-pct` of `dataset`: a finite percentage within 0 to
 /// [`MAX_UNIT_SPREAD`](crate::health::dataset::MAX_UNIT_SPREAD).
 fn parse_unit_spread(s: &str) -> Result<f64, String> {
-    let max = crate::health::dataset::MAX_UNIT_SPREAD * 100.0;
+    let max = fraction_to_pct(crate::health::dataset::MAX_UNIT_SPREAD);
     let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number (allowed: 0 to {max} %)"))?;
     if !(0.0..=max).contains(&v) {
         return Err(format!("{v} % is outside the allowed 0 to {max} %"));
@@ -257,7 +258,7 @@ pub fn main() -> ExitCode {
         Some(Command::Figures { dir }) => watched(|| figures::cmd_figures(&dir)),
         Some(Command::Dataset { out, runs, seed, jobs, speeds, ideal, unit_spread_pct }) => watched(|| {
             let measurement = if ideal { Measurement::Ideal } else { Measurement::Realistic };
-            let unit_spread = unit_spread_pct / 100.0;
+            let unit_spread = pct_to_fraction(unit_spread_pct);
             let design = Design { runs, seed, speeds: speeds.into(), measurement, unit_spread };
             dataset::cmd_dataset(&out, &design, usize::from(jobs))
         }),

@@ -13,6 +13,7 @@ use crate::model::profile::Windows;
 use crate::twin::Sample;
 use crate::twin::alarms::AlarmFlags;
 use crate::twin::run::Observer;
+use crate::units::fraction_to_pct;
 use serde::Serialize;
 
 /// What a run's measurements give.
@@ -54,8 +55,8 @@ impl Identification {
             friction: friction.ok(),
             friction_reason: friction.err(),
             coulomb_fraction: friction.ok().map(|f| f.coulomb_fraction()),
-            efficiency_est_pct: efficiency.ok().map(|e| 100.0 * e.efficiency),
-            efficiency_est_se_pct: efficiency.ok().map(|e| 100.0 * e.se),
+            efficiency_est_pct: efficiency.ok().map(|e| fraction_to_pct(e.efficiency)),
+            efficiency_est_se_pct: efficiency.ok().map(|e| fraction_to_pct(e.se)),
             efficiency_reason: efficiency.err(),
         }
     }

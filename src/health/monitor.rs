@@ -23,6 +23,7 @@ use super::reference::{Expected, Reference};
 use super::verdict::{ClassSet, Reason, Verdict, band_confidence, efficiency_classes};
 use crate::model::params::Params;
 use crate::twin::alarms::{STALL_S, stalled};
+use crate::units::fraction_to_pct;
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -470,7 +471,7 @@ impl HealthMonitor {
         let a = self.fit.theta[0];
         self.state.load_rise = Some(a);
         // The efficiency that explains the proportional part (the whole excess at one speed).
-        let eff = 100.0 * r.efficiency / (1.0 + a).max(1e-3);
+        let eff = fraction_to_pct(r.efficiency) / (1.0 + a).max(1e-3);
         self.state.efficiency_eq_pct = Some(eff.min(100.0));
         self.state.jam_severity = self.state.separable.then_some(self.fit.jam);
         // One speed: could a jam of Faulty severity at either contact explain the excess?

@@ -78,14 +78,14 @@ mod tests {
         // At a steady 3000 rpm the paper's healthy actuator draws 9.58 A (Table 5: 9.61 A);
         // the reference must account for it with no acceleration term.
         let r = Reference::new(&Params::default());
-        let w = 3000.0 * std::f64::consts::PI / 30.0;
+        let w = crate::units::rpm_to_rad_s(3000.0);
         let e = r.at(w);
         let iq = (e.screw_nm + e.motor_nm) / r.kt_nm_per_a;
         assert!((iq - 9.58).abs() < 0.02, "{iq}");
         // A jam only adds friction, at both contacts, and more at low speed relative to the
         // load, which is what tells it from an efficiency loss.
         assert!(e.jam_nut_nm > 0.0 && e.jam_screw_nm > 0.0);
-        let slow = r.at(250.0 * std::f64::consts::PI / 30.0);
+        let slow = r.at(crate::units::rpm_to_rad_s(250.0));
         assert!(slow.jam_nut_nm / slow.screw_nm > 5.0 * e.jam_nut_nm / e.screw_nm);
         // Odd in speed.
         let back = r.at(-w);

@@ -234,7 +234,7 @@ pub fn fault(c: &Case, seed: u64) -> Outcome {
 pub fn describe(k: &FaultKind) -> String {
     match *k {
         FaultKind::Jam { contact, severity } => format!("jam {contact:?} {severity}").to_lowercase(),
-        FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", 100.0 * drop),
+        FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", fraction_to_pct(drop)),
         FaultKind::LoadFactor { factor } => format!("gust x{factor}"),
         FaultKind::Stribeck { factor } => format!("stribeck x{factor}"),
         FaultKind::Coulomb { factor } => format!("coulomb x{factor}"),

@@ -227,7 +227,7 @@ fn per_deg<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 }
 
 fn pct<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    f64::deserialize(d).map(|x| x / 100.0)
+    f64::deserialize(d).map(crate::units::pct_to_fraction)
 }
 
 #[cfg(test)]

@@ -238,7 +238,7 @@ mod tests {
     fn steady_voltage_zeroes_the_derivative() {
         let m = Pmsm::new(&Params::default().motor);
         let i = Vector2::new(-1.0, 9.6);
-        let we = 3000.0 * std::f64::consts::PI / 30.0 * 3.0;
+        let we = crate::units::rpm_to_rad_s(3000.0) * 3.0;
         let v = m.steady_voltage(&i, we);
         assert!(m.current_derivative(&i, &v, we).norm() < 1e-9);
         // Hand check: back-EMF at 3000 rpm is 942.5 rad/s x 0.3556 Wb = 335.1 V.

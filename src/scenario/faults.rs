@@ -169,7 +169,7 @@ pub(super) fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, Field
         FaultName::EfficiencyDrop => {
             let d = need("drop_pct", f.drop_pct)?;
             range("drop_pct", d, 0.0, 99.0, "percentage points")?;
-            FaultKind::EfficiencyDrop { drop: d / 100.0 }
+            FaultKind::EfficiencyDrop { drop: crate::units::pct_to_fraction(d) }
         }
         FaultName::Jam => {
             let s = need("severity", f.severity)?;

@@ -6,7 +6,7 @@ use super::validate;
 use crate::control::position::PositionLoop;
 use crate::model::params::Params;
 use crate::model::profile::{SpeedProfile, Windows, paper_cycle};
-use crate::units::rpm_to_rad_s;
+use crate::units::{m_to_mm, mm_to_m, rpm_to_rad_s};
 use serde::Deserialize;
 
 /// The `[profile]` table, by its `kind`. Each kind is its own struct, read from the table
@@ -225,7 +225,7 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
             max_speed_rpm,
             max_accel_rpm_per_s,
         }) => {
-            let stroke_mm = params.ballscrew.length_m * 1e3;
+            let stroke_mm = m_to_mm(params.ballscrew.length_m);
             for (i, pt) in points.iter().enumerate() {
                 range(&format!("profile.points[{i}]"), pt[0], 0.0, 86_400.0, "s (time)")?;
                 range(
@@ -236,7 +236,7 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
                     "mm (position, inside the stroke 0 to ballscrew.length_m)",
                 )?;
             }
-            let mut pts: Vec<(f64, f64)> = points.iter().map(|p| (p[0], p[1] * 1e-3)).collect();
+            let mut pts: Vec<(f64, f64)> = points.iter().map(|p| (p[0], mm_to_m(p[1]))).collect();
             if repeat != 1 {
                 repeat_points(&mut pts, repeat)?;
             }
@@ -253,7 +253,7 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
             max_speed_rpm,
             max_accel_rpm_per_s,
         }) => {
-            let stroke_mm = params.ballscrew.length_m * 1e3;
+            let stroke_mm = m_to_mm(params.ballscrew.length_m);
             range(
                 "profile.offset_mm",
                 offset_mm,
@@ -290,7 +290,7 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
                 "profile points in all (64 per period)",
             )?;
             let n = chords as usize;
-            let (x0, a) = (offset_mm * 1e-3, amplitude_mm * 1e-3);
+            let (x0, a) = (mm_to_m(offset_mm), mm_to_m(amplitude_mm));
             let mut pts = vec![(0.0, x0)];
             if start_s > 0.0 {
                 pts.push((start_s, x0));

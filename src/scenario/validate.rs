@@ -162,7 +162,7 @@ pub fn param_ranges(p: &Params) -> Vec<ParamRange> {
     add("ballscrew.load_mass_kg", b.load_mass_kg, 0.0, 1e6, "kg");
     add("ballscrew.contact_angle_nut_deg", b.contact_angle_nut_rad.to_degrees(), 20.0, 60.0, "deg");
     add("ballscrew.contact_angle_screw_deg", b.contact_angle_screw_rad.to_degrees(), 20.0, 60.0, "deg");
-    add("ballscrew.efficiency_pct", b.efficiency * 100.0, 1.0, 100.0, "%");
+    add("ballscrew.efficiency_pct", crate::units::fraction_to_pct(b.efficiency), 1.0, 100.0, "%");
     add("ballscrew.external_force_n", b.external_force_n, -1e6, 1e6, "N");
     add("ballscrew.load_factor", b.load_factor, 0.0, 10.0, "");
     add("ballscrew.initial_position_m", b.initial_position_m, 0.0, b.length_m, "m (0 to length_m)");

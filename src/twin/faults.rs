@@ -2,6 +2,7 @@
 //! a ramp and optionally removed again.
 
 use crate::model::ballscrew::Condition;
+use crate::units::fraction_to_pct;
 
 /// Which contact a fault acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,7 +83,7 @@ impl FaultKind {
             FaultKind::ContactAngle { contact, shift_rad } => {
                 format!("contact angle {} {:+.1} deg", contact.label(), shift_rad.to_degrees())
             }
-            FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", drop * 100.0),
+            FaultKind::EfficiencyDrop { drop } => format!("efficiency -{:.0} points", fraction_to_pct(*drop)),
             FaultKind::Jam { contact, severity } => {
                 format!("jam onset {} severity {severity:.2}", contact.label())
             }
@@ -105,7 +106,7 @@ impl FaultKind {
             FaultKind::ContactAngle { contact, shift_rad } => {
                 format!("angle {} {:+.1} deg", c(contact), shift_rad.to_degrees())
             }
-            FaultKind::EfficiencyDrop { drop } => format!("eff. -{:.0} pts", drop * 100.0),
+            FaultKind::EfficiencyDrop { drop } => format!("eff. -{:.0} pts", fraction_to_pct(*drop)),
             FaultKind::Jam { contact, severity } => format!("jam {} {severity:.2}", c(contact)),
             FaultKind::LoadFactor { factor } => format!("gust x{factor}"),
             FaultKind::AxialForce { force_n } => format!("axial {force_n:.0} N"),

@@ -255,7 +255,9 @@ impl Twin {
     }
 
     /// Advances one control period and returns the signals at its start.
-    #[inline]
+    // Always inlined into the run loop: it returns a sample of some 230 bytes, which an outlined
+    // call writes out and the loop reads back every period (2 to 3 % of a run's instructions).
+    #[inline(always)]
     pub fn step(&mut self) -> Sample {
         // Time from the step count, so that long runs do not accumulate rounding.
         let t = self.k as f64 * self.ts;
