@@ -25,7 +25,7 @@ use ema_twin::twin::sensors::SensorConfig;
 /// Plain 1-NN, the nearest neighbour's class on a tie.
 const ONE_NN: KnnSpec = KnnSpec { k: 1, tie: TieRule::Nearest, standardise: false };
 
-/// The paper's accuracy and the band the issue allows around it.
+/// The paper's accuracy and the band the reproduction must keep around it.
 const PAPER: f64 = 0.736;
 const BAND: f64 = 0.03;
 
@@ -240,7 +240,7 @@ fn improved_protocol_beats_the_paper_on_the_same_folds() {
 fn the_angle_offsets_hold_both_protocols_down_together() {
     // Table 3's angle offsets at 70-80 % draw what healthy units draw (test
     // `an_angle_offset_hides_inside_the_unit_to_unit_spread`), so no current feature sees them.
-    // Without them both protocols rise together: the paper protocol far above the issue's band
+    // Without them both protocols rise together: the paper protocol far above the paper's band
     // of 73.6 +- 3 %, the improved one to about 92 %. A share of angle offsets that brings the
     // paper protocol into its band holds the improved one near 80 % (docs/dataset.md).
     let rows: Vec<Row> =
@@ -493,7 +493,7 @@ fn live_classifier_flags_points_outside_the_training_data_and_ramps() {
     let ts = 1e-4;
     let mut live = LiveClassifier::new(&dataset::envelope_dataset(), 3, TieRule::Smallest, ts, 1.6, 0.0138);
     let feed = |live: &mut LiveClassifier, rpm: f64, iq: f64, secs: f64| {
-        let w = rpm * std::f64::consts::PI / 30.0;
+        let w = ema_twin::units::rpm_to_rad_s(rpm);
         for _ in 0..(secs / ts) as usize {
             live.push(w, w, iq);
         }

@@ -85,7 +85,7 @@ fn cycles_end_restart_and_run_continuously() {
     a.advance(12.0);
     assert_eq!(a.cycle(), 2);
     assert!(!a.extending(), "the second cycle retracts");
-    assert!(a.last().speed_rad_s < -0.9 * 500.0 * std::f64::consts::PI / 30.0, "{}", a.last().speed_rad_s);
+    assert!(a.last().speed_rad_s < -0.9 * ema_twin::units::rpm_to_rad_s(500.0), "{}", a.last().speed_rad_s);
     assert!((a.sim_time_s() - 32.0).abs() < 1e-6);
     press(&mut a, 'r');
     assert!(a.cycle_time_s() == 0.0 && a.cycle() == 2);

@@ -1,4 +1,4 @@
-//! Drive options of issue 12: the 2DOF speed PI and the computation delay, against hand
+//! Drive options: the 2DOF speed PI and the computation delay, against hand
 //! calculations (the shipped motulator comparison scenarios hold the peer's numbers).
 
 use std::path::Path;
@@ -54,7 +54,7 @@ fn the_2dof_speed_pi_follows_the_ideal_loop_and_does_not_overshoot_a_ramp() {
     let kt = 1.5 * f64::from(p.motor.pole_pairs) * p.motor.flux_linkage_wb;
     let ws = p.drive.speed_bandwidth_rad_s;
     let (kp, ki) = (j * ws, j * ws * ws * p.drive.speed_pi_zero_ratio);
-    let w_end = 1500.0 * std::f64::consts::PI / 30.0;
+    let w_end = ema_twin::units::rpm_to_rad_s(1500.0);
     let ramp = |t: f64| w_end * t.min(1.0);
     let peak_of = |b: f64| {
         let mut cfg = sc.config.clone();

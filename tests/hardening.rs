@@ -1,4 +1,4 @@
-//! Hostile outputs, closed streams, oversized inputs and odd files (issue 14): each gets a clear
+//! Hostile outputs, closed streams, oversized inputs and odd files: each gets a clear
 //! refusal and a non-zero exit, never a panic, a hang or a clobbered file.
 
 use std::path::Path;

@@ -105,7 +105,7 @@ fn fault_keys_lead_to_the_table_3_verdicts() {
             (false, None) => {}
             (_, t) => wrong.push(format!("{k:?} ({what}): jam alarm after {t:?} s")),
         }
-        // Faults the issue names (jams, efficiency losses of 10 points or more, a Coulomb rise
+        // The faults a monitor must see (jams, efficiency losses of 10 points or more, a Coulomb rise
         // of 50 %) are detected within 1 s; a healthy session raises nothing.
         let must_detect =
             !k.contains('C') && (k.contains(['j', 'k', 'b', 'F']) || k.matches('e').count() >= 2);

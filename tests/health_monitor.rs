@@ -166,7 +166,7 @@ fn phase_csv(samples: &[Sample], every: usize) -> String {
     let mut s = String::from("time_s,theta_e_rad,ia_a,ib_a,ic_a,speed_rpm,speed_demand_rpm\n");
     for x in samples.iter().step_by(every) {
         let p = x.phase_currents();
-        let rpm = 30.0 / std::f64::consts::PI;
+        let rpm = ema_twin::units::RPM_PER_RAD_S;
         s += &format!(
             "{:.6},{:.9},{:.5},{:.5},{:.5},{:.4},{:.4}\n",
             x.t_s,

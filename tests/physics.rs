@@ -3,7 +3,8 @@
 
 mod common;
 
-use common::{RPM, max, mean, run_cycle};
+use common::{max, mean, run_cycle};
+use ema_twin::units::rpm_to_rad_s;
 use ema_twin::model::profile::SpeedProfile;
 use ema_twin::twin::faults::{Contact, Fault, FaultKind};
 
@@ -20,7 +21,7 @@ fn steady_state_torque_balance() {
         let load = x.friction_torque_nm + x.load_torque_nm;
         let err = (kt * x.i_dq.y - load).abs() / load;
         assert!(err < 0.005, "{rpm} rpm: Kt Iq = {} N m, load {load} N m", kt * x.i_dq.y);
-        assert!((x.speed_rad_s - rpm * RPM).abs() < 1e-3 * rpm * RPM);
+        assert!((x.speed_rad_s - rpm_to_rad_s(rpm)).abs() < 1e-3 * rpm_to_rad_s(rpm));
         assert!(x.i_dq.x.abs() < 1e-3, "id* = 0 is held: id = {}", x.i_dq.x);
     }
 }
@@ -118,10 +119,10 @@ fn friction_at_standstill_and_reversal_is_finite_and_opposes_motion() {
     let pts = vec![
         (0.0, 0.0),
         (0.5, 0.0),
-        (1.0, 1000.0 * RPM),
-        (3.0, 1000.0 * RPM),
-        (3.5, -1000.0 * RPM),
-        (6.0, -1000.0 * RPM),
+        (1.0, rpm_to_rad_s(1000.0)),
+        (3.0, rpm_to_rad_s(1000.0)),
+        (3.5, rpm_to_rad_s(-1000.0)),
+        (6.0, rpm_to_rad_s(-1000.0)),
         (6.5, 0.0),
         (8.0, 0.0),
     ];
@@ -136,10 +137,10 @@ fn friction_at_standstill_and_reversal_is_finite_and_opposes_motion() {
     // At standstill before the start friction is zero, not chattering.
     assert!(s.iter().filter(|x| x.t_s < 0.5).all(|x| x.friction_torque_nm.abs() < 1e-9));
     // It reverses: retract speed reached, Iq negative while retracting.
-    assert!(mean(&s, 4.5, 5.5, |x| x.speed_rad_s) < -0.99 * 1000.0 * RPM);
+    assert!(mean(&s, 4.5, 5.5, |x| x.speed_rad_s) < -0.99 * rpm_to_rad_s(1000.0));
     assert!(mean(&s, 4.5, 5.5, |x| x.i_dq.y) < -0.5);
     // After the stop the motor rests: no limit cycle, speed within 1 rpm of zero.
-    assert!(max(&s, 7.5, 8.0, |x| x.speed_rad_s.abs()) < 1.0 * RPM);
+    assert!(max(&s, 7.5, 8.0, |x| x.speed_rad_s.abs()) < rpm_to_rad_s(1.0));
 }
 
 #[test]
@@ -236,7 +237,7 @@ fn jam_with_current_limit_collapses_speed_and_raises_alarms() {
     ];
     let (sum, s) = run_cycle(3000.0, faults, |c| c.params.ballscrew.efficiency = 0.45);
     assert!(max(&s, 0.0, 20.0, |x| x.i_dq.norm()) <= 28.7 * 1.02, "the limit holds");
-    assert!(mean(&s, 15.0, 18.0, |x| x.speed_rad_s) < 0.1 * 3000.0 * RPM, "speed collapses");
+    assert!(mean(&s, 15.0, 18.0, |x| x.speed_rad_s) < 0.1 * rpm_to_rad_s(3000.0), "speed collapses");
     let kinds: Vec<_> = sum.alarms.iter().map(|a| a.kind).collect();
     assert!(kinds.contains(&AlarmKind::CurrentLimit) && kinds.contains(&AlarmKind::SpeedTracking));
     let track = sum.alarms.iter().find(|a| a.kind == AlarmKind::SpeedTracking).unwrap();
@@ -255,11 +256,11 @@ fn voltage_saturation_is_reported_on_a_small_dc_link() {
     assert!(sum.alarms.iter().any(|a| a.kind == AlarmKind::VoltageSaturation));
     assert!(!sum.alarms.iter().any(|a| a.kind == AlarmKind::CurrentLimit), "{:?}", sum.alarms);
     assert!(max(&s, 2.0, 19.0, |x| x.i_dq.norm()) < 20.0);
-    assert!(mean(&s, 10.0, 18.0, |x| x.speed_rad_s) < 0.95 * 3000.0 * RPM);
+    assert!(mean(&s, 10.0, 18.0, |x| x.speed_rad_s) < 0.95 * rpm_to_rad_s(3000.0));
     // With it (the default) the same link holds 3000 rpm with a negative d-current.
     let (sum, s) = run_cycle(3000.0, vec![], |c| c.params.drive.dc_link_v = 540.0);
     assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
-    assert!((mean(&s, 10.0, 18.0, |x| x.speed_rad_s) - 3000.0 * RPM).abs() < 0.01);
+    assert!((mean(&s, 10.0, 18.0, |x| x.speed_rad_s) - rpm_to_rad_s(3000.0)).abs() < 0.01);
     assert!(mean(&s, 10.0, 18.0, |x| x.i_dq.x) < -5.0);
     let (sum, _) = run_cycle(3000.0, vec![], |_| {});
     assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
@@ -275,7 +276,7 @@ fn field_weakening_settles_on_the_voltage_ellipse() {
     assert!(sum.alarms.is_empty(), "{:?}", sum.alarms);
     let id = mean(&s, 10.0, 18.0, |x| x.i_dq.x);
     let iq = mean(&s, 10.0, 18.0, |x| x.i_dq.y);
-    let (l, psi, we) = (7.4e-3, 0.355556, 3.0 * 3000.0 * RPM);
+    let (l, psi, we) = (7.4e-3, 0.355556, 3.0 * rpm_to_rad_s(3000.0));
     let psi_max = 0.9 * 600.0 / 3f64.sqrt() / we;
     let hand = (((psi_max * psi_max) - (l * iq) * (l * iq)).sqrt() - psi) / l;
     assert!((id - hand).abs() < 0.01 * hand.abs(), "id {id} A, by hand {hand} A");

@@ -1,11 +1,11 @@
-//! Position control and end stops (issue 12, item 8), on the shipped scenario files.
+//! Position control and end stops, on the shipped scenario files.
 
 use std::path::Path;
 
 use ema_twin::scenario::Scenario;
 use ema_twin::twin::{Sample, Twin};
 
-const RPM: f64 = std::f64::consts::PI / 30.0;
+use ema_twin::units::{rad_s_to_rpm, rpm_to_rad_s};
 
 fn run(file: &str) -> (Scenario, Vec<Sample>) {
     let sc = Scenario::load(Path::new(file)).unwrap();
@@ -20,7 +20,7 @@ fn a_position_step_is_a_speed_trapezoid_within_the_limits_that_stops_on_the_targ
     let (sc, s) = run("scenarios/position_steps.toml");
     let ts = 1.0 / sc.config.params.drive.sample_rate_hz;
     // The loop's limits as the file sets them by default: 3000 rpm, 15 000 rpm/s.
-    let (vmax, amax) = (3000.0 * RPM, 15_000.0 * RPM);
+    let (vmax, amax) = (rpm_to_rad_s(3000.0), rpm_to_rad_s(15_000.0));
     for w in s.windows(2) {
         assert!(w[1].speed_ref_rad_s.abs() <= vmax + 1e-9);
         let rate = (w[1].speed_ref_rad_s - w[0].speed_ref_rad_s).abs() / ts;
@@ -28,7 +28,7 @@ fn a_position_step_is_a_speed_trapezoid_within_the_limits_that_stops_on_the_targ
     }
     // Both steps reach the speed limit's neighbourhood (they are long enough to cruise) ...
     let fastest = s.iter().map(|x| x.speed_rad_s.abs()).fold(0.0, f64::max);
-    assert!(fastest > 0.9 * vmax, "{} rpm", fastest / RPM);
+    assert!(fastest > 0.9 * vmax, "{} rpm", rad_s_to_rpm(fastest));
     // ... and stop on the target: 200 mm with under 0.1 mm of overshoot, then 100 mm.
     let over = s.iter().map(|x| x.position_m).fold(0.0, f64::max);
     assert!(over > 0.2 && over < 0.2001, "{over}");

@@ -124,7 +124,7 @@ fn a_recorded_run_reads_back_with_its_own_values() {
     );
     // Values and times are the run's own, every field by name.
     let signals = rows(&chunks, layout::SIGNALS_ENTITY);
-    let rpm = 30.0 / std::f64::consts::PI;
+    let rpm = ema_twin::units::RPM_PER_RAD_S;
     for i in [0, 1, 150, 1999, 2999] {
         let s = &samples[i * 10];
         let (t, c, row) = signals[i];

@@ -1,4 +1,4 @@
-//! The paper's Tables 4-10 through the twin, within the tolerances.
+//! The paper's Tables 4-10 through the twin, within the reproduction's tolerances (3 %, 10 % for Table 9).
 
 use ema_twin::analysis::reproduce::{JAM_TOLERANCE_PCT, TOLERANCE_PCT, reproduce};
 

@@ -230,7 +230,7 @@ fn fit_the_step(table: &mut toml::Table) -> Option<Params> {
 /// The fastest profile speed the validator allows at `p`'s sample rate, rpm (just under it).
 fn top_rpm(p: &Params) -> f64 {
     let max = ema_twin::scenario::validate::MAX_ELECTRICAL_ANGLE_PER_PERIOD_RAD;
-    0.999 * max * p.drive.sample_rate_hz / f64::from(p.motor.pole_pairs) * 30.0 / std::f64::consts::PI
+    ema_twin::units::rad_s_to_rpm(0.999 * max * p.drive.sample_rate_hz / f64::from(p.motor.pole_pairs))
 }
 
 /// Sets dotted `path` (`motor.resistance_ohm`) in `table`.

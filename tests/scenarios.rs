@@ -124,7 +124,7 @@ fn the_sensors_table_sets_the_measurement() {
         .sensors;
     assert!((c.current_lsb_a - 200.0 / 4096.0).abs() < 1e-15, "{c:?}");
     assert_eq!((c.position_counts, c.speed_window), (1 << 14, 20));
-    assert!((c.speed_noise_rad_s - 3.0 * std::f64::consts::PI / 30.0).abs() < 1e-12);
+    assert!((c.speed_noise_rad_s - ema_twin::units::rpm_to_rad_s(3.0)).abs() < 1e-12);
     let c = load("[sensors]\nmodel = \"realistic\"\ncurrent_range_a = 50\n").unwrap().config.sensors;
     assert!((c.current_lsb_a - 100.0 / 16384.0).abs() < 1e-15 && c.current_range_a == 50.0);
     let e = load("[sensors]\nspeed_window = 65\n").unwrap_err().to_string();

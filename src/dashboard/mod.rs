@@ -69,7 +69,7 @@ pub fn run(app: &mut App, frames: Option<u64>, stop: &AtomicBool) -> io::Result<
 /// Reads terminal events on a thread of its own and hands them over a channel (`None` once
 /// input ends or the terminal fails). The frame loop then never waits inside the terminal
 /// library: when the terminal goes away under it, crossterm's poll may never return
-/// (crossterm issue 793), and the loop must still see its stop flag and end.
+/// (crossterm's own bug 793), and the loop must still see its stop flag and end.
 fn spawn_input() -> io::Result<Receiver<Option<Event>>> {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::Builder::new().name("input".into()).spawn(move || {

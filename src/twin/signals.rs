@@ -41,11 +41,6 @@ impl Signal {
     pub fn to_si(&self, file_value: f64) -> f64 {
         file_value * (1.0 / self.scale)
     }
-
-    /// The signal named `name` in files.
-    pub fn named(name: &str) -> Option<&'static Signal> {
-        SIGNALS.iter().find(|s| s.name == name)
-    }
 }
 
 /// A view of a recording: signals of one unit plotted together.
@@ -130,7 +125,7 @@ const fn si(
 
 /// Every signal, in the CSV's column order (the columns first, then the signals only
 /// expectations read).
-pub static SIGNALS: [Signal; 23] = [
+pub static SIGNALS: &[Signal] = &[
     Signal {
         name: "speed_demand_rpm",
         unit: "rpm",
@@ -277,7 +272,7 @@ mod tests {
             "J" => "_j",
             other => panic!("unit {other} has no suffix"),
         };
-        for s in &SIGNALS {
+        for s in SIGNALS {
             assert!(s.name.ends_with(suffix(s.unit)), "{} in {}", s.name, s.unit);
             assert!(s.scale > 0.0 && s.scale.is_finite());
         }
@@ -290,8 +285,6 @@ mod tests {
         assert!((SPEED.file_value(&s) - 3000.0).abs() < 1e-9);
         assert!((by_name("position_error_mm").file_value(&s) - 100.0).abs() < 1e-12);
         assert_eq!(SPEED.to_si(3000.0), crate::units::rpm_to_rad_s(3000.0));
-        assert_eq!(Signal::named("iq_a").map(|s| s.name), Some("iq_a"));
-        assert!(Signal::named("iq_amps").is_none());
     }
 
     #[test]

@@ -6,9 +6,6 @@ use ema_twin::twin::faults::Fault;
 use ema_twin::twin::paper::paper_cycle;
 use ema_twin::twin::{Sample, Twin, TwinConfig};
 
-/// rpm -> rad/s.
-pub const RPM: f64 = std::f64::consts::PI / 30.0;
-
 /// The paper cycle at `rpm` with `edit` applied to its configuration, run to the end; returns
 /// the summary and every sample.
 pub fn run_cycle(rpm: f64, faults: Vec<Fault>, edit: impl FnOnce(&mut TwinConfig)) -> (Summary, Vec<Sample>) {

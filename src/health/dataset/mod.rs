@@ -8,7 +8,6 @@
 //! coefficients (each within +-[`Design::unit_spread`] of nominal, [`UNIT_SPREAD`] by default)
 //! and its sensor-noise seed; any row can be regenerated alone and the dataset does not depend
 //! on the number of threads.
-
 //!
 //! The design and the draws are in `design.rs`, the rows and their CSV in `rows.rs`, the runs
 //! in `run.rs`.
