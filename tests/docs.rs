@@ -93,7 +93,8 @@ fn points_at_an_issue(line: &str) -> bool {
     let words: Vec<&str> = lower.split(|c: char| !c.is_alphanumeric() && c != '\'').collect();
     words.windows(2).any(|w| {
         (w[0] == "the" && (w[1] == "issue" || w[1] == "issue's" || w[1] == "issues"))
-            || ((w[0] == "issue" || w[0] == "issues") && w[1].chars().next().is_some_and(|c| c.is_ascii_digit()))
+            || ((w[0] == "issue" || w[0] == "issues")
+                && w[1].chars().next().is_some_and(|c| c.is_ascii_digit()))
     })
 }
 

@@ -4,9 +4,9 @@
 mod common;
 
 use common::{max, mean, run_cycle};
-use ema_twin::units::rpm_to_rad_s;
 use ema_twin::model::profile::SpeedProfile;
 use ema_twin::twin::faults::{Contact, Fault, FaultKind};
+use ema_twin::units::rpm_to_rad_s;
 
 fn fault(kind: FaultKind, at_s: f64) -> Fault {
     Fault { kind, at_s, ramp_s: 0.0, until_s: None }
