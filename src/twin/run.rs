@@ -9,7 +9,7 @@ use super::sample::Sample;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Control periods between two looks at the stop flag: a relaxed load every 1024 periods keeps
-/// it off the hot path and still ends a run within a tenth of a millisecond of wall time.
+/// it off the hot path and still ends a run within a fraction of a millisecond of wall time.
 const STOP_POLL: u64 = 1024;
 
 /// What a run feeds, control period by control period.
