@@ -119,9 +119,12 @@ impl Quantity {
         }
     }
 
-    /// A file value in SI units.
+    /// A file value in SI units, as the signal table converts it.
     pub fn to_si(self, file_value: f64) -> f64 {
-        file_value * (1.0 / self.scale())
+        match self {
+            Quantity::Signal(s) => s.to_si(file_value),
+            Quantity::Estimate(e) => file_value * (1.0 / e.scale()),
+        }
     }
 
     /// Whether the live classifier must run to give it.
