@@ -280,3 +280,27 @@ fn analyse_accepts_run_csv_as_it_is() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_nominal_air_load_does_not_read_as_a_risen_breakaway_in_either_direction() {
+    // Without the load's share taken out, the retraction's start read 1.17 (-3 kN) and 0.84
+    // (+3 kN) of the extension's: a false "Stribeck risen" one way, a masked rise the other.
+    for name in ["minus", "plus"] {
+        let path = format!(
+            "{}/scenarios/monitor/air_load_{name}_3kn_extend_retract.toml",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let out =
+            Command::new(env!("CARGO_BIN_EXE_ema-twin")).args(["run", &path, "--json"]).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let h = &v["health"];
+        let ratio = h["breakaway_ratio"].as_f64().unwrap();
+        assert!((ratio - 1.0).abs() < 0.05, "{name} 3 kN: breakaway ratio {ratio}");
+        let verdicts = h["verdicts"].as_array().unwrap();
+        assert!(
+            verdicts.iter().all(|v| v[1] != "Degrading" && v[1] != "Faulty"),
+            "{name} 3 kN: {verdicts:?}"
+        );
+    }
+}

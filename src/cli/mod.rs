@@ -8,6 +8,8 @@ mod classify;
 mod dataset;
 mod exit;
 mod figures;
+mod fit;
+mod import;
 mod monitor;
 mod plots;
 mod progress;
@@ -17,6 +19,7 @@ mod run;
 mod stop;
 pub mod trace;
 mod tui;
+mod validate;
 
 use crate::health::dataset::{Design, Measurement};
 use crate::units::{fraction_to_pct, pct_to_fraction};
@@ -52,6 +55,9 @@ enum Command {
         /// Ring the terminal bell when an alarm rises.
         #[arg(long)]
         bell: bool,
+        /// Judge the twin against this fitted unit model too (from `ema-twin fit` on Iq traces).
+        #[arg(long, value_name = "UNIT.toml")]
+        nominal: Option<PathBuf>,
         #[command(flatten)]
         rec: RecordArgs,
     },
@@ -156,11 +162,48 @@ enum Command {
     },
     /// Analyse a recorded or measured trace CSV (e.g. `run --csv` output) with the health pipeline: verdict over time, detectors, residuals, identified friction.
     Analyse {
-        /// Trace CSV: time_s, iq_a (or ia_a, ib_a with theta_e_rad), speed_meas_rpm or speed_rpm, optionally speed_demand_rpm and current_limited (docs/health.md).
+        /// Trace CSV: time_s; iq_a (or ia_a, ib_a with theta_e_rad) or current_a; speed_meas_rpm or speed_rpm, or position_m; optionally speed_demand_rpm or position_demand_m, axial_load_n, current_limited (docs/traces.md).
         trace: PathBuf,
         /// Take the nominal parameters from this scenario file (default: the built-in ones).
-        #[arg(long, value_name = "FILE")]
+        #[arg(long, value_name = "FILE", conflicts_with = "nominal")]
         scenario: Option<PathBuf>,
+        /// Judge against this fitted unit model (from `ema-twin fit`) instead of the paper actuator's.
+        #[arg(long, value_name = "UNIT.toml")]
+        nominal: Option<PathBuf>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fit a unit's nominal model to its healthy trace CSVs (docs/real-data.md), for `analyse --nominal`.
+    Fit {
+        /// Healthy traces of one unit (the format of `analyse`).
+        #[arg(required = true)]
+        traces: Vec<PathBuf>,
+        /// The unit model to write (TOML).
+        #[arg(long, value_name = "UNIT.toml")]
+        out: PathBuf,
+        /// Print the fit as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Convert a rig's published data into one trace CSV per cycle, with an index of their metadata.
+    Import {
+        /// The data's format.
+        #[arg(value_enum)]
+        format: ImportFormat,
+        /// Folder holding the rig's files (for cranfield: normal.csv, spalling1.csv, ...).
+        dir: PathBuf,
+        /// Folder to write the traces and index.csv into (created; must not hold them already).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+    /// The real-data benchmark: fit on healthy tests, judge held-out and faulty cycles, diagnose the fault family (docs/real-data.md).
+    Validate {
+        /// The data's format.
+        #[arg(value_enum)]
+        format: ImportFormat,
+        /// Folder holding the rig's files.
+        dir: PathBuf,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -186,6 +229,13 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// A rig's published data format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ImportFormat {
+    /// The Cranfield linear-actuator rig (CORD record 5097649, per-state CSV tables).
+    Cranfield,
 }
 
 /// `--speeds` of `dataset`.
@@ -239,9 +289,9 @@ impl From<TieArg> for crate::health::knn::TieRule {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => tui::cmd_tui(None, None, false, false, false, &RecordArgs::none()),
-        Some(Command::Tui { scenario, bench_frames, max, continuous, bell, rec }) => {
-            tui::cmd_tui(scenario, bench_frames, max, continuous, bell, &rec)
+        None => tui::cmd_tui(None, None, false, false, false, None, &RecordArgs::none()),
+        Some(Command::Tui { scenario, bench_frames, max, continuous, bell, nominal, rec }) => {
+            tui::cmd_tui(scenario, bench_frames, max, continuous, bell, nominal, &rec)
         }
         Some(Command::Run { scenario, csv, every, json, rec }) => {
             run::cmd_run(scenario, csv, every, json, &rec)
@@ -251,8 +301,15 @@ pub fn main() -> ExitCode {
         }
         Some(Command::Reproduce { json }) => watched(|| reproduce::cmd_reproduce(json)),
         Some(Command::Bench { repeat, json }) => watched(|| bench::cmd_bench(repeat, json)),
-        Some(Command::Analyse { trace, scenario, json }) => {
-            watched(|| analyse::cmd_analyse(&trace, scenario.as_deref(), json))
+        Some(Command::Analyse { trace, scenario, nominal, json }) => {
+            watched(|| analyse::cmd_analyse(&trace, scenario.as_deref(), nominal.as_deref(), json))
+        }
+        Some(Command::Fit { traces, out, json }) => watched(|| fit::cmd_fit(&traces, &out, json)),
+        Some(Command::Import { format: ImportFormat::Cranfield, dir, out }) => {
+            watched(|| import::cmd_import_cranfield(&dir, &out))
+        }
+        Some(Command::Validate { format: ImportFormat::Cranfield, dir, json }) => {
+            watched(|| validate::cmd_validate_cranfield(&dir, json))
         }
         Some(Command::Monitor { runs, seed, json }) => watched(|| monitor::cmd_monitor(runs, seed, json)),
         Some(Command::Figures { dir }) => watched(|| figures::cmd_figures(&dir)),

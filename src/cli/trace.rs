@@ -1,7 +1,8 @@
-//! The time-series CSV of `run --csv`: a column per CSV signal of the twin's signal table, in
-//! its order and file units.
+//! Trace CSV files: the time series `run --csv` writes (a column per CSV signal of the twin's
+//! signal table, in its order and file units), and trace files opened for `analyse` and `fit`.
 
 use super::atomic::{AtomicFile, with_path};
+use crate::health::trace::TraceError;
 use crate::twin::Sample;
 use crate::twin::alarms::AlarmFlags;
 use crate::twin::run::Observer;
@@ -61,6 +62,64 @@ impl<C: ?Sized> Observer<C> for TraceCsv {
     #[inline]
     fn observe(&mut self, s: &Sample, _: &AlarmFlags, _: &C) {
         self.row(s);
+    }
+}
+
+/// A trace CSV opened for reading: its reader and trimmed header.
+pub struct TraceFile {
+    reader: csv::Reader<std::io::BufReader<std::fs::File>>,
+    /// Column names.
+    pub header: Vec<String>,
+}
+
+impl TraceFile {
+    /// Opens `path`, refusing anything but a regular file.
+    pub fn open(path: &Path) -> Result<Self, String> {
+        let shown = path.display();
+        // A device or a pipe could stream forever (/dev/zero is one endless row) or block at
+        // open (a FIFO without a writer): only regular files are read, checked before opening.
+        let meta = std::fs::metadata(path).map_err(|e| format!("{shown}: {e}"))?;
+        if meta.is_dir() {
+            return Err(format!("{shown}: is a folder, not a trace CSV"));
+        }
+        if !meta.is_file() {
+            return Err(format!("{shown}: not a regular file (a device or a pipe); give a trace CSV file"));
+        }
+        let file = std::fs::File::open(path).map_err(|e| format!("{shown}: {e}"))?;
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .flexible(true)
+            .from_reader(std::io::BufReader::new(file));
+        let header: Vec<String> = reader
+            .headers()
+            .map_err(|e| format!("{shown}: cannot read the header: {e}"))?
+            .iter()
+            .map(|h| h.trim_start_matches('\u{feff}').to_string())
+            .collect();
+        Ok(Self { reader, header })
+    }
+
+    /// Feeds every row to `push` with its line; errors name `path`.
+    pub fn rows(
+        &mut self,
+        path: &Path,
+        mut push: impl FnMut(u64, &csv::StringRecord) -> Result<(), TraceError>,
+    ) -> Result<(), String> {
+        let shown = path.display();
+        let mut record = csv::StringRecord::new();
+        loop {
+            match self.reader.read_record(&mut record) {
+                Ok(false) => return Ok(()),
+                Ok(true) => {
+                    let line = record.position().map_or(0, |p| p.line());
+                    push(line, &record).map_err(|e| format!("{shown}: {e}"))?;
+                }
+                Err(e) => {
+                    let line = e.position().map_or(String::new(), |p| format!("line {}: ", p.line()));
+                    return Err(format!("{shown}: {line}not a CSV row ({e})"));
+                }
+            }
+        }
     }
 }
 

@@ -13,6 +13,7 @@ pub(super) fn cmd_tui(
     _max: bool,
     _continuous: bool,
     _bell: bool,
+    _nominal: Option<PathBuf>,
     rec: &RecordArgs,
 ) -> CmdResult {
     if path.is_none() && bench_frames.is_none() {
@@ -31,11 +32,13 @@ pub(super) fn cmd_tui(
     max: bool,
     continuous: bool,
     bell: bool,
+    nominal: Option<PathBuf>,
     rec: &RecordArgs,
 ) -> CmdResult {
     use std::io::{IsTerminal, Write};
     use std::process::ExitCode;
     let scenario = crate::scenario::Scenario::load_or_builtin(path.as_deref())?;
+    let unit = nominal.as_deref().map(crate::health::unit_model::UnitModel::load).transpose()?;
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
         if path.is_none() && bench_frames.is_none() {
             eprintln!(
@@ -51,6 +54,10 @@ pub(super) fn cmd_tui(
     }
     let recorder = rec.start(&scenario)?;
     let mut app = crate::dashboard::app::App::new(scenario, &crate::health::dataset::envelope_dataset());
+    if let (Some(m), Some(p)) = (unit, nominal.as_deref()) {
+        app.set_unit_model(m, p.display().to_string())
+            .map_err(|e| format!("--nominal {}: {e}", p.display()))?;
+    }
     if let Some(r) = recorder {
         let label = rec.record.as_ref().map_or("viewer".to_string(), |p| p.display().to_string());
         app.set_recorder(r, label);

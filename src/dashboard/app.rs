@@ -13,6 +13,8 @@ use crate::health::dataset::Row;
 use crate::health::monitor::MonitorState;
 use crate::health::pipeline::HealthPipeline;
 use crate::health::stream::LiveState;
+use crate::health::unit_model::UnitModel;
+use crate::health::unit_monitor::{UnitLive, UnitMonitor};
 use crate::health::verdict::Verdict;
 use crate::model::profile::paper_cycle;
 use crate::recording::{Closed, RecordError, Recorder};
@@ -91,6 +93,8 @@ pub struct App {
     scenario_dir: PathBuf,
     /// The live classifier's training rows, for a scenario loaded later.
     training: Vec<Row>,
+    /// A fitted unit model judging the twin too, and where it came from.
+    unit_model: Option<(UnitModel, String)>,
 }
 
 impl App {
@@ -125,10 +129,33 @@ impl App {
             picker: None,
             scenario_dir: PathBuf::from("scenarios"),
             training: training.to_vec(),
+            unit_model: None,
         };
         let name = app.scenario.name.clone();
         app.log(format!("scenario {name}, cycle 1 (extend)"));
         app
+    }
+
+    /// Judges the twin against the fitted unit model `model` (from `label`, a file name) too,
+    /// from the next restart and now; refused when the twin cannot feed it.
+    pub fn set_unit_model(&mut self, model: UnitModel, label: String) -> Result<(), String> {
+        let live = UnitLive::new(model.clone(), self.twin.sample_time_s())?;
+        self.session.outputs.unit = Some(live);
+        self.log(format!("unit model {label} judges the twin beside the paper actuator's model"));
+        self.unit_model = Some((model, label));
+        Ok(())
+    }
+
+    /// A fresh judge for the unit model, if one is loaded (at a restart).
+    fn fresh_unit(&self) -> Option<UnitLive> {
+        let (m, _) = self.unit_model.as_ref()?;
+        UnitLive::new(m.clone(), self.twin.sample_time_s()).ok()
+    }
+
+    /// The unit model's judge and the model's file, if one is loaded.
+    pub fn unit(&self) -> Option<(&UnitMonitor, &str)> {
+        let live = self.session.outputs.unit.as_ref()?;
+        Some((live.monitor(), self.unit_model.as_ref().map_or("", |(_, l)| l.as_str())))
     }
 
     /// What the screen keeps of the run.

@@ -6,6 +6,7 @@ use super::alarms::{AlarmBoard, Change};
 use super::history::{History, Ring, SessionTrend};
 use super::log::EventLog;
 use crate::health::class::HealthClass;
+use crate::health::unit_monitor::UnitLive;
 use crate::recording::Recorder;
 use crate::session::Context;
 use crate::twin::Sample;
@@ -44,6 +45,8 @@ pub struct Live {
     pub bell: bool,
     /// An alarm rose since the last frame, with the bell on: the frame loop rings it.
     pub bell_due: bool,
+    /// A fitted unit model judging the twin beside the paper actuator's monitor.
+    pub unit: Option<UnitLive>,
 }
 
 impl Default for Live {
@@ -62,6 +65,7 @@ impl Default for Live {
             position_offset_m: 0.0,
             bell: false,
             bell_due: false,
+            unit: None,
         }
     }
 }
@@ -95,6 +99,9 @@ impl Observer<Context> for Live {
         self.bell_due |= rang && bell;
         self.history.record(t, s, offset);
         self.recorder.observe(s, flags, ctx);
+        if let Some(u) = &mut self.unit {
+            u.push(t, s.speed_meas_rad_s, s.speed_ref_rad_s, s.position_m + offset, s.i_dq_meas.y);
+        }
         if t >= self.next_class_s {
             self.next_class_s = t + CLASS_PERIOD_S;
             let worst = ctx.health.as_ref().and_then(|h| h.verdict().classes.worst());

@@ -55,12 +55,14 @@ pub fn draw(frame: &mut Frame, app: &App) {
             .areas(left);
     let faults = active_faults(app);
     let alarm_rows = if roomy { ALARM_ROWS.0 } else { ALARM_ROWS.1 };
-    // The faults take what the health panel (10), the alarms and 3 rows of log leave: the
+    // The faults take what the health panel (10 or 11), the alarms and 3 rows of log leave: the
     // health panel's strip is its last line and must not be squeezed out.
-    let spare = right.height.saturating_sub(10 + alarm_rows + 3).max(3);
+    // A unit model takes one more line of the health panel.
+    let health_rows = 10 + u16::from(app.unit().is_some());
+    let spare = right.height.saturating_sub(health_rows + alarm_rows + 3).max(3);
     let fault_rows = ((faults.len().clamp(1, if roomy { 8 } else { 3 }) + 2) as u16).min(spare);
     let [health, alarms, fault_area, log] = Layout::vertical([
-        Constraint::Length(10),
+        Constraint::Length(health_rows),
         Constraint::Length(alarm_rows),
         Constraint::Length(fault_rows),
         Constraint::Min(3),

@@ -5,6 +5,7 @@
 
 pub mod ceiling;
 pub mod class;
+pub mod cranfield;
 pub mod crossval;
 pub mod dataset;
 pub mod features;
@@ -13,12 +14,18 @@ pub mod forest;
 pub mod identify;
 pub mod knn;
 pub mod monitor;
+pub mod motion;
 pub mod pipeline;
 pub mod protocol;
 pub mod queries;
 pub mod reference;
 pub mod report;
+pub mod rig_benchmark;
+pub mod stand;
 pub mod stream;
 pub mod trace;
 pub mod trials;
+pub mod unit_fit;
+pub mod unit_model;
+pub mod unit_monitor;
 pub mod verdict;

@@ -197,8 +197,11 @@ pub struct HealthMonitor {
     /// The demand was zero at the last sample.
     was_still: bool,
     start_peak: f64,
+    /// Direction of the present start: +1 or -1.
+    start_sign: f64,
     start_limited: bool,
-    /// The first start's breakaway peak over (1 + a), A.
+    /// The first start's breakaway peak, the nominal axial load's share taken out, over
+    /// (1 + a), A.
     start_baseline: Option<f64>,
     /// The last window's excess and the smaller of its two full-jam lifts, N m.
     window_excess: (f64, f64),
@@ -241,6 +244,7 @@ impl HealthMonitor {
             start_s: None,
             was_still: true,
             start_peak: 0.0,
+            start_sign: 1.0,
             start_limited: false,
             start_baseline: None,
             window_excess: (0.0, 0.0),
@@ -304,6 +308,7 @@ impl HealthMonitor {
                 self.start_s = Some(0.0);
                 self.start_peak = 0.0;
                 self.start_limited = false;
+                self.start_sign = speed_ref.signum();
             }
             self.was_still = false;
             return;
@@ -318,8 +323,14 @@ impl HealthMonitor {
             if self.start_limited {
                 return;
             }
+            // A nominal axial load adds to one direction's breakaway and takes from the other's:
+            // its share (at a speed past the regularisation band, where it is reflected
+            // through the efficiency its direction has) is taken out before comparing.
+            let r = &self.reference;
+            let load_a = r.external_nm(self.start_sign * MIN_SPEED_RAD_S) / r.kt_nm_per_a;
+            let net = (self.start_sign * self.start_peak - load_a).abs();
             let rise = 1.0 + self.state.load_rise.unwrap_or(0.0);
-            let peak = self.start_peak / rise.max(0.5);
+            let peak = net / rise.max(0.5);
             match self.start_baseline {
                 None => self.start_baseline = Some(peak),
                 Some(b) => {

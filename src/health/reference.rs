@@ -55,6 +55,12 @@ impl Reference {
         }
     }
 
+    /// The nominal external axial force's torque at the motor at speed `omega` (rad/s), N m:
+    /// through 1 / efficiency when the motor drives against it, efficiency when it aids.
+    pub fn external_nm(&self, omega: f64) -> f64 {
+        self.nominal.torque(omega).external_nm
+    }
+
     /// The torques expected at motor speed `omega` (rad/s).
     #[inline]
     pub fn at(&self, omega: f64) -> Expected {

@@ -2,81 +2,37 @@
 //! model-based monitor, the k-NN with its features and the friction identification, fed row
 //! by row (a trace of any length takes constant memory). `ema-twin analyse` reads the CSV.
 //!
-//! Columns, by header name (any order, others ignored; docs/health.md):
-//! - `time_s`: evenly spaced sample times, s (required);
-//! - Iq: `iq_a`, or the phase currents `ia_a`, `ib_a` (`ic_a` optional) with the electrical
-//!   angle `theta_e_rad` or `theta_e_deg`;
-//! - speed: `speed_meas_rpm` (what the drive measured), else `speed_rpm` (required);
-//! - `speed_demand_rpm` (optional: without it the measured speed stands in, and a stall
-//!   cannot be told from a stop);
-//! - `current_limited` (optional, 0 or 1: else inferred from Iq at the drive's current limit).
-//!
-//! `run --csv` writes all of these but the angle and the limit flag.
+//! The columns are read by [`super::stand`] (docs/traces.md). The monitor needs the torque
+//! current (a field-oriented drive) and at least 100 Hz; a speed derived from positions is
+//! turned into the motor's through the nominal screw lead. Traces of other drives, or slower
+//! ones, are judged against a fitted unit model instead ([`super::unit_monitor`]).
 
 use super::dataset::Row;
+use super::monitor::Z_EXCESS;
 use super::pipeline::HealthPipeline;
 use super::report::MonitorReport;
+pub use super::stand::TraceError;
+use super::stand::{DRIVE_CURRENT, DriveKind, SpeedFrom, StandReader, StandSample};
 use super::stream::LiveState;
 use super::verdict::Verdict;
 use crate::model::params::Params;
-use crate::model::park::park;
-use crate::twin::signals::{IQ, PHASES, SPEED, SPEED_DEMAND, SPEED_MEAS, TIME};
-use nalgebra::Vector3;
+use crate::twin::signals::TIME;
 use serde::Serialize;
 
-/// Electrical-angle columns a trace with phase currents may give, rad or deg.
-const THETA_RAD: &str = "theta_e_rad";
-/// See [`THETA_RAD`].
-const THETA_DEG: &str = "theta_e_deg";
-/// The optional current-limit flag column, 0 or 1.
-const LIMITED: &str = "current_limited";
-/// Largest current a row may carry, A (a kiloampere servo is far beyond any EMA).
-const MAX_A: f64 = 1e5;
-/// Largest speed a row may carry, rpm.
-const MAX_RPM: f64 = 1e6;
-/// Sample times may differ from the first step by this fraction (the CSV's 6 decimals).
-const STEP_TOLERANCE: f64 = 0.01;
+/// Longest sample period the model-based monitor judges, s: its 20 ms blocks need two samples
+/// each (the acceleration is a difference within the block).
+pub const MAX_MONITOR_STEP_S: f64 = 0.01;
 /// Iq within this of the current limit counts as limited when the trace has no flag, A (four
 /// times the measured Iq's noise of a servo drive, docs/dataset.md).
 const LIMIT_MARGIN_A: f64 = 0.5;
 
-/// Where each signal is in a row.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Columns {
-    time: usize,
-    speed: usize,
-    demand: Option<usize>,
-    limited: Option<usize>,
-    current: Current,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Current {
-    Dq(usize),
-    /// ia, ib, optional ic, angle column, angle in degrees.
-    Phases(usize, usize, Option<usize>, usize, bool),
-}
-
-/// A trace that cannot be analysed: what and where (1-based line of the CSV).
-#[derive(Debug, Clone, PartialEq)]
-pub struct TraceError {
-    /// Line, when a row is at fault.
-    pub line: Option<u64>,
-    /// What is wrong, naming the column.
-    pub message: String,
-}
-
-impl std::fmt::Display for TraceError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.line {
-            Some(l) => write!(f, "line {l}: {}", self.message),
-            None => f.write_str(&self.message),
-        }
-    }
-}
-
 fn header_error(message: String) -> TraceError {
     TraceError { line: None, message }
+}
+
+/// How a rig or drive's motion column reaches the motor: rad/s per m/s of nut travel.
+fn motor_per_nut(params: &Params) -> f64 {
+    std::f64::consts::TAU / params.ballscrew.lead_m
 }
 
 /// The analysis of a whole trace.
@@ -102,21 +58,37 @@ pub struct Analysis {
     pub residual_mean_a: Option<f64>,
     /// Largest |z| over the judged windows.
     pub residual_max_abs_z: Option<f64>,
+    /// Mean z over the judged windows.
+    pub residual_mean_z: Option<f64>,
+    /// Why the trace does not match the nominal model, when it does not: then the verdict is
+    /// not to be read.
+    pub mismatch: Option<String>,
 }
+
+/// Judged windows needed before a residual far below the model says the model does not fit.
+const MISMATCH_WINDOWS: u64 = 5;
+/// A logged axial load this far from the nominal model's constant one is outside what the
+/// model covers, N (100 N is 0.06 A of the paper motor's Iq).
+const LOAD_TOLERANCE_N: f64 = 100.0;
 
 /// Feeds a trace's rows through the pipeline.
 pub struct TraceAnalyser {
-    cols: Columns,
-    names: Vec<String>,
+    reader: StandReader,
+    /// Samples the last row completed (reused: no allocation per row).
+    pending: Vec<StandSample>,
     params: Params,
     training: Vec<Row>,
     started: Option<Started>,
-    first_t: Option<f64>,
-    rows: u64,
-    last_t: f64,
+    /// Motor rad/s per unit of the trace's speed (1 for a motor speed column).
+    speed_scale: f64,
+    /// CSV line of the first row.
+    first_line: Option<u64>,
+    /// The logged axial load farthest from the nominal one, N, when the trace logs it.
+    load_off_n: Option<f64>,
     limit_a: f64,
     judged: u64,
     residual_sum: f64,
+    z_sum: f64,
     max_z: f64,
     last_residual: Option<f64>,
 }
@@ -127,59 +99,36 @@ struct Started {
     report: MonitorReport,
 }
 
-fn find(header: &[String], name: &str) -> Option<usize> {
-    header.iter().position(|h| h.trim() == name)
-}
-
 impl TraceAnalyser {
     /// An analyser for a trace with `header`, judged against nominal parameters `params`, the
-    /// k-NN trained on `training`.
+    /// k-NN trained on `training`. The model-based monitor reads Kt Iq as torque, so a trace
+    /// of a drive that gives no torque current is refused here (a fitted unit model judges it).
     pub fn new(header: &[String], params: Params, training: &[Row]) -> Result<Self, TraceError> {
-        let time = find(header, TIME).ok_or_else(|| header_error(format!("missing column {TIME}")))?;
-        let speed = find(header, SPEED_MEAS.name).or_else(|| find(header, SPEED.name)).ok_or_else(|| {
-            header_error(format!(
-                "missing column {} (or {}): the measured speed, {}",
-                SPEED_MEAS.name, SPEED.name, SPEED.unit
-            ))
-        })?;
-        let [ia, ib, ic] = PHASES.map(|p| find(header, p.name));
-        let current = match find(header, IQ.name) {
-            Some(i) => Current::Dq(i),
-            None => {
-                let angle = find(header, THETA_RAD)
-                    .map(|i| (i, false))
-                    .or_else(|| find(header, THETA_DEG).map(|i| (i, true)));
-                match (ia, ib, angle) {
-                    (Some(a), Some(b), Some((t, deg))) => Current::Phases(a, b, ic, t, deg),
-                    _ => {
-                        return Err(header_error(format!(
-                            "missing current: column {}, or {} and {} with {THETA_RAD} (or {THETA_DEG})",
-                            IQ.name, PHASES[0].name, PHASES[1].name
-                        )));
-                    }
-                }
-            }
-        };
-        let cols = Columns {
-            time,
-            speed,
-            demand: find(header, SPEED_DEMAND.name),
-            limited: find(header, LIMITED),
-            current,
+        // The monitor takes its accelerations from its own blocks.
+        let reader = StandReader::new(header)?.without_acceleration();
+        if reader.layout().drive() == DriveKind::Current {
+            return Err(header_error(format!(
+                "the drive gives no torque current ({DRIVE_CURRENT}), so the paper actuator's model cannot judge it: the trace does not match the nominal model; fit one with `ema-twin fit` and pass it with --nominal"
+            )));
+        }
+        let speed_scale = match reader.layout().speed_from() {
+            SpeedFrom::Motor => 1.0,
+            SpeedFrom::Position => motor_per_nut(&params),
         };
         let limit_a = params.drive.effective_current_limit_a();
         Ok(Self {
-            cols,
-            names: header.iter().map(|h| h.trim().to_string()).collect(),
+            reader,
+            pending: Vec::with_capacity(4),
             params,
             training: training.to_vec(),
             started: None,
-            first_t: None,
-            rows: 0,
-            last_t: 0.0,
+            speed_scale,
+            first_line: None,
+            load_off_n: None,
             limit_a,
             judged: 0,
             residual_sum: 0.0,
+            z_sum: 0.0,
             max_z: 0.0,
             last_residual: None,
         })
@@ -187,114 +136,110 @@ impl TraceAnalyser {
 
     /// Takes row `fields` from CSV line `line`.
     pub fn push(&mut self, line: u64, fields: &csv::StringRecord) -> Result<(), TraceError> {
-        let names = &self.names;
-        let num = |i: usize, lo: f64, hi: f64, unit: &str| -> Result<f64, TraceError> {
-            let name = names[i].as_str();
-            let bad = |message: String| TraceError { line: Some(line), message };
-            let raw = fields.get(i).ok_or_else(|| bad(format!("missing field {name}")))?;
-            let shown: String = raw.chars().take(40).filter(|c| !c.is_control()).collect();
-            let v: f64 =
-                raw.trim().parse().map_err(|_| bad(format!("field {name}: not a number: {shown:?}")))?;
-            if !v.is_finite() {
-                return Err(bad(format!("field {name}: not finite ({shown})")));
-            }
-            if !(lo..=hi).contains(&v) {
-                return Err(bad(format!(
-                    "field {name}: {v:.6e} is outside the allowed range {lo:e} to {hi:e} {unit}"
-                )));
-            }
-            Ok(v)
-        };
-        let c = self.cols;
-        let t = num(c.time, -1e9, 1e9, "s")?;
-        let speed = SPEED.to_si(num(c.speed, -MAX_RPM, MAX_RPM, SPEED.unit)?);
-        let demand = match c.demand {
-            Some(i) => SPEED_DEMAND.to_si(num(i, -MAX_RPM, MAX_RPM, SPEED_DEMAND.unit)?),
-            None => speed,
-        };
-        let iq = match c.current {
-            Current::Dq(i) => num(i, -MAX_A, MAX_A, "A")?,
-            Current::Phases(a, b, cc, th, deg) => {
-                let (ia, ib) = (num(a, -MAX_A, MAX_A, "A")?, num(b, -MAX_A, MAX_A, "A")?);
-                let ic = match cc {
-                    Some(k) => num(k, -MAX_A, MAX_A, "A")?,
-                    None => -ia - ib,
-                };
-                let theta = num(th, -1e9, 1e9, if deg { "deg" } else { "rad" })?;
-                let theta = if deg { theta.to_radians() } else { theta };
-                park(&Vector3::new(ia, ib, ic), theta).y
-            }
-        };
-        let limited = match c.limited {
-            Some(i) => num(i, 0.0, 1.0, "(0 or 1)")? != 0.0,
-            None => iq.abs() >= self.limit_a - LIMIT_MARGIN_A,
-        };
-        self.rows += 1;
-        match (self.first_t, &mut self.started) {
-            (None, _) => self.first_t = Some(t),
-            (Some(t0), None) => {
-                let dt = t - t0;
-                if dt <= 0.0 || dt > 0.1 {
-                    return Err(TraceError {
-                        line: Some(line),
-                        message: format!(
-                            "field {TIME}: step {dt:.6e} s from the first row; the monitor needs increasing times at most 0.1 s apart"
-                        ),
-                    });
-                }
-                self.started = Some(Started {
-                    dt,
-                    health: HealthPipeline::new(&self.params, dt, &self.training),
-                    report: MonitorReport::default(),
+        let mut pending = std::mem::take(&mut self.pending);
+        pending.clear();
+        let pushed = self.reader.push(line, fields, &mut |s| pending.push(s));
+        self.pending = pending;
+        pushed?;
+        if self.started.is_none()
+            && let Some(dt) = self.reader.step_s()
+        {
+            if dt > MAX_MONITOR_STEP_S {
+                return Err(TraceError {
+                    line: None,
+                    message: format!(
+                        "column {TIME}: {:.1} Hz ({dt} s apart) is too slow for the model-based monitor, which needs at least {:.0} Hz for its 20 ms blocks; fit a unit model with `ema-twin fit` and pass it with --nominal to judge the trace at its own rate",
+                        1.0 / dt,
+                        1.0 / MAX_MONITOR_STEP_S
+                    ),
                 });
             }
-            (Some(_), Some(s)) => {
-                let step = t - self.last_t;
-                if (step - s.dt).abs() > STEP_TOLERANCE * s.dt {
-                    return Err(TraceError {
-                        line: Some(line),
-                        message: format!(
-                            "field {TIME}: step {step:.6} s differs from the trace's {:.6} s (the samples must be evenly spaced)",
-                            s.dt
-                        ),
-                    });
-                }
-            }
+            self.started = Some(Started {
+                dt,
+                health: HealthPipeline::new(&self.params, dt, &self.training),
+                report: MonitorReport::default(),
+            });
         }
-        self.last_t = t;
-        if let Some(s) = &mut self.started {
-            s.health.push(demand, speed, iq, limited);
-            let st = s.health.monitor();
-            if st.residual_a != self.last_residual {
-                self.last_residual = st.residual_a;
-                if let (Some(r), Some(z)) = (st.residual_a, st.z) {
-                    self.judged += 1;
-                    self.residual_sum += r;
-                    self.max_z = self.max_z.max(z.abs());
-                }
-            }
-            s.report.push(t, st, &s.health.verdict());
+        for k in 0..self.pending.len() {
+            let s = self.pending[k];
+            self.take(&s);
         }
         Ok(())
     }
 
+    fn take(&mut self, s: &StandSample) {
+        // The first row starts the monitor's clock (its time advances one period per sample
+        // pushed), so that clock reads the trace's time since that row.
+        if s.line == *self.first_line.get_or_insert(s.line) {
+            return;
+        }
+        if self.reader.layout().has_load() {
+            let off = s.load_n - self.params.ballscrew.external_force_n;
+            if self.load_off_n.is_none_or(|o: f64| off.abs() > o.abs()) {
+                self.load_off_n = Some(off);
+            }
+        }
+        let Some(st) = &mut self.started else { return };
+        let (speed, demand) = (s.speed * self.speed_scale, s.demand * self.speed_scale);
+        let iq = s.current_a;
+        let limited = s.limited.unwrap_or(iq.abs() >= self.limit_a - LIMIT_MARGIN_A);
+        st.health.push(demand, speed, iq, limited);
+        let m = st.health.monitor();
+        if m.residual_a != self.last_residual {
+            self.last_residual = m.residual_a;
+            if let (Some(r), Some(z)) = (m.residual_a, m.z) {
+                self.judged += 1;
+                self.residual_sum += r;
+                self.z_sum += z;
+                self.max_z = self.max_z.max(z.abs());
+            }
+        }
+        st.report.push(s.t_s, m, &st.health.verdict());
+    }
+
     /// The analysis, once every row is in.
-    pub fn finish(self) -> Result<Analysis, TraceError> {
+    pub fn finish(mut self) -> Result<Analysis, TraceError> {
+        let mut rest = Vec::new();
+        self.reader.finish(&mut |s| rest.push(s));
+        for s in &rest {
+            self.take(s);
+        }
+        let rows = self.reader.rows();
+        let end_s = self.reader.last_t();
         let Some(s) = self.started else {
-            return Err(header_error(format!("{} rows: a trace needs at least two", self.rows)));
+            return Err(header_error(format!("{rows} rows: a trace needs at least two")));
         };
         let live = *s.health.live();
         let verdict = s.health.verdict();
+        let mean_z = (self.judged > 0).then(|| self.z_sum / self.judged as f64);
+        let nominal_n = self.params.ballscrew.external_force_n;
+        let mismatch = match mean_z {
+            _ if self.load_off_n.is_some_and(|o| o.abs() > LOAD_TOLERANCE_N) => Some(format!(
+                "the axial load reaches {:.0} N where the nominal model has a constant {nominal_n:.0} N",
+                nominal_n + self.load_off_n.unwrap_or(0.0)
+            )),
+            Some(z) if self.judged >= MISMATCH_WINDOWS && z < -Z_EXCESS => Some(format!(
+                "the current stays {:.1} spreads below the model on average over {} judged windows",
+                -z, self.judged
+            )),
+            _ if live.outside_training && live.prediction.is_some() => Some(format!(
+                "the k-NN's operating point, {:.0} rpm and {:.2} A, is outside its training range",
+                live.rpm, live.peak_iq_a
+            )),
+            _ => None,
+        };
         Ok(Analysis {
-            rows: self.rows,
+            rows,
             sample_time_s: s.dt,
-            end_s: self.last_t,
+            end_s,
             verdict,
             report: s.report,
             live,
             windows_judged: self.judged,
             residual_mean_a: (self.judged > 0).then(|| self.residual_sum / self.judged as f64),
             residual_max_abs_z: (self.judged > 0).then_some(self.max_z),
+            residual_mean_z: mean_z,
+            mismatch,
         })
     }
 }

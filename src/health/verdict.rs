@@ -79,6 +79,11 @@ pub enum Reason {
     Breakaway,
     /// The model-based monitor has judged nothing yet; the k-NN alone.
     KnnOnly,
+    /// A fitted unit model: the current is within the unit's healthy run-to-run spread.
+    UnitNominal,
+    /// A fitted unit model: the current is above the unit's healthy model by more than its
+    /// spread; how far towards failure a fitted model cannot say.
+    UnitExcess,
 }
 
 impl Reason {
@@ -94,6 +99,8 @@ impl Reason {
             Reason::Seized => "seized at the limit",
             Reason::Breakaway => "breakaway risen (Stribeck)",
             Reason::KnnOnly => "k-NN only",
+            Reason::UnitNominal => "as the unit's healthy runs",
+            Reason::UnitExcess => "current above unit's model",
         }
     }
 
@@ -114,6 +121,10 @@ impl Reason {
                 "breakaway friction at the last start above the first's: Stribeck friction risen"
             }
             Reason::KnnOnly => "k-NN only: the model has not judged yet",
+            Reason::UnitNominal => "current within the spread of the unit's own healthy runs",
+            Reason::UnitExcess => {
+                "current above the unit's healthy model: more friction or load than its healthy runs (a fitted model cannot say how far towards failure)"
+            }
         }
     }
 }
@@ -128,6 +139,20 @@ pub struct Verdict {
     pub confidence: f64,
     /// Why.
     pub reason: Reason,
+}
+
+impl Verdict {
+    /// The verdict as JSON: its label, classes (lower case), confidence and reason.
+    pub fn to_json(&self) -> serde_json::Value {
+        let classes: Vec<String> = self.classes.classes().map(|c| c.to_string().to_lowercase()).collect();
+        serde_json::json!({
+            "verdict": self.classes.label(),
+            "classes": classes,
+            "confidence": self.confidence,
+            "reason": self.reason,
+            "reason_text": self.reason.text(),
+        })
+    }
 }
 
 /// Table 3's class (or classes, on an edge) of an efficiency, %.

@@ -256,6 +256,7 @@ impl App {
         self.twin = Twin::new(cfg);
         if fresh {
             self.session.set_health(Some(self.fresh_health.clone()));
+            self.session.outputs.unit = self.fresh_unit();
         }
         self.step_debt = 0.0;
         let dir = if self.extending() { "extend" } else { "retract" };

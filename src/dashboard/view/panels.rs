@@ -5,6 +5,7 @@ use crate::dashboard::app::App;
 use crate::dashboard::live::CLASS_HISTORY;
 use crate::health::class::HealthClass;
 use crate::health::monitor::{self, Detector};
+use crate::health::unit_monitor::UnitMonitor;
 use crate::twin::alarms::AlarmKind;
 use crate::units::MM_PER_M;
 use ratatui::Frame;
@@ -112,6 +113,9 @@ pub(super) fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
         (None, why, _) => format!(" b -  Fc -  eta -  ({})", why.map_or("identifying", |w| w.short())),
     };
     lines.push(Line::raw(friction));
+    if let Some((u, _)) = app.unit() {
+        lines.push(unit_line(u, usize::from(area.width.saturating_sub(2))));
+    }
     // The newest entries that fit, then the whole session's worst classes beside them.
     let inner = usize::from(area.width.saturating_sub(2));
     let recent_cells = CLASS_HISTORY.min(inner.saturating_sub(8) / 2).max(1);
@@ -194,6 +198,23 @@ pub(super) fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
     let title =
         if back > 0 { format!(" Events ({back} newer below; End follows) ") } else { " Events ".to_string() };
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
+}
+
+/// The fitted unit model's word in `width` columns: its verdict and z, or why there is none.
+fn unit_line(u: &UnitMonitor, width: usize) -> Line<'static> {
+    let z = u.latest_z().map_or_else(String::new, |z| format!("  z {z:+.1}"));
+    let (word, colour) = match (u.verdict(), u.unmatched()) {
+        (_, Some(_)) => ("does not match".to_string(), Color::Yellow),
+        // Red only for Faulty alone: "Degrading or Faulty" is a flag, not a diagnosis.
+        (Some(v), None) if v.classes.single().is_none() => {
+            let label = v.classes.label();
+            let word = if label.len() + z.len() + 6 <= width { label } else { v.classes.letters() };
+            (word, Color::Yellow)
+        }
+        (Some(v), None) => (v.classes.label(), class_colour(v.classes.worst())),
+        (None, None) => ("not judged yet".to_string(), Color::DarkGray),
+    };
+    Line::from(vec![Span::raw(" unit "), Span::styled(word, Style::new().fg(colour)), Span::raw(z)])
 }
 
 fn class_colour(c: Option<HealthClass>) -> Color {
