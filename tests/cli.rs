@@ -41,6 +41,25 @@ fn run_json_says_why_nothing_was_identified() {
 }
 
 #[test]
+fn a_position_run_reports_its_largest_position_error_and_a_speed_run_none() {
+    // Holding 150 mm against a 10 kN pulse: the loop holds within 0.02 mm (the scenario's
+    // comment: 17.5 um measured), and the summary says so.
+    let out = bin().args(["run", "scenarios/position_hold_axial_load.toml", "--json"]).output().unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let e = v["max_position_error_mm"].as_f64().unwrap();
+    assert!(e > 0.005 && e < 0.02, "{e} mm");
+    let text = String::from_utf8(
+        bin().args(["run", "scenarios/position_hold_axial_load.toml"]).output().unwrap().stdout,
+    )
+    .unwrap();
+    assert!(text.contains("max position error  0.0"), "{text}");
+    let speed = bin().args(["run", "scenarios/paper_500rpm.toml", "--json"]).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&speed.stdout).unwrap();
+    assert!(v["max_position_error_mm"].is_null(), "{v}");
+}
+
+#[test]
 fn no_arguments_runs_the_default_scenario() {
     let out = bin().output().unwrap();
     assert!(out.status.success());
@@ -60,23 +79,27 @@ fn csv_is_complete_and_decimated() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next().unwrap().split(',').count(), 21);
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 22);
+    assert_eq!((header[11], header[12]), ("position_m", "position_demand_m"));
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 200_000 / 100, "20 s at 10 kHz, one row in 100");
     assert!((rows[1][0] - 0.01).abs() < 1e-9);
     // Phase currents sum to zero; the ideal sensors measure the true speed.
     for r in &rows {
+        // A speed profile's position demand is its position.
+        assert_eq!(r[11], r[12]);
         assert!((r[6] + r[7] + r[8]).abs() < 1e-3);
         assert_eq!(r[2], r[3]);
         // On the plateau the power columns balance row by row: input = copper loss +
         // mechanical (the stored magnetic energy only changes in transients, where
         // tests/physics.rs checks the integrated balance).
-        let (p_in, p_cu, p_mech) = (r[17], r[18], r[19]);
+        let (p_in, p_cu, p_mech) = (r[18], r[19], r[20]);
         if (3.0..9.9).contains(&r[0]) || (12.0..18.9).contains(&r[0]) {
             assert!((p_in - p_cu - p_mech).abs() < 1e-3 * p_in.abs() + 0.01, "{r:?}");
         }
         // Te = Kt Iq with Ld = Lq.
-        assert!((r[15] - 1.6 * r[5]).abs() < 1e-3 + 1e-4 * r[15].abs(), "{r:?}");
+        assert!((r[16] - 1.6 * r[5]).abs() < 1e-3 + 1e-4 * r[16].abs(), "{r:?}");
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
 }

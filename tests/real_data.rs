@@ -41,7 +41,8 @@ fn the_benchmark_meets_its_targets_at_plus_20_and_plus_40_kgf() {
     let rate = |state: &str, load: f64| {
         let s = states.iter().find(|s| s["state"] == state && s["load_kgf"] == load).unwrap();
         // Every faulty cycle of the load is judged by each of the ten fits.
-        assert_eq!(s["judged"].as_u64().unwrap(), 10 * s["cycles"].as_u64().unwrap());
+        assert_eq!(s["cycles"].as_u64().unwrap(), 10 * s["distinct_cycles"].as_u64().unwrap());
+        assert!(s["flagged"].as_u64().unwrap() <= s["cycles"].as_u64().unwrap());
         s["rate"].as_f64().unwrap()
     };
     for load in [20.0, 40.0] {

@@ -6,7 +6,7 @@ use crate::model::profile::Windows;
 use crate::twin::Sample;
 use crate::twin::alarms::{ALARMS, AlarmFlags, AlarmKind};
 use crate::twin::run::{EachSample, Observer};
-use crate::units::rad_s_to_rpm;
+use crate::units::{m_to_mm, rad_s_to_rpm};
 use serde::Serialize;
 
 /// An alarm with when it first rose and how long it was up in all, s.
@@ -33,6 +33,9 @@ pub struct Summary {
     pub final_speed_rpm: f64,
     /// Largest |speed demand - speed| in the steady window, rpm.
     pub max_tracking_error_rpm: f64,
+    /// Largest |position demand - position| over the run, mm, when a position loop ran (None
+    /// for a speed profile).
+    pub max_position_error_mm: Option<f64>,
     /// Simulated time, s.
     pub duration_s: f64,
     /// Control periods simulated.
@@ -52,6 +55,9 @@ pub struct SummaryBuilder {
     peak_start: BlockPeak,
     peak_phase: f64,
     max_track: f64,
+    /// Largest |position demand - position|, m, and whether they ever differed (a position loop).
+    max_position_error: f64,
+    position_loop: bool,
     last: Sample,
     steps: u64,
     /// (first time, steps up) per alarm kind, in [`AlarmKind::ALL`] order.
@@ -68,6 +74,8 @@ impl SummaryBuilder {
             peak_start: BlockPeak::new(windows.start_s.0, windows.start_s.1, START_BLOCK_S, ts),
             peak_phase: 0.0,
             max_track: 0.0,
+            max_position_error: 0.0,
+            position_loop: false,
             last: Sample::default(),
             steps: 0,
             alarms: [(f64::NAN, 0); ALARMS],
@@ -94,6 +102,10 @@ impl SummaryBuilder {
         self.peak_steady.push(t, iq);
         self.peak_start.push(t, iq);
         self.peak_phase = self.peak_phase.max(s.i_dq.norm());
+        // A speed profile reports its position as its own demand.
+        let e = (s.position_demand_m - s.position_m).abs();
+        self.position_loop |= e != 0.0;
+        self.max_position_error = self.max_position_error.max(e);
         for (kind, &up) in alarms.iter().enumerate() {
             if up {
                 self.raise(kind, t);
@@ -118,6 +130,7 @@ impl SummaryBuilder {
             peak_phase_current_a: self.peak_phase,
             final_speed_rpm: rad_s_to_rpm(self.last.speed_rad_s),
             max_tracking_error_rpm: rad_s_to_rpm(self.max_track),
+            max_position_error_mm: self.position_loop.then(|| m_to_mm(self.max_position_error)),
             duration_s: self.steps as f64 * self.ts,
             steps: self.steps,
             alarms,

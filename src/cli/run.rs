@@ -162,6 +162,9 @@ fn print_summary(out: &mut impl Write, sc: &Scenario, s: &Summary) -> std::io::R
     writeln!(out, "peak phase current  {:.3} A", s.peak_phase_current_a)?;
     writeln!(out, "final speed         {:.1} rpm", s.final_speed_rpm)?;
     writeln!(out, "max tracking error  {:.2} rpm (steady window)", s.max_tracking_error_rpm)?;
+    if let Some(e) = s.max_position_error_mm {
+        writeln!(out, "max position error  {e:.3} mm (demand minus position, whole run)")?;
+    }
     writeln!(out, "simulated           {:.3} s in {} control periods", s.duration_s, s.steps)?;
     if s.alarms.is_empty() {
         writeln!(out, "alarms              none")?;

@@ -27,13 +27,13 @@ pub struct StateResult {
     pub stage: u32,
     /// Load, kgf.
     pub load_kgf: f64,
-    /// Distinct cycles.
+    /// Cycles judged, counting each of the state's cycles once per fit (ten times).
     pub cycles: usize,
-    /// Judgements: each cycle by each of the ten fits.
-    pub judged: usize,
-    /// Judgements that were not Healthy.
+    /// The state's distinct cycles at this load.
+    pub distinct_cycles: usize,
+    /// Of the cycles judged, those not Healthy.
     pub flagged: usize,
-    /// flagged / judged.
+    /// flagged / cycles.
     pub rate: f64,
 }
 
@@ -190,8 +190,8 @@ pub fn run(cycles: &[Cycle], mut progress: impl FnMut(&str)) -> Result<Benchmark
                 family: c.family,
                 stage: c.stage,
                 load_kgf: load,
-                cycles: distinct,
-                judged,
+                cycles: judged,
+                distinct_cycles: distinct,
                 flagged: n_flagged,
                 rate: n_flagged as f64 / judged.max(1) as f64,
             });

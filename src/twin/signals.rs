@@ -158,6 +158,8 @@ pub static SIGNALS: &[Signal] = &[
     si("friction_torque_nm", "N m", |s| s.friction_torque_nm, 5, plot(View::ScrewTorques, "friction", BLUE)),
     si("load_torque_nm", "N m", |s| s.load_torque_nm, 5, plot(View::ScrewTorques, "load", RED)),
     si("position_m", "m", |s| s.position_m, 7, plot(View::Position, "position", GREEN)),
+    // A speed profile's demand is its position, so the column is the error's other half.
+    si("position_demand_m", "m", |s| s.position_demand_m, 7, plot(View::Position, "demand", GREY)),
     si("vd_v", "V", |s| s.v_dq.x, 4, plot(View::Voltages, "vd", BLUE)),
     si("vq_v", "V", |s| s.v_dq.y, 4, plot(View::Voltages, "vq", RED)),
     si("iq_ref_a", "A", |s| s.iq_ref_a, 5, plot(View::Currents, "iq*", GREY)),
