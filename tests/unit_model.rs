@@ -185,6 +185,15 @@ fn the_current_level_mode_fits_positions_and_one_drive_current() {
     }
     let held_out = analyse("healthy4_stand.csv", Some(&file));
     assert_eq!(held_out["verdict"]["classes"], serde_json::json!(["healthy"]), "{held_out}");
+    // No Kt: nothing is identified, and the text says why.
+    let text = ok(bin()
+        .arg("analyse")
+        .arg(path("healthy4_stand.csv"))
+        .arg("--nominal")
+        .arg(&file)
+        .output()
+        .unwrap());
+    assert!(text.contains("not identified: the drive gives no torque current"), "{text}");
     let faulty = analyse("faulty5_stand.csv", Some(&file));
     assert_eq!(faulty["verdict"]["classes"], serde_json::json!(["degrading", "faulty"]), "{faulty}");
     // A field-oriented trace against a current-level model is refused by kind.

@@ -129,10 +129,11 @@ fn print_unit(out: &mut impl Write, path: &Path, nominal: &Path, a: &UnitAnalysi
         )?,
         None => writeln!(out, "excess              -")?,
     }
-    writeln!(
-        out,
-        "identified          not identified: a fitted unit model is in current, not in friction terms"
-    )?;
+    let why = match a.drive {
+        DriveKind::Current => "the drive gives no torque current",
+        DriveKind::Foc => "a fitted unit model is in current, not in friction terms",
+    };
+    writeln!(out, "identified          friction and efficiency not identified: {why}")?;
     writeln!(out, "motions judged      {}", a.motions.len())?;
     for m in a.motions.iter().rev().take(10).collect::<Vec<_>>().into_iter().rev() {
         let z = m.z.map_or_else(|| "not covered".to_string(), |z| format!("z {z:+.2}"));

@@ -241,6 +241,8 @@ impl UnitMonitor {
 /// A whole trace judged against a unit model.
 #[derive(Debug, Clone, Serialize)]
 pub struct UnitAnalysis {
+    /// The kind of current judged (the model's).
+    pub drive: DriveKind,
     /// Rows read.
     pub rows: u64,
     /// Sample period, s.
@@ -323,6 +325,7 @@ impl UnitAnalyser {
             _ => None,
         };
         Ok(UnitAnalysis {
+            drive: m.model().drive,
             rows,
             sample_time_s: dt,
             end_s,
