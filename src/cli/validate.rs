@@ -45,7 +45,10 @@ pub fn targets(b: &Benchmark) -> Vec<String> {
 /// Runs the benchmark on the rig's files in `dir`.
 pub fn cmd_validate_cranfield(dir: &Path, json: bool) -> CmdResult {
     let cycles = cranfield::read_dir(dir, |_| {})?;
-    let bar = super::progress::progress_bar(3, "fitting and judging per load");
+    let mut loads: Vec<u64> = cycles.iter().map(|c| c.load_kgf.to_bits()).collect();
+    loads.sort_unstable();
+    loads.dedup();
+    let bar = super::progress::progress_bar(loads.len() as u64, "fitting and judging per load");
     let b = rig_benchmark::run(&cycles, |what| {
         bar.set_message(what.to_string());
         bar.inc(1);
