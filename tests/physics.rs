@@ -357,6 +357,19 @@ fn the_stick_model_holds_the_screw_at_rest_and_breaks_away_at_the_breakaway_torq
     assert_eq!(rest(&stick, |x| x.position_m), 0.0);
     assert!(rest(&stick, |x| x.i_dq.y) < 1e-9, "the standstill current settles");
     assert!(max(&stick, 19.5, 20.0, |x| x.i_dq.y.abs()) > 1.0, "under a torque, not at zero current");
+    // Held, friction takes up the motor's torque exactly, and the column says so (the smooth
+    // law's value at rest would read 0 while the screw holds several N m).
+    for x in stick.iter().filter(|x| x.t_s > 19.5) {
+        let balance = x.torque_nm - x.friction_torque_nm - x.load_torque_nm - x.motor_viscous_nm;
+        assert!(
+            balance.abs() < 1e-9,
+            "{} s: Te {} N m, friction {} N m",
+            x.t_s,
+            x.torque_nm,
+            x.friction_torque_nm
+        );
+    }
+    assert!(max(&stick, 19.5, 20.0, |x| x.friction_torque_nm.abs()) > 1.0);
     // The smooth law creeps under the same torque.
     assert!(max(&smooth, 19.5, 20.0, |x| x.speed_rad_s.abs()) > 1e-3);
     assert!(rest(&smooth, |x| x.position_m) > 1e-7);

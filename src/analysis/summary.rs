@@ -55,9 +55,9 @@ pub struct SummaryBuilder {
     peak_start: BlockPeak,
     peak_phase: f64,
     max_track: f64,
-    /// Largest |position demand - position|, m, and whether they ever differed (a position loop).
+    /// Largest |position demand - position|, m: 0 exactly under a speed profile, whose demand
+    /// is its position.
     max_position_error: f64,
-    position_loop: bool,
     last: Sample,
     steps: u64,
     /// (first time, steps up) per alarm kind, in [`AlarmKind::ALL`] order.
@@ -75,7 +75,6 @@ impl SummaryBuilder {
             peak_phase: 0.0,
             max_track: 0.0,
             max_position_error: 0.0,
-            position_loop: false,
             last: Sample::default(),
             steps: 0,
             alarms: [(f64::NAN, 0); ALARMS],
@@ -102,10 +101,7 @@ impl SummaryBuilder {
         self.peak_steady.push(t, iq);
         self.peak_start.push(t, iq);
         self.peak_phase = self.peak_phase.max(s.i_dq.norm());
-        // A speed profile reports its position as its own demand.
-        let e = (s.position_demand_m - s.position_m).abs();
-        self.position_loop |= e != 0.0;
-        self.max_position_error = self.max_position_error.max(e);
+        self.max_position_error = self.max_position_error.max((s.position_demand_m - s.position_m).abs());
         for (kind, &up) in alarms.iter().enumerate() {
             if up {
                 self.raise(kind, t);
@@ -130,7 +126,8 @@ impl SummaryBuilder {
             peak_phase_current_a: self.peak_phase,
             final_speed_rpm: rad_s_to_rpm(self.last.speed_rad_s),
             max_tracking_error_rpm: rad_s_to_rpm(self.max_track),
-            max_position_error_mm: self.position_loop.then(|| m_to_mm(self.max_position_error)),
+            // A speed profile reports its position as its own demand.
+            max_position_error_mm: (self.max_position_error > 0.0).then(|| m_to_mm(self.max_position_error)),
             duration_s: self.steps as f64 * self.ts,
             steps: self.steps,
             alarms,

@@ -88,6 +88,10 @@ pub struct Twin {
     delay: bool,
     /// Torque the screw holds at rest under the stick model, N m; 0 without it.
     stick_nm: f64,
+    /// The last integration step ended held by the stick model.
+    held: bool,
+    /// The friction that held it then: the torque that would have moved it, N m.
+    held_friction_nm: f64,
     /// The voltage computed last period, waiting to go out (with the delay on), V.
     v_pending: Vector2<f64>,
     /// Current error per second of step and rad/s of back-EMF speed error, A / (s rad/s):
@@ -164,6 +168,8 @@ impl Twin {
             decay: motor.decay(p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1))),
             delay: p.drive.computation_delay,
             stick_nm: stick,
+            held: false,
+            held_friction_nm: 0.0,
             v_pending: Vector2::zeros(),
             emf_error_a_per_rad_s: motor.pole_pairs * motor.flux_wb / motor.ld_h.min(motor.lq_h),
             refine_floor_a: 1e-2 * p.drive.current_limit_a,
@@ -307,7 +313,9 @@ impl Twin {
             copper_loss_w: self.motor.copper_loss_w(&self.i),
             mech_power_w: te * self.omega,
             stored_energy_j: self.motor.stored_energy_j(&self.i),
-            friction_torque_nm: load0.friction_nm,
+            // Held at rest, friction takes up exactly the torque that would move the screw (the
+            // smooth law's value there is 0): the column says what holds it.
+            friction_torque_nm: if self.held { self.held_friction_nm } else { load0.friction_nm },
             load_torque_nm: load0.external_nm,
             position_m,
             position_demand_m,
@@ -418,8 +426,10 @@ impl Twin {
         let held = self.stick_nm > 0.0
             && (self.omega == 0.0 || omega1.abs() < STICK_BAND_RAD_S || omega1 * self.omega < 0.0)
             && (te - load.external_nm - b * self.omega).abs() <= self.stick_nm;
+        self.held = held;
         if held {
             omega1 = 0.0;
+            self.held_friction_nm = te - load.external_nm - b * self.omega;
             // Held: the next step starts from rest, not from this step's change.
             self.domega = 0.0;
             self.was_stiff = false;
