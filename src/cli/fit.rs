@@ -22,9 +22,7 @@ fn read(path: &Path, f: &mut dyn FnMut(&StandSample)) -> Result<TraceInfo, Strin
     let mut reader = StandReader::new(&file.header).map_err(|e| format!("{}: {e}", path.display()))?;
     file.rows(path, |line, r| reader.push(line, r, &mut |s| f(&s)))?;
     reader.finish(&mut |s| f(&s));
-    let Some(dt) = reader.step_s() else {
-        return Err(format!("{}: {} rows: a trace needs at least two", path.display(), reader.rows()));
-    };
+    let dt = reader.sample_time_s().map_err(|e| format!("{}: {e}", path.display()))?;
     let l = reader.layout();
     Ok(TraceInfo {
         name: path.display().to_string(),

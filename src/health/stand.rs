@@ -139,6 +139,70 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// The layout of a trace with `header`, or what is missing.
+    pub fn read(header: &[String]) -> Result<Self, TraceError> {
+        let time = find(header, TIME).ok_or_else(|| TraceError::whole(format!("missing column {TIME}")))?;
+        let position = find(header, POSITION.name);
+        let motion = match find(header, SPEED_MEAS.name).or_else(|| find(header, SPEED.name)) {
+            Some(i) => Motion::Speed(i),
+            None => Motion::Position(position.ok_or_else(|| {
+                TraceError::whole(format!(
+                    "missing column {} (or {}): the measured speed, {}; or {}: the nut's position, m",
+                    SPEED_MEAS.name, SPEED.name, SPEED.unit, POSITION.name
+                ))
+            })?),
+        };
+        let position_demand = find(header, POSITION_DEMAND);
+        let demand = match (find(header, SPEED_DEMAND.name), position_demand) {
+            (Some(i), _) => Some(Motion::Speed(i)),
+            (None, Some(i)) => Some(Motion::Position(i)),
+            (None, None) => None,
+        };
+        if let (Motion::Speed(_), Some(Motion::Position(_))) | (Motion::Position(_), Some(Motion::Speed(_))) =
+            (motion, demand)
+        {
+            return Err(TraceError::whole(format!(
+                "the measured motion and its demand must be of one kind: {} with {}, or {} with {}",
+                SPEED_MEAS.name, SPEED_DEMAND.name, POSITION.name, POSITION_DEMAND
+            )));
+        }
+        let [ia, ib, ic] = PHASES.map(|p| find(header, p.name));
+        let current = match (find(header, IQ.name), find(header, DRIVE_CURRENT)) {
+            (Some(_), Some(_)) => {
+                return Err(TraceError::whole(format!(
+                    "both {} and {DRIVE_CURRENT}: give the torque current of a field-oriented drive or one drive current, not both",
+                    IQ.name
+                )));
+            }
+            (Some(i), None) => Current::Dq(i),
+            (None, Some(i)) => Current::Drive(i),
+            (None, None) => {
+                let angle = find(header, THETA_RAD)
+                    .map(|i| (i, false))
+                    .or_else(|| find(header, THETA_DEG).map(|i| (i, true)));
+                match (ia, ib, angle) {
+                    (Some(a), Some(b), Some((t, deg))) => Current::Phases(a, b, ic, t, deg),
+                    _ => {
+                        return Err(TraceError::whole(format!(
+                            "missing current: column {}, or {} and {} with {THETA_RAD} (or {THETA_DEG}), or {DRIVE_CURRENT} (a drive that gives no torque current)",
+                            IQ.name, PHASES[0].name, PHASES[1].name
+                        )));
+                    }
+                }
+            }
+        };
+        Ok(Self {
+            time,
+            motion,
+            demand,
+            position,
+            position_demand,
+            load: find(header, AXIAL_LOAD),
+            limited: find(header, LIMITED),
+            current,
+        })
+    }
+
     /// The drive kind the current column says.
     pub fn drive(&self) -> DriveKind {
         match self.current {
@@ -188,73 +252,10 @@ fn find(header: &[String], name: &str) -> Option<usize> {
     header.iter().position(|h| h.trim() == name)
 }
 
-fn header_error(message: String) -> TraceError {
-    TraceError { line: None, message }
-}
-
-impl Layout {
-    /// The layout of a trace with `header`, or what is missing.
-    pub fn read(header: &[String]) -> Result<Self, TraceError> {
-        let time = find(header, TIME).ok_or_else(|| header_error(format!("missing column {TIME}")))?;
-        let position = find(header, POSITION.name);
-        let motion = match find(header, SPEED_MEAS.name).or_else(|| find(header, SPEED.name)) {
-            Some(i) => Motion::Speed(i),
-            None => Motion::Position(position.ok_or_else(|| {
-                header_error(format!(
-                    "missing column {} (or {}): the measured speed, {}; or {}: the nut's position, m",
-                    SPEED_MEAS.name, SPEED.name, SPEED.unit, POSITION.name
-                ))
-            })?),
-        };
-        let position_demand = find(header, POSITION_DEMAND);
-        let demand = match (find(header, SPEED_DEMAND.name), position_demand) {
-            (Some(i), _) => Some(Motion::Speed(i)),
-            (None, Some(i)) => Some(Motion::Position(i)),
-            (None, None) => None,
-        };
-        if let (Motion::Speed(_), Some(Motion::Position(_))) | (Motion::Position(_), Some(Motion::Speed(_))) =
-            (motion, demand)
-        {
-            return Err(header_error(format!(
-                "the measured motion and its demand must be of one kind: {} with {}, or {} with {}",
-                SPEED_MEAS.name, SPEED_DEMAND.name, POSITION.name, POSITION_DEMAND
-            )));
-        }
-        let [ia, ib, ic] = PHASES.map(|p| find(header, p.name));
-        let current = match (find(header, IQ.name), find(header, DRIVE_CURRENT)) {
-            (Some(_), Some(_)) => {
-                return Err(header_error(format!(
-                    "both {} and {DRIVE_CURRENT}: give the torque current of a field-oriented drive or one drive current, not both",
-                    IQ.name
-                )));
-            }
-            (Some(i), None) => Current::Dq(i),
-            (None, Some(i)) => Current::Drive(i),
-            (None, None) => {
-                let angle = find(header, THETA_RAD)
-                    .map(|i| (i, false))
-                    .or_else(|| find(header, THETA_DEG).map(|i| (i, true)));
-                match (ia, ib, angle) {
-                    (Some(a), Some(b), Some((t, deg))) => Current::Phases(a, b, ic, t, deg),
-                    _ => {
-                        return Err(header_error(format!(
-                            "missing current: column {}, or {} and {} with {THETA_RAD} (or {THETA_DEG}), or {DRIVE_CURRENT} (a drive that gives no torque current)",
-                            IQ.name, PHASES[0].name, PHASES[1].name
-                        )));
-                    }
-                }
-            }
-        };
-        Ok(Self {
-            time,
-            motion,
-            demand,
-            position,
-            position_demand,
-            load: find(header, AXIAL_LOAD),
-            limited: find(header, LIMITED),
-            current,
-        })
+impl TraceError {
+    /// An error of the whole trace (its header, its length), not of one row.
+    pub fn whole(message: String) -> Self {
+        TraceError { line: None, message }
     }
 }
 
@@ -448,6 +449,12 @@ impl StandReader {
     /// The sample period, s, once two rows are in.
     pub fn step_s(&self) -> Option<f64> {
         self.step_s
+    }
+
+    /// The sample period, s, or why a trace this short has none.
+    pub fn sample_time_s(&self) -> Result<f64, TraceError> {
+        self.step_s
+            .ok_or_else(|| TraceError::whole(format!("{} rows: a trace needs at least two", self.rows)))
     }
 
     /// Rows read.

@@ -26,10 +26,6 @@ pub const MAX_MONITOR_STEP_S: f64 = 0.01;
 /// times the measured Iq's noise of a servo drive, docs/dataset.md).
 const LIMIT_MARGIN_A: f64 = 0.5;
 
-fn header_error(message: String) -> TraceError {
-    TraceError { line: None, message }
-}
-
 /// How a rig or drive's motion column reaches the motor: rad/s per m/s of nut travel.
 fn motor_per_nut(params: &Params) -> f64 {
     std::f64::consts::TAU / params.ballscrew.lead_m
@@ -107,7 +103,7 @@ impl TraceAnalyser {
         // The monitor takes its accelerations from its own blocks.
         let reader = StandReader::new(header)?.without_acceleration();
         if reader.layout().drive() == DriveKind::Current {
-            return Err(header_error(format!(
+            return Err(TraceError::whole(format!(
                 "the drive gives no torque current ({DRIVE_CURRENT}), so the paper actuator's model cannot judge it: the trace does not match the nominal model; fit one with `ema-twin fit` and pass it with --nominal"
             )));
         }
@@ -207,7 +203,7 @@ impl TraceAnalyser {
         let rows = self.reader.rows();
         let end_s = self.reader.last_t();
         let Some(s) = self.started else {
-            return Err(header_error(format!("{rows} rows: a trace needs at least two")));
+            return Err(TraceError::whole(format!("{rows} rows: a trace needs at least two")));
         };
         let live = *s.health.live();
         let verdict = s.health.verdict();

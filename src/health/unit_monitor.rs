@@ -273,7 +273,7 @@ impl UnitAnalyser {
     pub fn new(header: &[String], model: UnitModel) -> Result<Self, TraceError> {
         let reader = StandReader::new(header)?;
         let l = reader.layout();
-        let bad = |message: String| TraceError { line: None, message };
+        let bad = TraceError::whole;
         if l.drive() != model.drive {
             return Err(bad(format!(
                 "the trace gives a {} current and the unit model was fitted to a {} current: the trace does not match the nominal model",
@@ -307,12 +307,7 @@ impl UnitAnalyser {
         let m = &mut self.monitor;
         self.reader.finish(&mut |s| m.push(&s));
         let rows = self.reader.rows();
-        let Some(dt) = self.reader.step_s() else {
-            return Err(TraceError {
-                line: None,
-                message: format!("{rows} rows: a trace needs at least two"),
-            });
-        };
+        let dt = self.reader.sample_time_s()?;
         let end_s = self.reader.last_t();
         let mut m = self.monitor;
         m.finish(end_s);
