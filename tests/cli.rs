@@ -80,8 +80,9 @@ fn csv_is_complete_and_decimated() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header.len(), 22);
+    assert_eq!(header.len(), 24);
     assert_eq!((header[11], header[12]), ("position_m", "position_demand_m"));
+    assert_eq!((header[13], header[14]), ("position_error_mm", "end_stop_force_n"));
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 200_000 / 100, "20 s at 10 kHz, one row in 100");
     assert!((rows[1][0] - 0.01).abs() < 1e-9);
@@ -89,17 +90,18 @@ fn csv_is_complete_and_decimated() {
     for r in &rows {
         // A speed profile's position demand is its position.
         assert_eq!(r[11], r[12]);
+        assert_eq!((r[13], r[14]), (0.0, 0.0), "no position error, no end stops");
         assert!((r[6] + r[7] + r[8]).abs() < 1e-3);
         assert_eq!(r[2], r[3]);
         // On the plateau the power columns balance row by row: input = copper loss +
         // mechanical (the stored magnetic energy only changes in transients, where
         // tests/physics.rs checks the integrated balance).
-        let (p_in, p_cu, p_mech) = (r[18], r[19], r[20]);
+        let (p_in, p_cu, p_mech) = (r[20], r[21], r[22]);
         if (3.0..9.9).contains(&r[0]) || (12.0..18.9).contains(&r[0]) {
             assert!((p_in - p_cu - p_mech).abs() < 1e-3 * p_in.abs() + 0.01, "{r:?}");
         }
         // Te = Kt Iq with Ld = Lq.
-        assert!((r[16] - 1.6 * r[5]).abs() < 1e-3 + 1e-4 * r[16].abs(), "{r:?}");
+        assert!((r[18] - 1.6 * r[5]).abs() < 1e-3 + 1e-4 * r[18].abs(), "{r:?}");
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
 }

@@ -127,3 +127,54 @@ fn field_weakening_leaves_a_stalled_motor_alone_and_its_current_settles_on_the_l
         "|i| from {lo} to {hi} A, limit {limit} A"
     );
 }
+
+/// The alarms a scenario written as `src` raises over its run, by name.
+fn alarms_of(src: &str) -> Vec<&'static str> {
+    let sc = Scenario::parse(src, Path::new("alarms.toml")).unwrap();
+    let mut twin = Twin::new(sc.config.clone());
+    let s = ema_twin::analysis::summary::run(&mut twin, sc.duration_s, sc.windows, |_| {});
+    s.alarms.iter().map(|a| a.kind.name()).collect()
+}
+
+#[test]
+fn drive_alarms_name_the_cause_and_jam_only_a_motor_held_back() {
+    // A 100 kN load aiding the motion drives the motor far past its 1500 rpm demand, braking at
+    // the current limit: a runaway, not a jam.
+    let runaway = alarms_of(
+        "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\n[[faults]]\nkind = \"axial_force\"\n\
+         force_n = -100000.0\nat_s = 5.0\nramp_s = 0.1\n",
+    );
+    assert!(runaway.contains(&"over_speed") && !runaway.contains(&"jam"), "{runaway:?}");
+    // 6000 rpm asked of the paper's motor on 600 V: field weakening takes the current circle
+    // (id -24 A, iq 15 A at 4761 rpm), so the supply's voltage is the limit, and is named.
+    let ceiling =
+        alarms_of("[params.drive]\ndc_link_v = 600\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 6000\n");
+    assert!(ceiling.contains(&"voltage_saturation") && !ceiling.contains(&"jam"), "{ceiling:?}");
+    // The same demand with field weakening at 3000 rpm, where it takes 4.4 A: nothing.
+    let healthy =
+        alarms_of("[params.drive]\ndc_link_v = 600\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 3000\n");
+    assert!(healthy.is_empty(), "{healthy:?}");
+    // A seized screw at speed is a jam, with field weakening in use too.
+    let seized = alarms_of(
+        "[params.drive]\ndc_link_v = 600\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 3000\n\
+         [[faults]]\nkind = \"seizure\"\nat_s = 10.0\n",
+    );
+    assert!(seized.contains(&"jam"), "{seized:?}");
+}
+
+#[test]
+fn the_tracking_band_allows_the_2dof_speed_loops_designed_lag() {
+    // b = 0.5, zero at 0.25 ws, ws = 100 rad/s: behind the 6000 rpm/s ramp by design by
+    // (1 - b) a / (z ws) = 0.5 x 628.3 / 25 = 12.6 rad/s (120 rpm), beyond the 200 rpm band's
+    // share at the ramp's low speeds; the band widens by the design's lag on ramps.
+    let lag = alarms_of(
+        "[params.drive]\nspeed_reference_weight = 0.5\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 3000\n",
+    );
+    assert!(lag.is_empty(), "{lag:?}");
+    // A real loss of tracking still alarms: a seizure stalls the same loop.
+    let lost = alarms_of(
+        "[params.drive]\nspeed_reference_weight = 0.5\n[profile]\nkind = \"trapezoid\"\nspeed_rpm = 3000\n\
+         [[faults]]\nkind = \"seizure\"\nat_s = 10.0\n",
+    );
+    assert!(lost.contains(&"speed_tracking") && lost.contains(&"jam"), "{lost:?}");
+}

@@ -304,3 +304,68 @@ fn a_nominal_air_load_does_not_read_as_a_risen_breakaway_in_either_direction() {
         );
     }
 }
+
+/// The classes a run of the scenario `src` ends on: (best, worst) of its verdict's set, 0
+/// Healthy to 2 Faulty (-1: not judged), through the binary's own path.
+fn verdict_span(src: &str, name: &str) -> (i32, i32) {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sweep");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, src).unwrap();
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_ema-twin")).arg("run").arg(&path).arg("--json").output().unwrap();
+    assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rank = |c: &serde_json::Value| match c.as_str().unwrap() {
+        "healthy" => 0,
+        "degrading" => 1,
+        _ => 2,
+    };
+    let classes: Vec<i32> =
+        v["health"]["classes"].as_array().map(|a| a.iter().map(rank).collect()).unwrap_or_default();
+    (classes.iter().copied().min().unwrap_or(-1), classes.iter().copied().max().unwrap_or(-1))
+}
+
+#[test]
+fn the_verdict_never_improves_as_a_fault_grows() {
+    // Each kind switched in mid-plateau (the Stribeck rise between extend and retract, where a
+    // start shows it) in small steps; neither end of the verdict's set may fall as the fault
+    // grows. A Stribeck rise of x1.75-x1.95 made the next start touch the current limit, which
+    // the breakaway check skipped: Healthy between Degrading and Faulty.
+    let cycle = |rpm: f64| format!("[profile]\nkind = \"trapezoid\"\nspeed_rpm = {rpm}\n");
+    let reversal = |rpm: f64| {
+        format!(
+            "[profile]\nkind = \"points\"\npoints = [[0.0, 0.0], [1.0, 0.0], [1.1, {rpm}], [9.0, {rpm}], \
+             [9.1, 0.0], [11.0, 0.0], [11.1, -{rpm}], [19.0, -{rpm}], [19.1, 0.0], [20.0, 0.0]]\n"
+        )
+    };
+    let kinds: [(&str, &str, &[f64]); 9] = [
+        ("efficiency_drop", "drop_pct", &[0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 50.0, 60.0]),
+        ("jam", "contact = \"nut\"\nseverity", &[0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0]),
+        ("jam", "contact = \"screw\"\nseverity", &[0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0]),
+        ("jam", "contact = \"both\"\nseverity", &[0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0]),
+        ("gust", "factor", &[1.0, 1.05, 1.1, 1.2, 1.3, 1.5, 2.0]),
+        ("coulomb", "factor", &[1.0, 1.05, 1.1, 1.2, 1.5, 2.0, 3.0]),
+        ("axial_force", "force_n", &[0.0, 500.0, 1000.0, 2000.0, 3000.0, 8000.0, 20000.0]),
+        ("contact_angle", "contact = \"both\"\nshift_deg", &[0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0]),
+        ("stribeck", "factor", &[1.0, 1.3, 1.5, 1.7, 1.75, 1.8, 1.85, 1.9, 1.95, 2.0, 2.2]),
+    ];
+    for rpm in [1000.0, 3000.0] {
+        for (i, (kind, field, sizes)) in kinds.iter().enumerate() {
+            let (profile, at) = if *kind == "stribeck" { (reversal(rpm), 10.0) } else { (cycle(rpm), 10.0) };
+            let mut last = (-1, -1);
+            for (j, size) in sizes.iter().enumerate() {
+                let fault = format!("[[faults]]\nkind = \"{kind}\"\n{field} = {size}\nat_s = {at}\n");
+                let span = verdict_span(&format!("{profile}{fault}"), &format!("{rpm}_{i}_{j}"));
+                assert!(span.0 >= 0, "{kind} {field} {size} at {rpm} rpm: not judged");
+                assert!(
+                    span.0 >= last.0 && span.1 >= last.1,
+                    "{kind} {field} = {size} at {rpm} rpm: verdict span {span:?} after {last:?}"
+                );
+                last = span;
+            }
+            // The largest of each kind is not Healthy alone.
+            assert!(last.1 >= 1, "{kind} at {rpm} rpm: {last:?} at its largest");
+        }
+    }
+}

@@ -388,3 +388,47 @@ fn the_stick_model_holds_the_screw_at_rest_and_breaks_away_at_the_breakaway_torq
     let creep = smooth.iter().position(|x| x.speed_rad_s != 0.0).unwrap();
     assert!(smooth[creep].torque_nm < 0.1 * breakaway);
 }
+
+/// The drive holds 0 rpm on the stick model while an axial force of `force_n` (N) is ramped on
+/// at 1 s over 0.1 s and taken off at 3 s; every sample of the first 3.5 s.
+fn stick_under_force(force_n: f64) -> Vec<ema_twin::twin::Sample> {
+    let src = format!(
+        "[params.friction]\nstandstill = \"stick\"\n[profile]\nkind = \"points\"\n\
+         points = [[0.0, 0.0], [4.0, 0.0]]\n[[faults]]\nkind = \"axial_force\"\n\
+         force_n = {force_n}\nat_s = 1.0\nramp_s = 0.1\nuntil_s = 3.0\n"
+    );
+    let sc = ema_twin::scenario::Scenario::parse(&src, std::path::Path::new("stick.toml")).unwrap();
+    let mut twin = ema_twin::twin::Twin::new(sc.config);
+    (0..35_000).map(|_| twin.step()).collect()
+}
+
+#[test]
+fn a_creeping_screw_re_sticks_once_the_net_torque_is_below_breakaway() {
+    // Breakaway by hand (as above): 25.12 N m. A force back-drives the screw through eta, so
+    // at rest with the drive giving nothing it moves above 25.12 / (L / 2 pi x 0.8) = 39.46 kN.
+    let breakaway = 25.12;
+    let critical_n = breakaway / (0.005 / (2.0 * std::f64::consts::PI) * 0.8);
+    assert!((critical_n - 39_460.0).abs() < 10.0);
+    for force in [37_000.0, 38_500.0] {
+        let s = stick_under_force(force);
+        assert!(s.iter().all(|x| x.speed_rad_s == 0.0), "{force} N is under the breakaway force: held");
+    }
+    for force in [41_000.0, 45_000.0, 55_000.0] {
+        let s = stick_under_force(force);
+        let travel = s.iter().map(|x| x.position_m.abs()).fold(0.0, f64::max);
+        assert!(travel > 1e-4, "{force} N: broke away and moved {travel} m");
+        // The drive's speed loop brakes it; once the net torque is under breakaway it holds
+        // still: no creep at the smooth law's tens of um/s, the position frozen.
+        let held: Vec<_> = s.iter().filter(|x| x.t_s >= 1.6 && x.t_s < 3.0).collect();
+        assert!(held.iter().all(|x| x.speed_rad_s == 0.0), "{force} N: creeping after the breakaway");
+        assert_eq!(held[0].position_m, held[held.len() - 1].position_m);
+        for x in &held {
+            // Held at 20-50 % of breakaway (the drive's integrator carries the rest of the
+            // load), and the columns balance at rest.
+            let share = x.friction_torque_nm.abs() / breakaway;
+            assert!((0.2..0.5).contains(&share), "{force} N at {} s: held at {share:.2} of breakaway", x.t_s);
+            let balance = x.torque_nm - x.friction_torque_nm - x.load_torque_nm - x.motor_viscous_nm;
+            assert!(balance.abs() < 1e-9, "{force} N at {} s: columns off by {balance} N m", x.t_s);
+        }
+    }
+}

@@ -92,3 +92,44 @@ fn a_position_outside_the_stroke_is_refused_with_the_range() {
     let e = Scenario::parse(src, Path::new("p.toml")).unwrap_err();
     assert!(e.message.contains("profile points in all"), "{e}");
 }
+
+/// Amplitude of `f`'s component at `hz` over the samples in [a, b) s (a one-bin DFT over whole
+/// periods of the sine), A for a current.
+fn amplitude_at(s: &[Sample], hz: f64, (a, b): (f64, f64), f: impl Fn(&Sample) -> f64) -> f64 {
+    let w: Vec<&Sample> = s.iter().filter(|x| x.t_s >= a && x.t_s < b).collect();
+    let arg = |x: &Sample| std::f64::consts::TAU * hz * x.t_s;
+    let re: f64 = w.iter().map(|x| f(x) * arg(x).cos()).sum();
+    let im: f64 = w.iter().map(|x| f(x) * arg(x).sin()).sum();
+    2.0 * re.hypot(im) / w.len() as f64
+}
+
+#[test]
+fn the_position_sine_is_followed_from_its_formula_with_no_ripple_at_a_chord_rate() {
+    // 150 +- 20 mm at 1 Hz. Drawn as 64 chords a period, the demand's speed was a staircase and
+    // Iq carried 1.2 A at 64 +- 1 Hz (the chords' rate, beating with the sine); the formula's
+    // own rate as feed-forward leaves friction's reversal harmonics only.
+    let (_, s) = run("scenarios/position_sine.toml");
+    let window = (2.0, 5.0);
+    let iq = |x: &Sample| x.i_dq_meas.y;
+    let fundamental = amplitude_at(&s, 1.0, window, iq);
+    assert!(fundamental > 5.0, "{fundamental} A at 1 Hz");
+    for hz in [63.0, 64.0, 65.0] {
+        let a = amplitude_at(&s, hz, window, iq);
+        assert!(a < 0.05, "{a} A at {hz} Hz");
+    }
+    // The demand is the sine itself, sample by sample.
+    for x in s.iter().filter(|x| x.t_s >= 1.0 && x.t_s < 6.0) {
+        let hand = 0.15 + 0.02 * (std::f64::consts::TAU * (x.t_s - 1.0)).sin();
+        assert!((x.position_demand_m - hand).abs() < 1e-12, "{} s: {} m", x.t_s, x.position_demand_m);
+    }
+    // Only the speed loop's lag is left to the position loop: 0.18 mm at most (0.36 mm with
+    // chords), 0.08 mm rms, once the start has settled.
+    let err: Vec<f64> = s
+        .iter()
+        .filter(|x| x.t_s >= 1.5 && x.t_s < 5.9)
+        .map(|x| (x.position_demand_m - x.position_m).abs())
+        .collect();
+    let max = err.iter().cloned().fold(0.0, f64::max);
+    let rms = (err.iter().map(|e| e * e).sum::<f64>() / err.len() as f64).sqrt();
+    assert!(max < 0.25e-3 && rms < 0.12e-3, "max {max} m, rms {rms} m");
+}

@@ -266,3 +266,50 @@ fn scripted_actions_are_an_operator_session() {
     assert!(mean(100_000, 120_000) > 1.3 * base);
     assert!((mean(180_000, 190_000) - base).abs() < 0.01 * base);
 }
+
+/// The shaft's energy from the columns alone, over a whole run: the motor's work equals what
+/// friction, the external load, the motor's own viscosity and the end stops take, plus the
+/// change of kinetic energy. The powers are integrated from the samples by the trapezoid rule
+/// at the control rate (as one would from `run --csv --every 1`). Returns the imbalance as a
+/// fraction of the motor's absolute work, and that work (J).
+fn shaft_energy_imbalance(path: &Path) -> (f64, f64) {
+    use ema_twin::model::mechanics::total_inertia_kg_m2;
+    let sc = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let p = &sc.config.params;
+    let j = total_inertia_kg_m2(&p.motor, &p.ballscrew);
+    let lead = p.ballscrew.lead_m / std::f64::consts::TAU;
+    let mut twin = ema_twin::twin::Twin::new(sc.config.clone());
+    let ts = twin.sample_time_s();
+    // (net power into the rotor, motor power), W.
+    let powers = |x: &ema_twin::twin::Sample| {
+        let out = x.friction_torque_nm + x.load_torque_nm + x.motor_viscous_nm + x.end_stop_force_n * lead;
+        ((x.torque_nm - out) * x.speed_rad_s, x.torque_nm * x.speed_rad_s)
+    };
+    let first = twin.step();
+    let (mut last, mut net, mut scale) = (first, 0.0, 0.0);
+    for _ in 1..twin.periods_before(sc.duration_s).max(2) {
+        let x = twin.step();
+        let (a, b) = (powers(&last), powers(&x));
+        net += 0.5 * ts * (a.0 + b.0);
+        scale += 0.5 * ts * (a.1.abs() + b.1.abs());
+        last = x;
+    }
+    let kinetic = 0.5 * j * (last.speed_rad_s.powi(2) - first.speed_rad_s.powi(2));
+    ((net - kinetic).abs() / scale.max(1e-12), scale)
+}
+
+#[test]
+fn the_columns_close_the_shaft_energy_on_every_shipped_scenario() {
+    let mut worst = (0.0, String::new());
+    for p in shipped() {
+        let (err, scale) = shaft_energy_imbalance(&p);
+        println!("{:.2e} of {scale:.1} J  {}", err, p.display());
+        if err > worst.0 {
+            worst = (err, p.display().to_string());
+        }
+    }
+    // The worst are the events that stop the rotor within about 2 ms (an end-stop impact, a
+    // seizure at speed): sampled at 10 kHz they close to 2-3 % of their own energy.
+    println!("worst {:.2e}: {}", worst.0, worst.1);
+    assert!(worst.0 < 1e-2, "worst {:.2e}: {}", worst.0, worst.1);
+}

@@ -58,7 +58,8 @@ pub struct SummaryBuilder {
     /// Largest |position demand - position|, m: 0 exactly under a speed profile, whose demand
     /// is its position.
     max_position_error: f64,
-    last: Sample,
+    /// Speed at the last sample, rad/s.
+    last_speed_rad_s: f64,
     steps: u64,
     /// (first time, steps up) per alarm kind, in [`AlarmKind::ALL`] order.
     alarms: [(f64, u64); ALARMS],
@@ -75,7 +76,7 @@ impl SummaryBuilder {
             peak_phase: 0.0,
             max_track: 0.0,
             max_position_error: 0.0,
-            last: Sample::default(),
+            last_speed_rad_s: 0.0,
             steps: 0,
             alarms: [(f64::NAN, 0); ALARMS],
         }
@@ -107,7 +108,7 @@ impl SummaryBuilder {
                 self.raise(kind, t);
             }
         }
-        self.last = *s;
+        self.last_speed_rad_s = s.speed_rad_s;
         self.steps += 1;
     }
 
@@ -124,7 +125,7 @@ impl SummaryBuilder {
             peak_iq_steady_a: self.peak_steady.peak().unwrap_or(0.0),
             peak_iq_start_a: self.peak_start.peak().unwrap_or(0.0),
             peak_phase_current_a: self.peak_phase,
-            final_speed_rpm: rad_s_to_rpm(self.last.speed_rad_s),
+            final_speed_rpm: rad_s_to_rpm(self.last_speed_rad_s),
             max_tracking_error_rpm: rad_s_to_rpm(self.max_track),
             // A speed profile reports its position as its own demand.
             max_position_error_mm: (self.max_position_error > 0.0).then(|| m_to_mm(self.max_position_error)),

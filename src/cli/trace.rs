@@ -132,7 +132,7 @@ mod tests {
         assert_eq!(
             header(),
             "time_s,speed_demand_rpm,speed_rpm,speed_meas_rpm,id_a,iq_a,ia_a,ib_a,ic_a,friction_torque_nm,\
-             load_torque_nm,position_m,position_demand_m,vd_v,vq_v,iq_ref_a,torque_nm,motor_viscous_nm,input_power_w,\
+             load_torque_nm,position_m,position_demand_m,position_error_mm,end_stop_force_n,vd_v,vq_v,iq_ref_a,torque_nm,motor_viscous_nm,input_power_w,\
              copper_loss_w,mech_power_w,stored_energy_j"
         );
     }

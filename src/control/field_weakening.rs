@@ -51,10 +51,13 @@ impl FieldWeakening {
     /// because a current loop saturating at standstill (a stall against the limit) would
     /// otherwise read as back-EMF and weaken a motor that is not turning, into a chattering
     /// limit cycle between the current and voltage limits.
+    ///
+    /// Returns whether the loop is exhausted: it asks for more than its deepest current, so
+    /// the voltage limits the motor even though the command stays inside the circle.
     #[inline]
-    pub fn update(&mut self, m: &Pmsm, i_dq: &Vector2<f64>, omega_e: f64, ts: f64) {
+    pub fn update(&mut self, m: &Pmsm, i_dq: &Vector2<f64>, omega_e: f64, ts: f64) -> bool {
         if !self.enabled {
-            return;
+            return false;
         }
         let flux = Vector2::new(m.ld_h * i_dq.x + m.flux_wb, m.lq_h * i_dq.y);
         let rotational = omega_e.abs() * flux.norm();
@@ -63,5 +66,6 @@ impl FieldWeakening {
         let id = self.id_ref_a + gain * ts * (self.voltage_v - rotational);
         // Never magnetising, never beyond the deepest current.
         self.id_ref_a = id.clamp(-self.deepest_a, 0.0);
+        id < -self.deepest_a
     }
 }

@@ -17,7 +17,8 @@ pub struct Command {
     pub iq_ref_a: f64,
     /// The speed loop asked for more than the current limit.
     pub current_limited: bool,
-    /// The current loops asked for more than the inverter's voltage.
+    /// The current loops asked for more than the inverter's voltage, or field weakening is at
+    /// its deepest and still short of it.
     pub voltage_saturated: bool,
 }
 
@@ -40,6 +41,13 @@ pub struct Foc {
 
 /// Fraction of the current limit the measured current must reach for the limit to count.
 const LIMIT_REACHED: f64 = 0.95;
+/// Field weakening counts as the limit once the q current's room under the current limit is
+/// below this fraction of it (its d current over 31 % of the limit) and the speed loop wants
+/// more than that room.
+const FIELD_WEAKENING_BINDS: f64 = 0.95;
+/// Under the voltage limit, how far the speed loop's output may run ahead of the q current
+/// the voltage gives, as a fraction of the current limit (1.4 A on the paper drive).
+const VOLTAGE_MARGIN_A: f64 = 0.05;
 
 impl Foc {
     /// Tuning rule: current PIs cancel the winding pole (Kp = L wc, Ki = R wc) for a first-order
@@ -88,15 +96,23 @@ impl Foc {
         let (uq, q_int) = self.q.propose(eq, self.ts);
         // Decoupling feed-forward of the rotational EMF terms of equations (4)-(5).
         let v = Vector2::new(ud - omega_e * m.lq_h * i_dq.y, uq + omega_e * (m.ld_h * i_dq.x + m.flux_wb));
-        let norm = v.norm();
-        let voltage_saturated = norm > self.voltage_limit_v;
-        let v_dq = if voltage_saturated {
-            v * (self.voltage_limit_v / norm)
-        } else {
+        // The voltage limit with the d axis first: the d loop keeps the voltage it needs (id
+        // stays on its reference, the field is neither strengthened nor weakened by the
+        // limit), q gets what the circle leaves. Scaling both onto the circle instead left vd
+        // short of its decoupling term, and id drifted to +3 A at 600 V and 3000 rpm with
+        // field weakening off, strengthening the field against the voltage it lacked.
+        let vmax = self.voltage_limit_v;
+        let vd = v.x.clamp(-vmax, vmax);
+        let q_room = (vmax * vmax - vd * vd).max(0.0).sqrt();
+        let vq = v.y.clamp(-q_room, q_room);
+        let voltage_saturated = v.norm_squared() > vmax * vmax;
+        if vd == v.x {
             self.d.integral = d_int;
+        }
+        if vq == v.y {
             self.q.integral = q_int;
-            v
-        };
+        }
+        let v_dq = Vector2::new(vd, vq);
         // Conditional integration of the speed PI: hold it while the current limit or the
         // voltage limit is pushing against it.
         let pushing = (iq_raw - iq_ref) * (speed_ref - speed) > 0.0
@@ -104,7 +120,25 @@ impl Foc {
         if !pushing {
             self.speed.integral = speed_int;
         }
-        self.field_weakening.update(m, i_dq, omega_e, self.ts);
+        if voltage_saturated {
+            // Under the voltage limit the integrator is kept within a margin of the current
+            // the voltage gives, so that the demand coming back within reach meets the
+            // current there: held at its ramp-up value, it put a 13 A burst into the motor and
+            // an overshoot of 44 rpm where a 3000 rpm demand began to fall at 600 V.
+            let e_p = self.speed.b * speed_ref - speed;
+            let reach = VOLTAGE_MARGIN_A * self.current_limit_a;
+            let (lo, hi) = (i_dq.y - reach, i_dq.y + reach);
+            let i = self.speed.integral + self.speed.kp * e_p;
+            self.speed.integral = i.clamp(lo.min(hi), hi.max(lo)) - self.speed.kp * e_p;
+        }
+        // Field weakening that has taken the q current's room is the voltage limit too: the
+        // command fits the circle only because the q current has given way to the d current.
+        // So is a loop at its deepest current. (At 600 V a 6000 rpm demand stops the paper's
+        // motor at 4761 rpm with id -24.3 A and iq 15.2 A on the current circle: a speed limit
+        // of the supply, not a jam.)
+        let exhausted = self.field_weakening.update(m, i_dq, omega_e, self.ts);
+        let weakened_out = iq_raw.abs() > lim && lim < FIELD_WEAKENING_BINDS * self.current_limit_a;
+        let voltage_saturated = voltage_saturated || exhausted || weakened_out;
         Command { v_dq, iq_ref_a: iq_ref, current_limited, voltage_saturated }
     }
 }
@@ -147,12 +181,24 @@ mod tests {
     }
 
     #[test]
-    fn voltage_limit_scales_to_the_circle() {
+    fn the_voltage_limit_serves_the_d_axis_first() {
         let mut f = foc();
         let we = 2000.0;
-        let c = f.step(400.0, 0.0, &Vector2::new(0.0, 50.0), we);
+        // At 2000 rad/s electrical with 5 A of q current and 1 A of d current off its 0 A
+        // reference, the q axis wants far more than the 635 V circle.
+        let i = Vector2::new(1.0, 5.0);
+        let c = f.step(400.0, 0.0, &i, we);
         assert!(c.voltage_saturated);
-        assert!((c.v_dq.norm() - 1100.0 / 3f64.sqrt()).abs() < 1e-9);
+        let vmax = 1100.0 / 3f64.sqrt();
+        assert!((c.v_dq.norm() - vmax).abs() < 1e-9);
+        // d keeps all it asked for: its PI on the -1 A error plus the decoupling -we Lq iq.
+        let m = Pmsm::new(&Params::default().motor);
+        let vd = -f.d.kp + f.d.integral - we * m.lq_h * i.y;
+        assert!((c.v_dq.x - vd).abs() < 1e-9, "{} V against {vd} V", c.v_dq.x);
+        // The d integrator advanced (its loop is not limited), the q one held.
+        assert!((f.d.integral + f.d.ki * f.ts).abs() < 1e-12);
         assert_eq!(f.q.integral, 0.0);
+        // The speed integrator stays within 5 % of the current limit of the q current there.
+        assert!((f.speed.integral + f.speed.kp * 400.0 - 5.0).abs() <= 0.05 * 28.7 + 1e-9);
     }
 }

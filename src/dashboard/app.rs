@@ -103,10 +103,11 @@ impl App {
         let twin = Twin::new(scenario.config.clone());
         let ts = twin.sample_time_s();
         let health = HealthPipeline::new(twin.params(), ts, training);
+        let runner = Runner::new(&twin.params().drive);
         let mut app = Self {
             scenario,
             twin,
-            runner: Runner::new(ts),
+            runner,
             session: Session::new(Some(health.clone()), Live::default()),
             fresh_health: health,
             profile: ProfileChoice::Scenario,

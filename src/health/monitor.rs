@@ -319,8 +319,12 @@ impl HealthMonitor {
         if *since >= START_S {
             self.start_s = None;
             self.was_still = false;
-            // At the current limit the peak is the limit's, not the friction's.
-            if self.start_limited {
+            // At the current limit the peak is the limit's, not the friction's: a lower bound
+            // of what the friction asked for. It can still show a rise (a Stribeck rise of x1.8
+            // at 1000 rpm touches the limit for 3 ms and reads at least 1.6 times the first
+            // start), but it is no baseline, and a bound under the threshold says nothing.
+            let limited = self.start_limited;
+            if limited && self.start_baseline.is_none() {
                 return;
             }
             // A nominal axial load adds to one direction's breakaway and takes from the other's:
@@ -335,8 +339,12 @@ impl HealthMonitor {
                 None => self.start_baseline = Some(peak),
                 Some(b) => {
                     let ratio = peak / b;
+                    let risen = ratio > 1.0 + BREAKAWAY_RISE;
+                    if limited && !risen {
+                        return;
+                    }
                     self.state.breakaway_ratio = Some(ratio);
-                    self.state.detectors[Detector::Breakaway as usize] = ratio > 1.0 + BREAKAWAY_RISE;
+                    self.state.detectors[Detector::Breakaway as usize] = risen;
                     self.judge();
                 }
             }

@@ -1,8 +1,8 @@
 //! Ballscrew kinematics (equations 17-25) and the load torque it reflects to the motor
 //! (equation 16 with the contact friction added to the end load).
 
-use super::friction::{Stribeck, smooth_sign};
-use super::params::{BallscrewParams, ContactFriction, FrictionParams};
+use super::friction::{Stribeck, saturating_sign, smooth_sign};
+use super::params::{BallscrewParams, ContactFriction, FrictionParams, Standstill};
 use std::f64::consts::PI;
 
 /// The operating condition of the screw: everything a fault can change, in SI units.
@@ -27,15 +27,20 @@ pub struct Condition {
     /// Multiplier on both contacts' Coulomb coefficient Fc (friction at zero speed),
     /// dimensionless.
     pub coulomb_factor: f64,
-    /// Seizure: 0 free, 1 locked (a damping of [`SEIZED_DAMPING_NM_S_PER_RAD`] at the motor).
+    /// Seizure: 0 free, 1 locked (a friction of [`SEIZED_TORQUE_NM`] at the motor).
     pub seized: f64,
 }
 
-/// A locked screw as the motor sees it, N m s/rad: a damper so stiff that the paper motor's
-/// 46 N m at its 28.7 A limit turns it at 5 mrad/s. A damper rather than a Coulomb wall
-/// because the step is implicit in it: a wall of fixed torque would make the speed chatter
-/// across zero.
-pub const SEIZED_DAMPING_NM_S_PER_RAD: f64 = 1.0e4;
+/// A locked screw as the motor sees it, N m: a friction torque 43 times the paper motor's
+/// 46 N m at its 28.7 A limit, and over what the largest load the scenarios allow back-drives
+/// at the motor (1 MN through L / 2 pi at full efficiency: 796 N m). Friction and not a stiff
+/// damper, so that the rotor stops over milliseconds (3000 rpm in 2.2 ms at the paper's
+/// inertia: 22 control periods) and every column accounts for the kinetic energy it takes:
+/// a damper stopped it within one step, at an instantaneous torque of mega-newton-metres no
+/// sampled column can integrate. Taken with the friction's direction factor, which makes it
+/// a steep damper within the regularisation band (the drive's 46 N m turns it at about
+/// 1 mrad/s on the smooth law; the stick model holds it still).
+pub const SEIZED_TORQUE_NM: f64 = 2000.0;
 
 impl Condition {
     /// The condition the parameters describe, with no fault applied.
@@ -175,8 +180,11 @@ pub struct Ballscrew {
     load_factor: f64,
     external_force_n: f64,
     regularisation_rad_s: f64,
-    /// Damping of a seizure at the motor, N m s/rad.
-    lock_nm_s_per_rad: f64,
+    /// The direction factor saturates at the regularisation speed (the stick model) instead of
+    /// approaching 1 smoothly.
+    saturating: bool,
+    /// A seizure's friction at the motor, N m.
+    lock_nm: f64,
     /// Nut position at zero screw angle, m.
     initial_position_m: f64,
     /// The stroke's ends when end stops are fitted, m.
@@ -186,9 +194,16 @@ pub struct Ballscrew {
 /// End-stop stiffness, N/m: a steel stop that the paper motor's largest thrust (about 46 kN at
 /// 28.7 A) compresses by about 46 um.
 pub const END_STOP_STIFFNESS_N_PER_M: f64 = 1e9;
-/// End-stop damping, N s/m: critical for the paper's motor inertia seen at the nut
-/// (J / (L / 2 pi)^2 = 21.8 t), so a hit does not bounce.
+/// End-stop damping once the nut is [`END_STOP_DAMPING_DEPTH_M`] into a stop, N s/m: critical
+/// there for the paper's motor inertia seen at the nut (J / (L / 2 pi)^2 = 21.8 t), so a hit
+/// does not bounce.
 pub const END_STOP_DAMPING_N_S_PER_M: f64 = 9.3e6;
+/// Depth at which the stop's damping reaches [`END_STOP_DAMPING_N_S_PER_M`], m: the paper
+/// motor's largest thrust on the stop's stiffness. The damping grows in proportion to the
+/// depth (Hunt and Crossley's contact), so the force starts from zero at contact: a damping
+/// of fixed size would put C v (1.2 MN at 1500 rpm) on the nut the instant it touched, a step
+/// no sampled column can integrate, and would pull the nut back as it left the stop.
+pub const END_STOP_DAMPING_DEPTH_M: f64 = 46e-6;
 
 /// What the end stops do to the motor at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -198,8 +213,18 @@ pub struct EndStopLoad {
     pub penetration_m: f64,
     /// Stiffness the stop puts on the motor angle, N m/rad (0 off the stops).
     pub stiffness_nm_per_rad: f64,
-    /// Damping the stop puts on the motor speed, N m s/rad (0 off the stops).
+    /// Damping the stop puts on the motor speed, N m s/rad (0 off the stops, growing with the
+    /// depth).
     pub damping_nm_s_per_rad: f64,
+}
+
+impl EndStopLoad {
+    /// Torque the stop puts on the motor at speed `omega_m` (rad/s) on a screw of `lead_per_rad`
+    /// (m/rad), N m: K x + C v at the nut, reflected (positive opposes positive speed).
+    #[inline]
+    pub fn torque_nm(&self, omega_m: f64, lead_per_rad: f64) -> f64 {
+        self.stiffness_nm_per_rad * self.penetration_m / lead_per_rad + self.damping_nm_s_per_rad * omega_m
+    }
 }
 
 impl Ballscrew {
@@ -225,10 +250,17 @@ impl Ballscrew {
             load_factor: c.load_factor,
             external_force_n: c.external_force_n,
             regularisation_rad_s: f.regularisation_speed_rad_s,
-            lock_nm_s_per_rad: c.seized * SEIZED_DAMPING_NM_S_PER_RAD,
+            saturating: f.standstill == Standstill::Stick,
+            lock_nm: c.seized * SEIZED_TORQUE_NM,
             initial_position_m: p.initial_position_m,
             stops_m: p.end_stops.then_some((0.0, p.length_m)),
         }
+    }
+
+    /// Speed under which the friction direction is blended, rad/s: under the stick model, the
+    /// band in which a screw below breakaway is held.
+    pub fn regularisation_rad_s(&self) -> f64 {
+        self.regularisation_rad_s
     }
 
     /// Lead over 2 pi: nut travel per motor radian, m/rad.
@@ -251,17 +283,18 @@ impl Ballscrew {
             return EndStopLoad::default();
         };
         let l2 = self.lead_per_rad * self.lead_per_rad;
+        let depth = penetration_m.abs() / END_STOP_DAMPING_DEPTH_M;
         EndStopLoad {
             penetration_m,
             stiffness_nm_per_rad: END_STOP_STIFFNESS_N_PER_M * l2,
-            damping_nm_s_per_rad: END_STOP_DAMPING_N_S_PER_M * l2,
+            damping_nm_s_per_rad: END_STOP_DAMPING_N_S_PER_M * l2 * depth,
         }
     }
 
     /// The torque it takes to start the screw from rest, N m at the motor: the friction's
-    /// limit at zero speed (every contact at its breakaway force).
+    /// limit at zero speed (every contact at its breakaway force, and a seizure's lock).
     pub fn breakaway_nm(&self) -> f64 {
-        self.load_factor * self.lead_per_rad / self.efficiency * self.end_friction_n(0.0)
+        self.load_factor * self.lead_per_rad / self.efficiency * self.end_friction_n(0.0) + self.lock_nm
     }
 
     /// Nut position after a screw rotation of `theta_m_rad` from the start, m.
@@ -294,6 +327,15 @@ impl Ballscrew {
         }
     }
 
+    /// The external force's torque at the motor were the screw moving forwards (positive
+    /// speed) and backwards, N m: through 1/eta where the motor drives against the force,
+    /// through eta where the force back-drives it.
+    pub fn external_moving_nm(&self) -> (f64, f64) {
+        let t = self.load_factor * self.external_force_n * self.lead_per_rad;
+        let (against, aided) = (t / self.efficiency, t * self.efficiency);
+        if t >= 0.0 { (against, aided) } else { (aided, against) }
+    }
+
     /// Load torques at motor speed `omega_m`, rad/s.
     #[inline]
     pub fn torque(&self, omega_m: f64) -> LoadTorque {
@@ -301,11 +343,15 @@ impl Ballscrew {
         let (f_nut, s_nut) = self.nut.force_and_slope(w);
         let (f_screw, s_screw) = self.screw.force_and_slope(w);
         let reflect = self.load_factor * self.lead_per_rad / self.efficiency;
-        let (dir, ddir) = smooth_sign(omega_m, self.regularisation_rad_s);
-        let magnitude = reflect * (self.preload_drag_n + f_nut + f_screw);
-        let friction_nm = dir * magnitude + self.lock_nm_s_per_rad * omega_m;
+        let (dir, ddir) = if self.saturating {
+            saturating_sign(omega_m, self.regularisation_rad_s)
+        } else {
+            smooth_sign(omega_m, self.regularisation_rad_s)
+        };
+        let magnitude = reflect * (self.preload_drag_n + f_nut + f_screw) + self.lock_nm;
+        let friction_nm = dir * magnitude;
         // d/dw (dir * m(|w|)) = ddir * m + |dir| * m'(|w|); the Stribeck fall makes m' negative.
-        let slope = ddir * magnitude + dir.abs() * reflect * (s_nut + s_screw) + self.lock_nm_s_per_rad;
+        let slope = ddir * magnitude + dir.abs() * reflect * (s_nut + s_screw);
         // An external force is reflected through 1/eta when the motor drives against it and
         // through eta when it back-drives the motor; blended smoothly through standstill.
         let force = self.load_factor * self.external_force_n;

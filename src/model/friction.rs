@@ -54,6 +54,17 @@ pub fn smooth_sign(omega: f64, w: f64) -> (f64, f64) {
     (omega / r, w * w / (r2 * r))
 }
 
+/// Saturating sign of `omega`: omega / w inside the band |omega| < `w`, exactly +-1 outside it,
+/// and its derivative. The stick model's direction factor: outside its hold band friction has
+/// its full value, so a screw moving slower than the Stribeck speed under a torque below
+/// breakaway slows into the band (where the stick model holds it) instead of settling into
+/// the smooth sign's creep, where friction is short of its law by the factor
+/// omega / sqrt(omega^2 + w^2).
+#[inline]
+pub fn saturating_sign(omega: f64, w: f64) -> (f64, f64) {
+    if omega.abs() < w { (omega / w, 1.0 / w) } else { (omega.signum(), 0.0) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -193,8 +193,9 @@ pub enum Standstill {
     /// Direction blended through zero speed: never sticks, creeps at a few mrad/s under a
     /// torque below breakaway (what the paper's tables were calibrated with).
     Smooth,
-    /// Karnopp stick band: at rest, or crossing zero, the screw holds while the driving torque
-    /// is below breakaway; above it, it breaks away on the smooth law.
+    /// Karnopp stick band: at rest, inside the regularisation band or crossing zero, the screw
+    /// holds while the torque that would move it is below breakaway; above it, it slides with
+    /// the friction's full value outside the band (so a sliding screw re-sticks, never creeps).
     Stick,
 }
 

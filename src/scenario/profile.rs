@@ -3,7 +3,7 @@
 
 use super::error::{FieldError, one_line, printable};
 use super::validate;
-use crate::control::position::PositionLoop;
+use crate::control::position::{PositionDemand, PositionLoop, Sine};
 use crate::model::params::Params;
 use crate::model::profile::{SpeedProfile, Windows, paper_cycle};
 use crate::units::{m_to_mm, mm_to_m, rpm_to_rad_s};
@@ -280,31 +280,45 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
                 86_400.0,
                 "periods (the run, start_s + cycles / frequency_hz + hold_s, within a day)",
             )?;
-            // 64 chords per period follow the sine to 0.12 % of its amplitude.
-            let chords = (64.0 * cycles).ceil().max(1.0);
+            // The loop follows the sine's formula; the speed profile (what the dashboard draws
+            // and the checks read) samples its rate 64 times a period.
+            let samples = (64.0 * cycles).ceil().max(1.0);
             range(
                 "profile.cycles",
-                chords + 3.0,
+                samples + 3.0,
                 0.0,
                 MAX_PROFILE_POINTS as f64,
                 "profile points in all (64 per period)",
             )?;
-            let n = chords as usize;
-            let (x0, a) = (mm_to_m(offset_mm), mm_to_m(amplitude_mm));
-            let mut pts = vec![(0.0, x0)];
-            if start_s > 0.0 {
-                pts.push((start_s, x0));
-            }
             let end = start_s + cycles / frequency_hz;
-            for k in 1..=n {
+            let sine = Sine {
+                offset_m: mm_to_m(offset_mm),
+                amplitude_m: mm_to_m(amplitude_mm),
+                angular_rad_s: std::f64::consts::TAU * frequency_hz,
+                start_s,
+                end_s: end,
+            };
+            let lead = params.ballscrew.lead_m / std::f64::consts::TAU;
+            let limit = rpm_to_rad_s(max_speed_rpm);
+            let mut demand = PositionDemand::Sine(sine);
+            // Still until the start (where the demand's rate steps up), then its rate.
+            let mut speed = if start_s > 0.0 { vec![(0.0, 0.0), (start_s, 0.0)] } else { vec![] };
+            for k in usize::from(start_s > 0.0)..=samples as usize {
                 let t = (start_s + k as f64 / (64.0 * frequency_hz)).min(end);
-                pts.push((t, x0 + a * (std::f64::consts::TAU * frequency_hz * (t - start_s)).sin()));
+                let rate = if t < end { demand.at_with_rate(t).1 } else { 0.0 };
+                speed.push((t, (rate / lead).clamp(-limit, limit)));
             }
-            if hold_s > 0.0 {
-                pts.push((end + hold_s, pts[pts.len() - 1].1));
-            }
-            pts.dedup_by(|b, a| a.0 == b.0);
-            position_profile(pts, (bandwidth_rad_s, max_speed_rpm, max_accel_rpm_per_s), params)
+            speed.push((end + hold_s, 0.0));
+            speed.dedup_by(|b, a| a.0 == b.0);
+            let profile = SpeedProfile::new(speed).map_err(|e| ("profile".to_string(), e.to_string()))?;
+            let run_end = end + hold_s;
+            position_loop(
+                demand,
+                profile,
+                run_end,
+                (bandwidth_rad_s, max_speed_rpm, max_accel_rpm_per_s),
+                params,
+            )
         }
     }
 }
@@ -313,6 +327,32 @@ fn build_profile(p: &ProfileFile, params: &Params) -> Result<BuiltProfile, Field
 /// `limits` are the loop's bandwidth (rad/s), speed limit (rpm) and acceleration limit (rpm/s).
 fn position_profile(
     pts: Vec<(f64, f64)>,
+    limits: (f64, f64, f64),
+    params: &Params,
+) -> Result<BuiltProfile, FieldError> {
+    let demand = SpeedProfile::new(pts).map_err(|e| ("profile.points".to_string(), e.to_string()))?;
+    let end = demand.end_s();
+    // The speed profile is the demand's own speed, for what reads one (the sampling check, the
+    // dashboard's cycle); the loop adds its correction to it.
+    let lead = params.ballscrew.lead_m / std::f64::consts::TAU;
+    let limit = rpm_to_rad_s(limits.1);
+    let p = demand.points();
+    let mut speed: Vec<(f64, f64)> = Vec::with_capacity(p.len());
+    for w in p.windows(2) {
+        let v = ((w[1].1 - w[0].1) / (w[1].0 - w[0].0) / lead).clamp(-limit, limit);
+        speed.push((w[0].0, v));
+    }
+    speed.push((end, 0.0));
+    let profile = SpeedProfile::new(speed).map_err(|e| ("profile.points".to_string(), e.to_string()))?;
+    position_loop(PositionDemand::Points(demand), profile, end, limits, params)
+}
+
+/// The position loop on `demand`, its own speed `profile` (rad/s) and the run's end (s), after
+/// checking the loop's settings.
+fn position_loop(
+    demand: PositionDemand,
+    profile: SpeedProfile,
+    end: f64,
     limits: (f64, f64, f64),
     params: &Params,
 ) -> Result<BuiltProfile, FieldError> {
@@ -328,23 +368,10 @@ fn position_profile(
     )?;
     range("profile.max_speed_rpm", max_speed_rpm, 1.0, 10_000.0, "rpm")?;
     range("profile.max_accel_rpm_per_s", max_accel_rpm_per_s, 1.0, 1e6, "rpm/s")?;
-    let demand = SpeedProfile::new(pts).map_err(|e| ("profile.points".to_string(), e.to_string()))?;
-    let end = demand.end_s();
-    // The speed profile is the demand's own speed, for what reads one (the sampling check, the
-    // dashboard's cycle); the loop adds its correction to it.
-    let lead = params.ballscrew.lead_m / std::f64::consts::TAU;
-    let limit = rpm_to_rad_s(max_speed_rpm);
-    let p = demand.points();
-    let mut speed: Vec<(f64, f64)> = Vec::with_capacity(p.len());
-    for w in p.windows(2) {
-        let v = ((w[1].1 - w[0].1) / (w[1].0 - w[0].0) / lead).clamp(-limit, limit);
-        speed.push((w[0].0, v));
-    }
-    speed.push((end, 0.0));
-    let profile = SpeedProfile::new(speed).map_err(|e| ("profile.points".to_string(), e.to_string()))?;
     let settle = paper_cycle::SETTLE_S.min(end);
     let w = Windows { start_s: (0.0, settle), steady_s: (settle, end) };
     let accel = rpm_to_rad_s(max_accel_rpm_per_s);
+    let limit = rpm_to_rad_s(max_speed_rpm);
     Ok((profile, end, w, Some(PositionLoop::new(demand, bandwidth_rad_s, limit, accel))))
 }
 

@@ -1,9 +1,11 @@
 //! Alarms the drive raises from its own signals, sample by sample: current at the limit,
-//! voltage saturation, speed tracking lost, and a jam (tracking lost while at the current limit,
-//! or a stall at the limit for [`STALL_S`]: a seizure is reported within 100 ms). The run loop
+//! voltage saturation, speed tracking lost (beyond the speed loop's designed lag), and a jam
+//! (held back from the demand at the current limit, or a stall at the limit for [`STALL_S`]: a
+//! seizure is reported within 100 ms). The run loop
 //! ([`super::run`]) evaluates them once per control period for every consumer.
 
 use super::Sample;
+use crate::model::params::DriveParams;
 use crate::units::rpm_to_rad_s;
 use serde::Serialize;
 
@@ -48,8 +50,8 @@ pub enum AlarmKind {
     VoltageSaturation,
     /// Speed far from its demand for longer than the tracking delay.
     SpeedTracking,
-    /// Tracking lost while at the current limit, or stalled there: the motor cannot overcome
-    /// its load.
+    /// Tracking lost while at the current limit short of the demand (not voltage-limited), or
+    /// stalled there: the motor cannot overcome its load.
     Jam,
     /// Faster than the demand allows: a runaway.
     OverSpeed,
@@ -123,6 +125,16 @@ pub type AlarmFlags = [bool; ALARMS];
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AlarmMonitor {
     ts: f64,
+    /// The speed loop's designed lag behind a ramp per unit of ramp rate, s: (1 - b) / (z ws)
+    /// for reference weight b and a PI zero at z ws.
+    lag_s: f64,
+    /// How much of the lag allowance is left each period once the ramp has ended: the decay
+    /// of the loop's slowest pole over one period.
+    lag_decay: f64,
+    /// The lag the demand's recent ramps allow, rad/s.
+    lag_allowance_rad_s: f64,
+    /// The demand at the last sample, rad/s.
+    last_demand_rad_s: f64,
     tracking_run_s: f64,
     stall_s: f64,
     still_s: f64,
@@ -130,16 +142,52 @@ pub struct AlarmMonitor {
 }
 
 impl AlarmMonitor {
-    /// A monitor for samples `ts` (s) apart.
+    /// A monitor for samples `ts` (s) apart from a drive whose speed loop does not lag a ramp
+    /// (a 1DOF PI: its transient lag is within the tracking floor).
     pub fn new(ts: f64) -> Self {
-        Self { ts, tracking_run_s: 0.0, stall_s: 0.0, still_s: 0.0, max_demand_rad_s: 0.0 }
+        Self {
+            ts,
+            lag_s: 0.0,
+            lag_decay: 0.0,
+            lag_allowance_rad_s: 0.0,
+            last_demand_rad_s: 0.0,
+            tracking_run_s: 0.0,
+            stall_s: 0.0,
+            still_s: 0.0,
+            max_demand_rad_s: 0.0,
+        }
+    }
+
+    /// A monitor for drive `drive`: its control period, and the lag its speed loop is designed
+    /// to have behind a ramp. A PI with reference weight b < 1 (2DOF) and its zero at z ws
+    /// lags a ramp of rate a by (1 - b) a / (z ws) in steady state (the error's transfer
+    /// function s (s + (1 - b) ws) / (s^2 + ws s + z ws^2) on a ramp), 136 rpm for a
+    /// 6000 rpm/s ramp at b = 0.5, z = 0.25, ws = 100 rad/s: a design, not a fault, so the
+    /// tracking band widens by it while the demand ramps and for the loop's settling after.
+    pub fn for_drive(drive: &DriveParams) -> Self {
+        let ws = drive.speed_bandwidth_rad_s;
+        let z = drive.speed_pi_zero_ratio;
+        // The slowest closed-loop pole: ws (1 - sqrt(1 - 4 z)) / 2, or the real part ws / 2
+        // of a complex pair.
+        let slow = ws * (1.0 - (1.0 - 4.0 * z).max(0.0).sqrt()) / 2.0;
+        let ts = drive.sample_time_s();
+        Self {
+            lag_s: (1.0 - drive.speed_reference_weight) / (z * ws),
+            lag_decay: (-slow * ts).exp(),
+            ..Self::new(ts)
+        }
     }
 
     /// The alarms up at sample `s`.
     #[inline]
     pub fn push(&mut self, s: &Sample) -> AlarmFlags {
+        let ramp = (s.speed_ref_rad_s - self.last_demand_rad_s).abs() / self.ts;
+        self.last_demand_rad_s = s.speed_ref_rad_s;
+        self.lag_allowance_rad_s = (self.lag_s * ramp).max(self.lag_allowance_rad_s * self.lag_decay);
         let err = (s.speed_ref_rad_s - s.speed_rad_s).abs();
-        if err > TRACKING_FRACTION * s.speed_ref_rad_s.abs() + TRACKING_FLOOR_RAD_S {
+        let band =
+            TRACKING_FRACTION * s.speed_ref_rad_s.abs() + TRACKING_FLOOR_RAD_S + self.lag_allowance_rad_s;
+        if err > band {
             self.tracking_run_s += self.ts;
         } else {
             self.tracking_run_s = 0.0;
@@ -147,7 +195,12 @@ impl AlarmMonitor {
         let tracking = self.tracking_run_s > TRACKING_DELAY_S;
         let stall = stalled(s.current_limited, s.speed_ref_rad_s, s.speed_meas_rad_s);
         self.stall_s = if stall { self.stall_s + self.ts } else { 0.0 };
-        let jam = (tracking && s.current_limited) || self.stall_s >= STALL_S;
+        // A jam is the motor held back from its demand at the limit: short of the demand in
+        // its direction, the voltage not the cause. A motor driven past its demand (a runaway
+        // under an aiding load) is over-speed, one out of voltage is voltage saturation.
+        let behind = s.speed_meas_rad_s * s.speed_ref_rad_s.signum() < s.speed_ref_rad_s.abs();
+        let jam =
+            (tracking && s.current_limited && behind && !s.voltage_saturated) || self.stall_s >= STALL_S;
         self.max_demand_rad_s = self.max_demand_rad_s.max(s.speed_ref_rad_s.abs());
         let overspeed =
             s.speed_meas_rad_s.abs() > OVERSPEED_FACTOR * self.max_demand_rad_s + OVERSPEED_FLOOR_RAD_S;

@@ -92,6 +92,8 @@ pub struct Twin {
     held: bool,
     /// The friction that held it then: the torque that would have moved it, N m.
     held_friction_nm: f64,
+    /// The external force's torque counted while it held, N m.
+    held_external_nm: f64,
     /// The voltage computed last period, waiting to go out (with the delay on), V.
     v_pending: Vector2<f64>,
     /// Current error per second of step and rad/s of back-EMF speed error, A / (s rad/s):
@@ -118,10 +120,6 @@ struct IntegrationState {
 const REFINE_TOLERANCE: f64 = 1e-6;
 /// Halvings a step may be refined by (64 parts).
 const MAX_REFINEMENTS: u32 = 6;
-
-/// Speed under which the stick model counts the screw as at rest, rad/s: well under the
-/// smooth law's creep (the regularisation speed, 0.05 rad/s) and over one step's rounding.
-const STICK_BAND_RAD_S: f64 = 1e-3;
 
 /// The torque the stick model holds `screw` with at rest, N m; 0 with the smooth law.
 fn stick_nm(p: &Params, screw: &Ballscrew) -> f64 {
@@ -170,6 +168,7 @@ impl Twin {
             stick_nm: stick,
             held: false,
             held_friction_nm: 0.0,
+            held_external_nm: 0.0,
             v_pending: Vector2::zeros(),
             emf_error_a_per_rad_s: motor.pole_pairs * motor.flux_wb / motor.ld_h.min(motor.lq_h),
             refine_floor_a: 1e-2 * p.drive.current_limit_a,
@@ -296,6 +295,7 @@ impl Twin {
         let v = if self.delay { std::mem::replace(&mut self.v_pending, cmd.v_dq) } else { cmd.v_dq };
 
         let load0 = self.screw.torque(self.omega);
+        let stop = self.screw.end_stop(self.theta);
         let te = self.motor.torque_nm(&self.i);
         let sample = Sample {
             t_s: t,
@@ -314,12 +314,14 @@ impl Twin {
             mech_power_w: te * self.omega,
             stored_energy_j: self.motor.stored_energy_j(&self.i),
             // Held at rest, friction takes up exactly the torque that would move the screw (the
-            // smooth law's value there is 0): the column says what holds it.
+            // smooth law's value there is 0): the columns say what holds it.
             friction_torque_nm: if self.held { self.held_friction_nm } else { load0.friction_nm },
-            load_torque_nm: load0.external_nm,
+            load_torque_nm: if self.held { self.held_external_nm } else { load0.external_nm },
             position_m,
             position_demand_m,
-            at_end_stop: self.screw.end_stop(self.theta).penetration_m != 0.0,
+            end_stop_force_n: stop.torque_nm(self.omega, self.screw.lead_per_rad())
+                / self.screw.lead_per_rad(),
+            at_end_stop: stop.penetration_m != 0.0,
             current_limited: cmd.current_limited,
             voltage_saturated: cmd.voltage_saturated,
         };
@@ -389,8 +391,7 @@ impl Twin {
         // the angle the step is about to cover), so any stiffness is stable at any step.
         let stop = self.screw.end_stop(self.theta);
         let lead = self.screw.lead_per_rad();
-        let stop_nm = stop.stiffness_nm_per_rad * (stop.penetration_m / lead + h * self.omega)
-            + stop.damping_nm_s_per_rad * self.omega;
+        let stop_nm = stop.torque_nm(self.omega, lead) + stop.stiffness_nm_per_rad * h * self.omega;
         let resisting = load.friction_nm + load.external_nm + b * self.omega + stop_nm;
         let stiff = (load.slope_nm_s_per_rad + b + stop.damping_nm_s_per_rad + h * stop.stiffness_nm_per_rad)
             * self.inv_inertia;
@@ -420,16 +421,33 @@ impl Twin {
         let mut used = mid;
         let mut i1 = m.step_currents_with(&i0, v, m.pole_pairs * mid, h, decay);
         let (te, mut omega1) = speed_step(&i1);
-        // Karnopp stick band: ending the step at (or through) rest while the drive's torque
-        // is below breakaway, the screw holds: friction takes up that torque exactly. Judged
-        // first, so a held step keeps its currents (from rest, with no back-EMF: `mid` is 0).
+        // Karnopp stick band: ending the step at rest, inside the regularisation band (where
+        // the stick model's friction direction is still rising to its full value, so a slow
+        // screw would settle into a creep there) or across zero, while the torque that would
+        // move it either way is below breakaway, the screw holds: friction takes up the
+        // drive's torque exactly. The external force counts as it would in each direction
+        // (through 1/eta driven against, through eta back-driving), not by its blend at rest.
+        // Judged first, so a held step keeps its currents (from rest, with no back-EMF: `mid`
+        // is 0).
         let held = self.stick_nm > 0.0
-            && (self.omega == 0.0 || omega1.abs() < STICK_BAND_RAD_S || omega1 * self.omega < 0.0)
-            && (te - load.external_nm - b * self.omega).abs() <= self.stick_nm;
+            && (self.omega == 0.0
+                || omega1.abs() < self.screw.regularisation_rad_s()
+                || omega1 * self.omega < 0.0)
+            && {
+                let drive = te - b * self.omega;
+                let (forward, backward) = self.screw.external_moving_nm();
+                drive - forward <= self.stick_nm && drive - backward >= -self.stick_nm
+            };
         self.held = held;
         if held {
             omega1 = 0.0;
-            self.held_friction_nm = te - load.external_nm - b * self.omega;
+            // At rest the external force's torque lies anywhere between its two reflections;
+            // the columns give it the one nearest the drive's torque, so friction reports the
+            // least it must hold (never over breakaway) and the columns still balance.
+            let drive = te - b * self.omega;
+            let (forward, backward) = self.screw.external_moving_nm();
+            self.held_external_nm = drive.clamp(forward.min(backward), forward.max(backward));
+            self.held_friction_nm = drive - self.held_external_nm;
             // Held: the next step starts from rest, not from this step's change.
             self.domega = 0.0;
             self.was_stiff = false;

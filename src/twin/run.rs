@@ -6,6 +6,7 @@
 use super::Twin;
 use super::alarms::{AlarmFlags, AlarmMonitor};
 use super::sample::Sample;
+use crate::model::params::DriveParams;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Control periods between two looks at the stop flag: a relaxed load every 1024 periods keeps
@@ -77,9 +78,9 @@ pub struct Runner {
 }
 
 impl Runner {
-    /// A runner for twins with control period `ts` (s).
-    pub fn new(ts: f64) -> Self {
-        Self { alarms: AlarmMonitor::new(ts) }
+    /// A runner for twins on drive `drive`.
+    pub fn new(drive: &DriveParams) -> Self {
+        Self { alarms: AlarmMonitor::for_drive(drive) }
     }
 
     /// Steps `twin` through `periods` control periods, handing each sample with its alarms to
@@ -119,5 +120,5 @@ pub fn run<O: Observer + ?Sized>(
     observer: &mut O,
 ) -> u64 {
     let ts = twin.sample_time_s();
-    Runner::new(ts).run(twin, periods(end_s, ts), stop, observer)
+    Runner::new(&twin.params().drive).run(twin, periods(end_s, ts), stop, observer)
 }

@@ -44,6 +44,8 @@ pub struct Sample {
     pub position_m: f64,
     /// Position demand, m (the nut's own position without position control).
     pub position_demand_m: f64,
+    /// Force an end stop puts on the nut, N (positive opposes positive speed; 0 off the stops).
+    pub end_stop_force_n: f64,
     /// The nut is pressed into an end stop.
     pub at_end_stop: bool,
     /// Speed loop held at the current limit this period.

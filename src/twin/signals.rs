@@ -160,6 +160,16 @@ pub static SIGNALS: &[Signal] = &[
     si("position_m", "m", |s| s.position_m, 7, plot(View::Position, "position", GREEN)),
     // A speed profile's demand is its position, so the column is the error's other half.
     si("position_demand_m", "m", |s| s.position_demand_m, 7, plot(View::Position, "demand", GREY)),
+    Signal {
+        name: "position_error_mm",
+        unit: "mm",
+        scale: MM_PER_M,
+        // Its size, as the tracking error's: the signed error is the demand less the position.
+        value: |s| (s.position_demand_m - s.position_m).abs(),
+        csv_decimals: Some(4),
+        plot: None,
+    },
+    si("end_stop_force_n", "N", |s| s.end_stop_force_n, 3, None),
     si("vd_v", "V", |s| s.v_dq.x, 4, plot(View::Voltages, "vd", BLUE)),
     si("vq_v", "V", |s| s.v_dq.y, 4, plot(View::Voltages, "vq", RED)),
     si("iq_ref_a", "A", |s| s.iq_ref_a, 5, plot(View::Currents, "iq*", GREY)),
@@ -182,14 +192,6 @@ pub static SIGNALS: &[Signal] = &[
         unit: "rpm",
         scale: RPM_PER_RAD_S,
         value: |s| (s.speed_ref_rad_s - s.speed_rad_s).abs(),
-        csv_decimals: None,
-        plot: None,
-    },
-    Signal {
-        name: "position_error_mm",
-        unit: "mm",
-        scale: MM_PER_M,
-        value: |s| (s.position_demand_m - s.position_m).abs(),
         csv_decimals: None,
         plot: None,
     },
@@ -272,6 +274,7 @@ mod tests {
             "V" => "_v",
             "W" => "_w",
             "J" => "_j",
+            "N" => "_n",
             other => panic!("unit {other} has no suffix"),
         };
         for s in SIGNALS {

@@ -23,7 +23,7 @@ impl App {
     fn load_scenario(&mut self, sc: Scenario, path: &Path) {
         let ts = sc.config.params.drive.sample_time_s();
         self.fresh_health = HealthPipeline::new(&sc.config.params, ts, &self.training);
-        self.runner = Runner::new(ts);
+        self.runner = Runner::new(&sc.config.params.drive);
         self.scenario = sc;
         self.profile = ProfileChoice::Scenario;
         self.direction = 1.0;

@@ -85,12 +85,13 @@ pub fn simulate(c: &Condition) -> Row {
     // The drive knows its motor: the nominal torque constant and inertia, not the unit's friction.
     let kt = p.motor.torque_constant_nm_per_a();
     let inertia = total_inertia_kg_m2(&p.motor, &p.ballscrew);
+    let mut runner = Runner::new(&cfg.params.drive);
     let mut twin = Twin::new(cfg);
     let mut raised = Raised::default();
     let mut features = FeatureExtractor::new(windows, ts, kt, inertia);
     // Nothing after the steady window enters a feature: the ramp down is not simulated.
     let end_s = windows.steady_s.1.min(duration);
-    Runner::new(ts).run(&mut twin, periods(end_s, ts) + 1, None, &mut (&mut raised, &mut features));
+    runner.run(&mut twin, periods(end_s, ts) + 1, None, &mut (&mut raised, &mut features));
     let alarm_count = raised.0.iter().filter(|&&r| r).count();
     row_from(c, &features.finish(), alarm_count, reference_viscous_nm_s_per_rad())
 }
