@@ -369,3 +369,58 @@ fn the_verdict_never_improves_as_a_fault_grows() {
         }
     }
 }
+
+/// A trace of the 3000, 1500 or 500 rpm cycle as `iq_a` and measured speed, with the actuator
+/// edited by `edit` and the logged current passed through `sensor` (A to A).
+fn iq_csv(
+    rpm: f64,
+    edit: impl FnOnce(&mut ema_twin::twin::TwinConfig),
+    sensor: impl Fn(f64) -> f64,
+) -> String {
+    let (mut cfg, duration, _) = paper_cycle(rpm);
+    edit(&mut cfg);
+    let mut twin = Twin::new(cfg);
+    let mut s = String::from("time_s,iq_a,speed_meas_rpm,speed_demand_rpm\n");
+    let rpm_per = ema_twin::units::RPM_PER_RAD_S;
+    while twin.time_s() < duration {
+        let x = twin.step();
+        s += &format!(
+            "{:.6},{:.5},{:.4},{:.4}\n",
+            x.t_s,
+            sensor(x.i_dq_meas.y),
+            x.speed_meas_rad_s * rpm_per,
+            x.speed_ref_rad_s * rpm_per
+        );
+    }
+    s
+}
+
+#[test]
+fn an_inertia_off_nominal_and_a_current_sensor_out_of_calibration_end_healthy_without_a_detector() {
+    // Against the paper's nominal model: the load inertia is rarely known better than 0.7 to
+    // 1.5 times, and current sensors carry a gain error of a few per cent and an offset. Taken
+    // as exact, 1.18 times the inertia read Faulty on every ramp-up (z 6.3), and a 2 % gain
+    // error or a -0.2 A offset raised `change` on the ramp down.
+    let nominal = 0.0138;
+    let mut cases: Vec<(String, String)> = Vec::new();
+    for rpm in [500.0, 1500.0, 3000.0] {
+        for k in [0.7, 1.5] {
+            let csv = iq_csv(rpm, |c| c.params.motor.inertia_kg_m2 = k * nominal - 1.5e-5, |i| i);
+            cases.push((format!("{rpm} rpm, inertia x{k}"), csv));
+        }
+    }
+    for (name, f) in [
+        ("gain +2 %", (|i: f64| 1.02 * i) as fn(f64) -> f64),
+        ("gain -2 %", |i| 0.98 * i),
+        ("offset +0.2 A", |i| i + 0.2),
+        ("offset -0.2 A", |i| i - 0.2),
+    ] {
+        cases.push((format!("1500 rpm, {name}"), iq_csv(1500.0, |_| {}, f)));
+    }
+    for (name, csv) in cases {
+        let a = analyse(&csv).unwrap();
+        assert_eq!(a.verdict.classes.single(), Some(HealthClass::Healthy), "{name}: {:?}", a.verdict);
+        let raised: Vec<_> = a.report.first_s.iter().enumerate().filter(|(_, t)| t.is_some()).collect();
+        assert!(raised.is_empty(), "{name}: detectors raised {raised:?}");
+    }
+}

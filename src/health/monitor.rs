@@ -24,7 +24,7 @@ use super::verdict::{ClassSet, Reason, Verdict, band_confidence, efficiency_clas
 use crate::model::params::Params;
 use crate::twin::alarms::{STALL_S, stalled};
 use crate::units::fraction_to_pct;
-use nalgebra::Vector3;
+use nalgebra::Vector4;
 use serde::Serialize;
 
 /// Reference evaluation period, s.
@@ -50,6 +50,14 @@ pub const Z_CHANGE: f64 = 8.0;
 /// ... over this many consecutive windows (sliding by one block: a glitch in one block
 /// touches five windows, so three means it lasted at least three blocks).
 const CHANGE_WINDOWS: u32 = 3;
+/// How well the inertia is known, as a fraction of the torque it takes to accelerate: the
+/// spread of the excess and of the change detector's innovations grow by this share of
+/// |J a|, so that ramps weigh the inertia term by what the data can say. A drive's load
+/// inertia is rarely known better (0.7 to 1.5 times nominal is a plausible spread), and a
+/// current sensor's gain error (a 2 % one is common) scales the acceleration torque too: with
+/// the inertia taken as exact, 1.18 times the paper's inertia read Faulty on every ramp-up (z
+/// 6.3), and a 2 % gain error raised `change` on the ramp down.
+pub const INERTIA_SPREAD: f64 = 0.5;
 /// Spread of a window's excess around the unit's own fit: floor (N m) plus a fraction of the
 /// expected load; what the change detector's innovations are measured in.
 pub const CHANGE_FLOOR_NM: f64 = 0.01;
@@ -177,6 +185,10 @@ pub struct HealthMonitor {
     block_speed: f64,
     first_speed: f64,
     last_speed: f64,
+    /// The demand at the block's first millisecond and now, rad/s: the ramp the drive was
+    /// asked for, free of the measured speed's noise.
+    first_demand: f64,
+    demand: f64,
     /// Previous 1 ms mean speed, rad/s.
     prev_sub_speed: f64,
     block_min_speed: f64,
@@ -184,7 +196,7 @@ pub struct HealthMonitor {
     block_valid: bool,
     // Sliding window of valid blocks: (excess, screw, jam nut, jam screw, speed), signed
     // along the motion.
-    window: [[f64; 5]; WINDOW_BLOCKS],
+    window: [[f64; 7]; WINDOW_BLOCKS],
     filled: usize,
     next: usize,
     fit: Fit,
@@ -229,11 +241,13 @@ impl HealthMonitor {
             block_speed: 0.0,
             first_speed: 0.0,
             last_speed: 0.0,
+            first_demand: 0.0,
+            demand: 0.0,
             prev_sub_speed: 0.0,
             block_min_speed: f64::INFINITY,
             block_sign: 0.0,
             block_valid: true,
-            window: [[0.0; 5]; WINDOW_BLOCKS],
+            window: [[0.0; 7]; WINDOW_BLOCKS],
             filled: 0,
             next: 0,
             fit: Fit::EMPTY,
@@ -270,6 +284,7 @@ impl HealthMonitor {
     #[inline]
     pub fn push(&mut self, speed_ref: f64, speed: f64, iq: f64, current_limited: bool) {
         self.t_s += self.ts;
+        self.demand = speed_ref;
         // Seizure: at the limit while far below a demand that asks for motion.
         // The same rule as the drive's jam alarm.
         let stall = stalled(current_limited, speed_ref, speed);
@@ -372,6 +387,7 @@ impl HealthMonitor {
         }
         if self.in_block == 0 {
             self.first_speed = w;
+            self.first_demand = self.demand;
             self.block_sign = w.signum();
         }
         self.last_speed = w;
@@ -397,6 +413,10 @@ impl HealthMonitor {
         let e = self.block_exp;
         let excess =
             r.kt_nm_per_a * self.block_iq / m - r.inertia_kg_m2 * accel - (e.screw_nm + e.motor_nm) / m;
+        // The spreads' inertia share is taken on the demand's ramp, which the measured speed's
+        // noise does not blur (on the measured one it slowed the plateau's detections); the
+        // fit's inertia term needs the acceleration the excess was computed with.
+        let demand_accel = (self.demand - self.first_demand) / (m * sub_s);
         let valid = self.block_valid && self.block_min_speed >= MIN_SPEED_RAD_S;
         let s = self.block_sign;
         let row = [
@@ -405,6 +425,8 @@ impl HealthMonitor {
             s * e.jam_nut_nm / m,
             s * e.jam_screw_nm / m,
             (self.block_speed / m).abs(),
+            s * r.inertia_kg_m2 * accel,
+            (r.inertia_kg_m2 * demand_accel).abs(),
         ];
         (self.in_block, self.block_iq, self.block_speed) = (0, 0.0, 0.0);
         self.block_exp = Expected::default();
@@ -435,33 +457,33 @@ impl HealthMonitor {
         self.interpret();
     }
 
-    fn fit_block(&mut self, row: &[f64; 5]) {
-        let [excess, screw, jam_nut, jam_screw, speed] = *row;
+    fn fit_block(&mut self, row: &[f64; 7]) {
+        let [excess, screw, jam_nut, jam_screw, speed, inertia, _] = *row;
         let own = CHANGE_FLOOR_NM + CHANGE_REL * screw.abs();
-        self.fit.add(&Vector3::new(screw, jam_nut, jam_screw), excess, own.powi(-2), speed);
+        self.fit.add(&Vector4::new(screw, jam_nut, jam_screw, inertia), excess, own.powi(-2), speed);
     }
 
     /// Judges the full window: residual, excess detector, change detector. Returns whether
     /// it saw a change (the fit is then emptied).
     fn evaluate(&mut self) -> bool {
-        let mut mean = [0.0; 5];
+        let mut mean = [0.0; 7];
         for row in &self.window {
             for (m, v) in mean.iter_mut().zip(row) {
                 *m += v / WINDOW_BLOCKS as f64;
             }
         }
-        let [excess, screw, jam_nut, jam_screw, speed] = mean;
-        let sigma = SIGMA_FLOOR_NM + SIGMA_REL * screw.abs();
+        let [excess, screw, jam_nut, jam_screw, speed, inertia, ramp] = mean;
+        let sigma = SIGMA_FLOOR_NM + SIGMA_REL * screw.abs() + INERTIA_SPREAD * ramp;
         let z = excess / sigma;
         self.excess_up = if self.excess_up { z > Z_EXCESS_CLEAR } else { z > Z_EXCESS };
         self.state.residual_a = Some(excess / self.reference.kt_nm_per_a);
         self.state.z = Some(z);
         self.window_excess = (excess, jam_nut.min(jam_screw));
 
-        let x = Vector3::new(screw, jam_nut, jam_screw);
+        let x = Vector4::new(screw, jam_nut, jam_screw, inertia);
         // The change detector compares the actuator with itself, so its spread is the
         // measurement's alone, not the unit-to-unit spread.
-        let own = CHANGE_FLOOR_NM + CHANGE_REL * screw.abs();
+        let own = CHANGE_FLOOR_NM + CHANGE_REL * screw.abs() + INERTIA_SPREAD * ramp;
         // A fit from one speed cannot predict another: there a misfit is news, not a change.
         if self.fit.n > 0 && (self.fit.separable() || self.fit.covers(speed)) {
             let innovation = (excess - x.dot(&self.fit.theta)) / own;
