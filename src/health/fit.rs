@@ -15,6 +15,15 @@ const MODEL_PENALTY: f64 = 25.0;
 /// no block accelerates.
 const INERTIA_PRIOR: f64 = 4.0;
 
+/// The normal matrix before any block: the inertia term's prior alone.
+#[rustfmt::skip]
+const PRIOR: Matrix4<f64> = Matrix4::new(
+    0.0, 0.0, 0.0, 0.0,
+    0.0, 0.0, 0.0, 0.0,
+    0.0, 0.0, 0.0, 0.0,
+    0.0, 0.0, 0.0, INERTIA_PRIOR,
+);
+
 /// Weighted least-squares sums of the fault fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Fit {
@@ -31,24 +40,7 @@ pub(super) struct Fit {
 
 impl Fit {
     pub(super) const EMPTY: Fit = Fit {
-        xtx: Matrix4::new(
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            INERTIA_PRIOR,
-        ),
+        xtx: PRIOR,
         xty: Vector4::new(0.0, 0.0, 0.0, 0.0),
         n: 0,
         w_min: f64::INFINITY,
