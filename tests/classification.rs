@@ -294,6 +294,33 @@ fn paper_queries_are_classified_like_the_paper_where_the_data_decide() {
     // The rest lie in the overlaps the paper calls inconclusive (docs/dataset.md).
     assert!(q.agree >= 30, "{} of {}", q.agree, q.total);
     assert!(q.faulty_agreement().0 >= 5, "{:?}", q.faulty_agreement());
+    // What the paper's own published cells say: at k = 1, the class of the nearest cell of
+    // Tables 4-10 in raw (rpm, A), found here by brute force.
+    let cells = ema_twin::analysis::reproduce::published_cells();
+    assert_eq!(cells.len(), 47);
+    for r in &q.rows {
+        let nearest = cells
+            .iter()
+            .min_by(|a, b| {
+                let d = |c: &(u32, f64, f64, Option<String>)| (c.1 - r.rpm).powi(2) + (c.2 - r.iq).powi(2);
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let hand = match (nearest.0, nearest.3.as_deref()) {
+            (_, Some("Healthy")) | (4 | 5, None) => HealthClass::Healthy,
+            (_, Some("Degrading")) | (6 | 7, None) => HealthClass::Degrading,
+            _ => HealthClass::Faulty,
+        };
+        assert_eq!(
+            r.tables[0], hand,
+            "query {} ({} rpm, {} A): nearest cell {nearest:?}",
+            r.query, r.rpm, r.iq
+        );
+    }
+    let count = |f: fn(&queries::QueryResult) -> &Vec<HealthClass>| {
+        q.rows.iter().map(|r| f(r).iter().zip(&r.tables).filter(|(a, b)| a == b).count()).sum::<usize>()
+    };
+    assert_eq!((q.paper_supported, q.twin_supported), (count(|r| &r.paper), count(|r| &r.twin)));
 }
 
 #[test]

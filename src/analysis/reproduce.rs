@@ -38,6 +38,8 @@ struct RowFile {
     jam: Option<String>,
     #[serde(default)]
     external_load: bool,
+    /// The health state a row names itself (Table 10), when it does.
+    state: Option<String>,
 }
 
 /// One published cell and the twin's value for it.
@@ -161,6 +163,23 @@ pub fn cases() -> Vec<(u32, usize, Case, f64, Option<String>)> {
             out.push((table, i + 1, case, r.iq, r.jam.clone()));
         }
     }
+    out
+}
+
+/// Every published cell as (table, demand rpm, peak steady Iq A, the state the row names, if it
+/// names one): what the paper's own tables say about a speed and a current.
+pub fn published_cells() -> Vec<(u32, f64, f64, Option<String>)> {
+    let tables: BTreeMap<String, TableFile> =
+        toml::from_str(PAPER_TABLES_TOML).expect("assets/paper_tables.toml is valid");
+    let mut out = Vec::new();
+    for (name, t) in &tables {
+        let table: u32 = name.trim_start_matches("table").parse().expect("tables are named tableN");
+        for r in &t.rows {
+            let rpm = r.rpm.or(t.rpm).expect("every row has a speed");
+            out.push((table, rpm, r.iq, r.state.clone()));
+        }
+    }
+    out.sort_by_key(|c| c.0);
     out
 }
 

@@ -96,7 +96,13 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
         v["tie"] = serde_json::to_value(a.tie)?;
         v["paper_accuracy"] = queries::paper_accuracy().into();
         v["improved"] = json_of(&improved)?;
-        v["ceiling_accuracy"] = crate::health::ceiling::bayes_accuracy(&rows).into();
+        match crate::health::ceiling::ceiling(&rows) {
+            Ok(c) => v["ceiling_accuracy"] = c.into(),
+            Err(spread) => {
+                v["ceiling_accuracy"] = serde_json::Value::Null;
+                v["ceiling_note"] = ceiling_note(spread).into();
+            }
+        }
         writeln!(out, "{v}")?;
     } else {
         writeln!(
@@ -123,17 +129,29 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
             Protocol::Improved.feature_names()
         )?;
         print_report(&mut out, &improved)?;
-        if let Some(c) = crate::health::ceiling::bayes_accuracy(&rows) {
-            writeln!(
+        match crate::health::ceiling::ceiling(&rows) {
+            Ok(Some(c)) => writeln!(
                 out,
                 "\nCeiling: a classifier told each run's efficiency / load factor and whether it jams \
                  (more than motor current can tell) reaches at most {:.1} % on data drawn like these \
                  (docs/dataset.md)",
                 100.0 * c
-            )?;
+            )?,
+            Ok(None) => {}
+            Err(spread) => writeln!(out, "\nCeiling: {}", ceiling_note(spread))?,
         }
     }
     Ok(std::process::ExitCode::SUCCESS)
+}
+
+/// Why no ceiling is stated for a dataset whose units scatter by `spread` (fraction).
+fn ceiling_note(spread: f64) -> String {
+    format!(
+        "none stated: these units scatter by at most {:.1} % (under {:.0} %), so current shows the \
+         contact angles and no bound that grants them nothing holds (docs/dataset.md)",
+        100.0 * spread,
+        100.0 * crate::health::ceiling::ANGLES_HIDDEN_SPREAD
+    )
 }
 
 fn json_of(r: &ProtocolReport) -> Result<serde_json::Value, serde_json::Error> {
@@ -224,5 +242,11 @@ fn print_queries(out: &mut impl Write, q: &QueryComparison) -> std::io::Result<(
         "agreement with the paper's Tables 12-13: {} of {} (* marks a difference); of the paper's {nf} \
          Faulty answers the twin gives {f}",
         q.agree, q.total
+    )?;
+    writeln!(
+        out,
+        "the paper's own Tables 4-10 (the same k-NN on their published cells) give the paper's answer in \
+         {} of {} and the twin's in {} of {}",
+        q.paper_supported, q.total, q.twin_supported, q.total
     )
 }

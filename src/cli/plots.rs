@@ -84,7 +84,10 @@ pub fn confusion(out: &mut OutputSet, path: &Path, r: &ProtocolReport) -> PlotRe
         Protocol::Improved => ("Improved protocol", "standardised"),
     };
     svg(out, path, (760, 660), |root| {
-        let t1 = format!("{name}: k-NN, k = {}, {scaling}, [{}]", e.k, r.protocol.feature_names().join(", "));
+        // The feature list has a line of its own: the improved protocol's four names did not
+        // fit beside the title in the chart's width.
+        let t1 = format!("{name}: k-NN, k = {}, {scaling}", e.k);
+        let features = format!("features [{}]", r.protocol.feature_names().join(", "));
         let t2 = format!(
             "{}-fold CV over {} seeds: {:.1} +- {:.1} %; leave-one-out {:.1} % (the counts below)",
             e.folds,
@@ -93,8 +96,9 @@ pub fn confusion(out: &mut OutputSet, path: &Path, r: &ProtocolReport) -> PlotRe
             100.0 * e.accuracy_sd,
             100.0 * e.loo_accuracy
         );
-        root.draw(&Text::new(t1, (20, 12), ("sans-serif", 17)))?;
-        root.draw(&Text::new(t2, (20, 36), ("sans-serif", 15)))?;
+        root.draw(&Text::new(t1, (20, 10), ("sans-serif", 17)))?;
+        root.draw(&Text::new(features, (20, 32), ("sans-serif", 14)))?;
+        root.draw(&Text::new(t2, (20, 52), ("sans-serif", 14)))?;
         let pct = e.confusion_pct();
         let (x0, y0, cell) = (180, 130, 140);
         root.draw(&Text::new("predicted class", (x0 + 3 * cell / 2 - 55, y0 - 50), ("sans-serif", 16)))?;
@@ -197,11 +201,11 @@ pub fn scatter(out: &mut OutputSet, path: &Path, rows: &[Row]) -> PlotResult {
                 vec![(0.0, y), (xmax, y)],
                 RGBColor(220, 220, 220),
             )))?;
-            chart.draw_series(std::iter::once(Text::new(
-                format!("{t}"),
-                (-0.04 * xmax, y),
-                ("sans-serif", 13),
-            )))?;
+            // The label goes in the label area left of the axis, in pixels, not in the plot.
+            let (px, py) = chart.backend_coord(&(0.0, y));
+            let label = format!("{t}");
+            let width = 7 * label.len() as i32;
+            plot.draw(&Text::new(label, (px - 8 - width, py - 7), ("sans-serif", 13)))?;
         }
         for (n, c) in HealthClass::ALL.iter().enumerate() {
             let dx = if discrete { (n as f64 - 1.0) * CLASS_OFFSET_RPM } else { 0.0 };

@@ -12,6 +12,36 @@
 
 use super::dataset::{Row, Subtype};
 
+/// Unit-to-unit spread (largest relative scatter of a unit's friction coefficients) from which
+/// contact angles stop showing in current: an offset of a few degrees moves friction by 2-5 %
+/// (the conformity factor), so below 10 % of scatter a classifier can see it and the bound,
+/// which grants angles nothing, does not hold (at a spread of 0 a forest reaches 90 %).
+pub const ANGLES_HIDDEN_SPREAD: f64 = 0.10;
+
+/// The largest relative scatter of any unit coefficient in `rows` (0: identical units).
+pub fn unit_spread(rows: &[Row]) -> f64 {
+    rows.iter()
+        .flat_map(|r| {
+            [
+                r.unit_viscous_nut_factor,
+                r.unit_viscous_screw_factor,
+                r.unit_breakaway_nut_factor,
+                r.unit_breakaway_screw_factor,
+                r.unit_preload_factor,
+                r.unit_stribeck_speed_factor,
+            ]
+        })
+        .map(|f| (f - 1.0).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The bound of [`bayes_accuracy`] where it holds: `Err(spread)` when the rows' units scatter
+/// by less than [`ANGLES_HIDDEN_SPREAD`], so that current shows the contact angles.
+pub fn ceiling(rows: &[Row]) -> Result<Option<f64>, f64> {
+    let spread = unit_spread(rows);
+    if spread < ANGLES_HIDDEN_SPREAD { Err(spread) } else { Ok(bayes_accuracy(rows)) }
+}
+
 /// Points of the integration grid over efficiency / load factor.
 const GRID: usize = 20_001;
 
@@ -84,6 +114,16 @@ mod tests {
             efficiency_reason: None,
             alarm_count: 0,
         }
+    }
+
+    #[test]
+    fn no_bound_is_stated_where_identical_units_let_current_show_the_angles() {
+        let mut rows = vec![row(Subtype::Healthy, 1.0), row(Subtype::AngleOffset, 1.0)];
+        assert_eq!(ceiling(&rows), Err(0.0));
+        // One unit 15 % off nominal in one coefficient: the design's scatter, the bound holds.
+        rows[1].unit_breakaway_nut_factor = 0.85;
+        assert!((unit_spread(&rows) - 0.15).abs() < 1e-12);
+        assert_eq!(ceiling(&rows), Ok(bayes_accuracy(&rows)));
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use super::class::HealthClass;
 use super::dataset::Row;
-use super::knn::TieRule;
+use super::knn::{Knn, TieRule};
 use super::protocol::Protocol;
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +40,8 @@ pub struct QueryResult {
     pub paper: Vec<HealthClass>,
     /// The twin-trained model's predictions, one per k.
     pub twin: Vec<HealthClass>,
+    /// What the paper's own Tables 4-10 say, one per k: the same k-NN trained on their cells.
+    pub tables: Vec<HealthClass>,
 }
 
 /// The whole comparison.
@@ -53,6 +55,22 @@ pub struct QueryComparison {
     pub agree: usize,
     /// Predictions compared.
     pub total: usize,
+    /// The paper's predictions its own tables support (the tables' k-NN gives the same), out
+    /// of `total`.
+    pub paper_supported: usize,
+    /// The twin's predictions the paper's tables support, out of `total`.
+    pub twin_supported: usize,
+}
+
+/// The class the paper gives a published cell of table `table`: Tables 4-5 healthy, 6-7
+/// degrading, 8-9 faulty, Table 10 by the state its row names.
+fn table_class(table: u32, state: Option<&str>) -> HealthClass {
+    match (table, state) {
+        (_, Some(s)) => s.chars().next().and_then(HealthClass::from_letter).expect("a state names H, D or F"),
+        (4 | 5, _) => HealthClass::Healthy,
+        (6 | 7, _) => HealthClass::Degrading,
+        _ => HealthClass::Faulty,
+    }
 }
 
 /// Classifies the paper's queries with models trained on `rows` (paper protocol); `None` if no
@@ -61,8 +79,12 @@ pub fn compare(rows: &[Row], tie: TieRule) -> Option<QueryComparison> {
     let f: File = toml::from_str(PAPER_QUERIES_TOML).expect("assets/paper_queries.toml is valid");
     let models =
         f.queries.k.iter().map(|&k| Protocol::Paper.fit(rows, k, tie)).collect::<Option<Vec<_>>>()?;
-    let mut agree = 0;
-    let mut total = 0;
+    // The paper's protocol (raw [rpm, Iq], Euclidean) on the paper's own published cells.
+    let cells = crate::analysis::reproduce::published_cells();
+    let x: Vec<Vec<f64>> = cells.iter().map(|c| vec![c.1, c.2]).collect();
+    let y: Vec<HealthClass> = cells.iter().map(|c| table_class(c.0, c.3.as_deref())).collect();
+    let tables: Vec<Knn> = f.queries.k.iter().map(|&k| Knn::fit(&x, &y, k, tie, false)).collect();
+    let (mut agree, mut total, mut paper_supported, mut twin_supported) = (0, 0, 0, 0);
     let results = f
         .queries
         .rows
@@ -75,12 +97,16 @@ pub fn compare(rows: &[Row], tie: TieRule) -> Option<QueryComparison> {
                 .map(|s| s.chars().next().and_then(HealthClass::from_letter).expect("H, D or F"))
                 .collect();
             let twin: Vec<HealthClass> = models.iter().map(|m| m.predict(&[q.rpm, q.iq]).class).collect();
+            let said: Vec<HealthClass> = tables.iter().map(|m| m.predict(&[q.rpm, q.iq]).class).collect();
+            let same = |a: &[HealthClass]| a.iter().zip(&said).filter(|(a, b)| a == b).count();
             agree += paper.iter().zip(&twin).filter(|(a, b)| a == b).count();
+            (paper_supported, twin_supported) =
+                (paper_supported + same(&paper), twin_supported + same(&twin));
             total += paper.len();
-            QueryResult { query: i + 1, rpm: q.rpm, iq: q.iq, paper, twin }
+            QueryResult { query: i + 1, rpm: q.rpm, iq: q.iq, paper, twin, tables: said }
         })
         .collect();
-    Some(QueryComparison { k: f.queries.k, rows: results, agree, total })
+    Some(QueryComparison { k: f.queries.k, rows: results, agree, total, paper_supported, twin_supported })
 }
 
 impl QueryComparison {
