@@ -31,6 +31,8 @@ pub struct ClassifyArgs {
     pub plots: Option<PathBuf>,
     /// Also cross-validate a random forest on each protocol's features, same folds.
     pub forest: bool,
+    /// Also cross-validate the improved protocol with k chosen by nested cross-validation.
+    pub nested: bool,
     /// JSON output.
     pub json: bool,
 }
@@ -90,8 +92,14 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
     if let Some(dir) = &a.plots {
         super::plots::classification(dir, &rows, &[&paper, &improved])?;
     }
+    let nested = a.nested.then(|| nested_improved(&rows, a.tie, a.folds, a.seeds));
     if a.json {
         let mut v = json_of(&paper)?;
+        if let Some(n) = &nested {
+            v["improved_nested"] = serde_json::json!({
+                "accuracy": n.0, "accuracy_sd": n.1, "healthy_faulty": n.2, "k_chosen": n.3,
+            });
+        }
         v["rows"] = rows.len().into();
         v["tie"] = serde_json::to_value(a.tie)?;
         v["paper_accuracy"] = queries::paper_accuracy().into();
@@ -129,6 +137,17 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
             Protocol::Improved.feature_names()
         )?;
         print_report(&mut out, &improved)?;
+        if let Some((acc, sd, hf, ks)) = &nested {
+            writeln!(
+                out,
+                "  k by nested CV (inner 5-fold on each training set, k in {:?}): {:.1} +- {:.1} %, \
+                 Healthy<->Faulty {hf} over all seeds; k chosen {}",
+                crate::health::crossval::NESTED_K,
+                100.0 * acc,
+                100.0 * sd,
+                k_counts(ks)
+            )?;
+        }
         match crate::health::ceiling::ceiling(&rows) {
             Ok(Some(c)) => writeln!(
                 out,
@@ -142,6 +161,34 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
         }
     }
     Ok(std::process::ExitCode::SUCCESS)
+}
+
+/// The improved protocol with k chosen by nested cross-validation over fold seeds 1..=`seeds`:
+/// (mean accuracy, its sd, Healthy<->Faulty confusions summed over the seeds, k per outer fold).
+fn nested_improved(rows: &[Row], tie: TieRule, folds: usize, seeds: usize) -> (f64, f64, usize, Vec<usize>) {
+    use rayon::prelude::*;
+    let d = Protocol::Improved.design(rows);
+    let spec = Protocol::Improved.spec(5, tie);
+    let runs: Vec<_> = (1..=seeds as u64)
+        .into_par_iter()
+        .map(|seed| crate::health::crossval::nested_cross_validate(&d.x, &d.y, spec, folds, seed))
+        .collect();
+    let accs: Vec<f64> = runs.iter().map(|r| r.0.accuracy).collect();
+    let (mean, sd, _, _) = crate::health::crossval::mean_sd(&accs);
+    let hf = runs.iter().map(|r| r.0.healthy_faulty_confusions()).sum();
+    (mean, sd, hf, runs.into_iter().flat_map(|r| r.1).collect())
+}
+
+/// "k = 5 x 12, k = 7 x 8" for the ks chosen.
+fn k_counts(ks: &[usize]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    for k in crate::health::crossval::NESTED_K {
+        let n = ks.iter().filter(|&&c| c == k).count();
+        if n > 0 {
+            out.push(format!("k = {k} x {n}"));
+        }
+    }
+    out.join(", ")
 }
 
 /// Why no ceiling is stated for a dataset whose units scatter by `spread` (fraction).

@@ -151,6 +151,10 @@ enum Command {
         /// Also cross-validate a random forest on each protocol's features, on the same folds.
         #[arg(long)]
         forest: bool,
+        /// Also cross-validate the improved protocol with its k chosen in each fold by an inner
+        /// 5-fold cross-validation on the training rows (k in 1, 3, 5, 7, 9, 11, 15, 21).
+        #[arg(long)]
+        nested: bool,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -319,22 +323,33 @@ pub fn main() -> ExitCode {
             let design = Design { runs, seed, speeds: speeds.into(), measurement, unit_spread };
             dataset::cmd_dataset(&out, &design, usize::from(jobs))
         }),
-        Some(Command::Classify { data, k, k_improved, folds, seeds, tie, queries, plots, forest, json }) => {
-            watched(|| {
-                classify::cmd_classify(&classify::ClassifyArgs {
-                    data,
-                    k,
-                    k_improved,
-                    folds,
-                    seeds,
-                    tie: tie.into(),
-                    queries,
-                    plots,
-                    forest,
-                    json,
-                })
+        Some(Command::Classify {
+            data,
+            k,
+            k_improved,
+            folds,
+            seeds,
+            tie,
+            queries,
+            plots,
+            forest,
+            nested,
+            json,
+        }) => watched(|| {
+            classify::cmd_classify(&classify::ClassifyArgs {
+                data,
+                k,
+                k_improved,
+                folds,
+                seeds,
+                tie: tie.into(),
+                queries,
+                plots,
+                forest,
+                nested,
+                json,
             })
-        }
+        }),
     };
     exit::status(result)
 }

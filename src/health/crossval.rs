@@ -187,6 +187,48 @@ pub fn cross_validate(
     Evaluation { accuracy, confusion, precision, recall, k: spec.k, folds, seed }
 }
 
+/// Neighbourhood sizes nested cross-validation chooses among.
+pub const NESTED_K: [usize; 8] = [1, 3, 5, 7, 9, 11, 15, 21];
+/// Inner folds of nested cross-validation.
+const INNER_FOLDS: usize = 5;
+
+/// Stratified `folds`-fold cross-validation with fold seed `seed` in which each outer fold's
+/// k is chosen from [`NESTED_K`] by an inner 5-fold cross-validation on that fold's training
+/// rows alone (the smallest k among the best), so that no held-out row helps choose it.
+/// Returns the evaluation (its `k` the most often chosen) and the k chosen per outer fold.
+pub fn nested_cross_validate(
+    x: &[Vec<f64>],
+    y: &[HealthClass],
+    spec: KnnSpec,
+    folds: usize,
+    seed: u64,
+) -> (Evaluation, Vec<usize>) {
+    let fold = stratified_folds(y, folds, seed);
+    let mut confusion = [[0usize; 3]; 3];
+    let mut chosen = Vec::with_capacity(folds);
+    for f in 0..folds {
+        let (train_x, train_y): (Vec<Vec<f64>>, Vec<HealthClass>) =
+            (0..x.len()).filter(|&i| fold[i] != f).map(|i| (x[i].clone(), y[i])).unzip();
+        if train_x.is_empty() {
+            continue;
+        }
+        let inner =
+            |k: usize| cross_validate(&train_x, &train_y, KnnSpec { k, ..spec }, INNER_FOLDS, seed).accuracy;
+        let scored: Vec<(usize, f64)> = NESTED_K.iter().map(|&k| (k, inner(k))).collect();
+        let best = scored.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
+        let k = scored.iter().find(|s| s.1 == best).map_or(spec.k, |s| s.0);
+        chosen.push(k);
+        let model = KnnSpec { k, ..spec }.fit(&train_x, &train_y);
+        for i in (0..x.len()).filter(|&i| fold[i] == f) {
+            confusion[y[i].index()][model.predict(&x[i]).class.index()] += 1;
+        }
+    }
+    let (accuracy, precision, recall) = scores(&confusion);
+    let mode =
+        NESTED_K.iter().copied().max_by_key(|k| chosen.iter().filter(|c| *c == k).count()).unwrap_or(spec.k);
+    (Evaluation { accuracy, confusion, precision, recall, k: mode, folds, seed }, chosen)
+}
+
 /// Leave-one-out: every row classified by a model trained on all the others.
 pub fn leave_one_out(x: &[Vec<f64>], y: &[HealthClass], spec: KnnSpec) -> Evaluation {
     let fold: Vec<usize> = (0..x.len()).collect();
@@ -254,5 +296,31 @@ mod tests {
         assert!(e2.accuracy < 0.9);
         assert_eq!(e2.healthy_faulty_confusions(), 0);
         let _ = (Healthy, Degrading, Faulty);
+    }
+
+    #[test]
+    fn nested_cross_validation_chooses_k_on_the_training_rows() {
+        // Separable classes: every k scores 1 inside, so the smallest is chosen in every fold.
+        let x: Vec<Vec<f64>> = (0..60).map(|i| vec![(i % 3) as f64 * 10.0 + (i as f64) * 0.01]).collect();
+        let y: Vec<HealthClass> = (0..60).map(|i| HealthClass::ALL[i % 3]).collect();
+        let (e, ks) = nested_cross_validate(&x, &y, ONE_NN, 5, 1);
+        assert_eq!((e.accuracy, ks), (1.0, vec![1; 5]));
+        // Two classes, each a tight pair of clusters, plus one stray of the other class inside
+        // each cluster: a single neighbour follows the strays, a wider vote ignores them, and
+        // the inner folds see it.
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        for c in 0..2usize {
+            for i in 0..40 {
+                x.push(vec![c as f64 * 100.0 + (i % 20) as f64 * 0.1]);
+                y.push(HealthClass::ALL[c]);
+            }
+            for i in 0..4 {
+                x.push(vec![c as f64 * 100.0 + i as f64 * 0.5 + 0.05]);
+                y.push(HealthClass::ALL[1 - c]);
+            }
+        }
+        let (_, ks) = nested_cross_validate(&x, &y, ONE_NN, 4, 1);
+        assert!(ks.iter().all(|&k| k > 1), "{ks:?}");
     }
 }
