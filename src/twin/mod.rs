@@ -462,9 +462,10 @@ impl Twin {
                 omega1 = speed_step(&i1).1;
                 used = mean;
             }
-            // The first stiff step's change is a jump onto the equilibrium (a seizure's damper
-            // stops the rotor within microseconds), not a trend to extrapolate into the next
-            // step's back-EMF; the following ones track the equilibrium as it moves.
+            // The first stiff step's change is a jump onto the equilibrium (a seizure's friction,
+            // a steep damper inside the regularisation band, lands the rotor there within
+            // microseconds), not a trend to extrapolate into the next step's back-EMF; the
+            // following ones track the equilibrium as it moves.
             self.domega = if x <= 2.0 || self.was_stiff { omega1 - self.omega } else { 0.0 };
             self.was_stiff = x > 2.0;
         }
