@@ -102,17 +102,21 @@ impl Foc {
         // short of its decoupling term, and id drifted to +3 A at 600 V and 3000 rpm with
         // field weakening off, strengthening the field against the voltage it lacked.
         let vmax = self.voltage_limit_v;
-        let vd = v.x.clamp(-vmax, vmax);
-        let q_room = (vmax * vmax - vd * vd).max(0.0).sqrt();
-        let vq = v.y.clamp(-q_room, q_room);
         let voltage_saturated = v.norm_squared() > vmax * vmax;
-        if vd == v.x {
+        // Inside the circle (nearly every period) nothing is limited: no square root.
+        let v_dq = if voltage_saturated {
+            let vd = v.x.clamp(-vmax, vmax);
+            let q_room = (vmax * vmax - vd * vd).max(0.0).sqrt();
+            Vector2::new(vd, v.y.clamp(-q_room, q_room))
+        } else {
+            v
+        };
+        if v_dq.x == v.x {
             self.d.integral = d_int;
         }
-        if vq == v.y {
+        if v_dq.y == v.y {
             self.q.integral = q_int;
         }
-        let v_dq = Vector2::new(vd, vq);
         // Conditional integration of the speed PI: hold it while the current limit or the
         // voltage limit is pushing against it.
         let pushing = (iq_raw - iq_ref) * (speed_ref - speed) > 0.0

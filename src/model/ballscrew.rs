@@ -219,6 +219,13 @@ pub struct EndStopLoad {
 }
 
 impl EndStopLoad {
+    /// Force the stop puts on the nut at speed `omega_m` (rad/s) on a screw of `lead_per_rad`
+    /// (m/rad), N (positive opposes positive speed).
+    #[inline]
+    pub fn force_n(&self, omega_m: f64, lead_per_rad: f64) -> f64 {
+        self.torque_nm(omega_m, lead_per_rad) / lead_per_rad
+    }
+
     /// Torque the stop puts on the motor at speed `omega_m` (rad/s) on a screw of `lead_per_rad`
     /// (m/rad), N m: K x + C v at the nut, reflected (positive opposes positive speed).
     #[inline]
@@ -327,13 +334,17 @@ impl Ballscrew {
         }
     }
 
-    /// The external force's torque at the motor were the screw moving forwards (positive
-    /// speed) and backwards, N m: through 1/eta where the motor drives against the force,
-    /// through eta where the force back-drives it.
-    pub fn external_moving_nm(&self) -> (f64, f64) {
+    /// The external force's torque at the motor counted against a screw at rest that the drive
+    /// pushes with `drive_nm` (N m): anywhere between its reflection were the screw moving
+    /// backwards (through eta when the force back-drives it, 1/eta when driven against) and
+    /// forwards, so the value nearest the drive's torque. What is left of the drive's torque is
+    /// what friction must hold: the screw holds while that is within its breakaway torque.
+    pub fn external_at_rest_nm(&self, drive_nm: f64) -> f64 {
         let t = self.load_factor * self.external_force_n * self.lead_per_rad;
         let (against, aided) = (t / self.efficiency, t * self.efficiency);
-        if t >= 0.0 { (against, aided) } else { (aided, against) }
+        // Resisting forward motion is always the larger, signed: (t/eta, t eta) for t >= 0.
+        let (forward, backward) = if t >= 0.0 { (against, aided) } else { (aided, against) };
+        drive_nm.clamp(backward, forward)
     }
 
     /// Load torques at motor speed `omega_m`, rad/s.

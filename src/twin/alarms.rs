@@ -181,9 +181,12 @@ impl AlarmMonitor {
     /// The alarms up at sample `s`.
     #[inline]
     pub fn push(&mut self, s: &Sample) -> AlarmFlags {
-        let ramp = (s.speed_ref_rad_s - self.last_demand_rad_s).abs() / self.ts;
-        self.last_demand_rad_s = s.speed_ref_rad_s;
-        self.lag_allowance_rad_s = (self.lag_s * ramp).max(self.lag_allowance_rad_s * self.lag_decay);
+        // A 1DOF loop (the default) has no lag to allow for: the allowance stays 0.
+        if self.lag_s > 0.0 {
+            let ramp = (s.speed_ref_rad_s - self.last_demand_rad_s).abs() / self.ts;
+            self.last_demand_rad_s = s.speed_ref_rad_s;
+            self.lag_allowance_rad_s = (self.lag_s * ramp).max(self.lag_allowance_rad_s * self.lag_decay);
+        }
         let err = (s.speed_ref_rad_s - s.speed_rad_s).abs();
         let band =
             TRACKING_FRACTION * s.speed_ref_rad_s.abs() + TRACKING_FLOOR_RAD_S + self.lag_allowance_rad_s;

@@ -319,8 +319,7 @@ impl Twin {
             load_torque_nm: if self.held { self.held_external_nm } else { load0.external_nm },
             position_m,
             position_demand_m,
-            end_stop_force_n: stop.torque_nm(self.omega, self.screw.lead_per_rad())
-                / self.screw.lead_per_rad(),
+            end_stop_force_n: stop.force_n(self.omega, self.screw.lead_per_rad()),
             at_end_stop: stop.penetration_m != 0.0,
             current_limited: cmd.current_limited,
             voltage_saturated: cmd.voltage_saturated,
@@ -429,25 +428,20 @@ impl Twin {
         // (through 1/eta driven against, through eta back-driving), not by its blend at rest.
         // Judged first, so a held step keeps its currents (from rest, with no back-EMF: `mid`
         // is 0).
-        let held = self.stick_nm > 0.0
+        let resting = self.stick_nm > 0.0
             && (self.omega == 0.0
                 || omega1.abs() < self.screw.regularisation_rad_s()
-                || omega1 * self.omega < 0.0)
-            && {
-                let drive = te - b * self.omega;
-                let (forward, backward) = self.screw.external_moving_nm();
-                drive - forward <= self.stick_nm && drive - backward >= -self.stick_nm
-            };
+                || omega1 * self.omega < 0.0);
+        let drive = te - b * self.omega;
+        // The columns report the external torque nearest the drive's, so friction reports the
+        // least it must hold (never over breakaway) and the columns still balance at rest.
+        let external = if resting { self.screw.external_at_rest_nm(drive) } else { 0.0 };
+        let held = resting && (drive - external).abs() <= self.stick_nm;
         self.held = held;
         if held {
             omega1 = 0.0;
-            // At rest the external force's torque lies anywhere between its two reflections;
-            // the columns give it the one nearest the drive's torque, so friction reports the
-            // least it must hold (never over breakaway) and the columns still balance.
-            let drive = te - b * self.omega;
-            let (forward, backward) = self.screw.external_moving_nm();
-            self.held_external_nm = drive.clamp(forward.min(backward), forward.max(backward));
-            self.held_friction_nm = drive - self.held_external_nm;
+            self.held_external_nm = external;
+            self.held_friction_nm = drive - external;
             // Held: the next step starts from rest, not from this step's change.
             self.domega = 0.0;
             self.was_stiff = false;
