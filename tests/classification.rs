@@ -11,7 +11,7 @@ use ema_twin::health::dataset::{
 };
 use ema_twin::health::features::FeatureExtractor;
 use ema_twin::health::identify::NotIdentified;
-use ema_twin::health::knn::TieRule;
+use ema_twin::health::knn::{FeatureMap, TieRule};
 use ema_twin::health::protocol::Protocol;
 use ema_twin::health::queries;
 use ema_twin::model::ballscrew::{Ballscrew, Condition as ScrewCondition};
@@ -23,7 +23,7 @@ use ema_twin::twin::paper::paper_cycle;
 use ema_twin::twin::sensors::SensorConfig;
 
 /// Plain 1-NN, the nearest neighbour's class on a tie.
-const ONE_NN: KnnSpec = KnnSpec { k: 1, tie: TieRule::Nearest, standardise: false };
+const ONE_NN: KnnSpec = KnnSpec { k: 1, tie: TieRule::Nearest, map: FeatureMap::Raw };
 
 /// The paper's accuracy and the band the reproduction must keep around it.
 const PAPER: f64 = 0.736;
@@ -217,23 +217,43 @@ fn paper_protocol_is_the_papers_accuracy_over_seeds_and_leave_one_out() {
 #[test]
 fn improved_protocol_beats_the_paper_on_the_same_folds() {
     let rows = default_dataset();
-    let paper = Protocol::Paper.assess(&rows, 5, TieRule::Smallest, 10, 20);
-    let improved = Protocol::Improved.assess(&rows, 5, TieRule::Smallest, 10, 20);
     assert_eq!(Protocol::Improved.design(&rows).left_out, 0, "every shipped row has every feature");
-    // At the same k, the start-up peak and the Coulomb fraction add about 5 points.
-    assert!(improved.accuracy > paper.accuracy + 0.03, "{} vs {}", improved.accuracy, paper.accuracy);
-    assert!(improved.loo_accuracy > paper.loo_accuracy + 0.03);
-    assert!(improved.accuracy > 0.78, "{}", improved.accuracy);
+    // k chosen inside every fold, over fold seeds 1-20: at least 82 %, never Healthy<->Faulty.
+    let nested = Protocol::Improved.assess_nested(&rows, TieRule::Smallest, 10, 20);
+    assert!(nested.accuracy >= 0.82, "{nested:?}");
+    assert_eq!(nested.healthy_faulty, 0);
+    assert_eq!(nested.k_chosen.len(), 200);
+    // At the same k the speed-normalised score beats the paper's raw features by 2 points
+    // (most of the gain over the paper's k = 1 is the wider vote).
+    let paper = Protocol::Paper.assess(&rows, 31, TieRule::Smallest, 10, 20);
+    let improved = Protocol::Improved.assess(&rows, 31, TieRule::Smallest, 10, 20);
+    assert!(improved.accuracy > paper.accuracy + 0.015, "{} vs {}", improved.accuracy, paper.accuracy);
+    assert!(improved.loo_accuracy > paper.loo_accuracy + 0.015);
     assert_eq!(improved.healthy_faulty_confusions(), 0);
-    // It comes within 5 points of the ceiling no current-based classifier can pass (a
+    // It comes within 2 points of the ceiling no current-based classifier can pass (a
     // classifier told each run's efficiency / load factor and jam exactly), and stays below it.
     let ceiling = ema_twin::health::ceiling::bayes_accuracy(&rows).unwrap();
     assert!((0.80..0.87).contains(&ceiling), "{ceiling}");
-    assert!(
-        improved.accuracy < ceiling && improved.accuracy > ceiling - 0.05,
-        "{} vs {ceiling}",
-        improved.accuracy
-    );
+    for acc in [nested.accuracy, improved.accuracy] {
+        assert!(acc < ceiling && acc > ceiling - 0.02, "{acc} vs {ceiling}");
+    }
+}
+
+#[test]
+fn the_improved_protocol_holds_on_other_draws_of_the_design() {
+    // Datasets drawn like the shipped one with seeds 1-5: at least 81 % on average with k by
+    // nested cross-validation, never Healthy<->Faulty.
+    let accs: Vec<f64> = (1..=5)
+        .map(|seed| {
+            let rows = dataset::generate(&Design { seed, ..Design::SHIPPED }, || {});
+            let n = Protocol::Improved.assess_nested(&rows, TieRule::Smallest, 10, 20);
+            assert_eq!(n.healthy_faulty, 0, "dataset seed {seed}");
+            assert!(n.accuracy > 0.79, "dataset seed {seed}: {}", n.accuracy);
+            n.accuracy
+        })
+        .collect();
+    let mean = accs.iter().sum::<f64>() / accs.len() as f64;
+    assert!(mean >= 0.81, "{accs:?}");
 }
 
 #[test]
@@ -242,12 +262,12 @@ fn the_angle_offsets_hold_both_protocols_down_together() {
     // `an_angle_offset_hides_inside_the_unit_to_unit_spread`), so no current feature sees them.
     // Without them both protocols rise together: the paper protocol far above the paper's band
     // of 73.6 +- 3 %, the improved one to about 92 %. A share of angle offsets that brings the
-    // paper protocol into its band holds the improved one near 80 % (docs/dataset.md).
+    // paper protocol into its band holds the improved one near 82 % (docs/dataset.md).
     let rows: Vec<Row> =
         default_dataset().into_iter().filter(|r| r.subtype != Subtype::AngleOffset).collect();
     assert_eq!(rows.len(), DEFAULT_RUNS - 78);
     let paper = Protocol::Paper.assess(&rows, 1, TieRule::Smallest, 10, 10);
-    let improved = Protocol::Improved.assess(&rows, 5, TieRule::Smallest, 10, 10);
+    let improved = Protocol::Improved.assess(&rows, 31, TieRule::Smallest, 10, 10);
     assert!(paper.accuracy > PAPER + BAND + 0.05, "paper protocol {}", paper.accuracy);
     assert!(improved.accuracy > 0.90, "improved {}", improved.accuracy);
     assert_eq!(improved.healthy_faulty_confusions(), 0);

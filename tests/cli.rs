@@ -183,7 +183,7 @@ fn dataset_and_classify_end_to_end() {
         let diagonal: u64 = (0..3).map(|i| confusion[i][i]).sum();
         assert!((loo - diagonal as f64 / 36.0).abs() < 1e-12);
     }
-    assert_eq!((v["k"].clone(), v["improved"]["k"].clone()), (1.into(), 5.into()));
+    assert_eq!((v["k"].clone(), v["improved"]["k"].clone()), (1.into(), 31.into()));
     assert_eq!(v["protocol"], "paper");
     assert_eq!(v["improved"]["protocol"], "improved");
     let out = bin()

@@ -1,7 +1,7 @@
 //! The model-based monitor against what was done to the actuator: no false alarm on the
 //! realistic healthy units, every jam onset and efficiency loss of the grid detected within
 //! 1 s and classed by Table 3, every Stribeck rise at the next start, a seizure alarmed within 100 ms at any speed, and recorded
-//! traces analysed to the same verdict as the live run.
+//! traces analysed to the same verdict as the live run, whichever simulator made them.
 
 use ema_twin::health::class::HealthClass;
 use ema_twin::health::monitor::{Detector, HealthMonitor, JAM_FAULTY};
@@ -423,4 +423,87 @@ fn an_inertia_off_nominal_and_a_current_sensor_out_of_calibration_end_healthy_wi
         let raised: Vec<_> = a.report.first_s.iter().enumerate().filter(|(_, t)| t.is_some()).collect();
         assert!(raised.is_empty(), "{name}: detectors raised {raised:?}");
     }
+}
+
+/// The paper's cycle at `rpm` from a second simulator of the same actuator, written apart from
+/// the twin as a system-level model would be: the current loop ideal (Iq follows its demand
+/// through a first-order lag at the current bandwidth, no PWM, no voltage limit), the speed
+/// loop a textbook PI at 4 kHz (gain J wb / Kt, integral zero at a quarter of the bandwidth,
+/// clamped integrator, no feed-forward), the mechanics integrated by classical Runge-Kutta in
+/// 20 us steps, ideal sensors. Only the parameters and the ballscrew's load law are shared.
+fn second_simulator_csv(rpm: f64) -> String {
+    use ema_twin::model::ballscrew::{Ballscrew, Condition};
+    use ema_twin::model::mechanics::total_inertia_kg_m2;
+    use ema_twin::model::profile::SpeedProfile;
+    let p = ema_twin::model::params::Params::default();
+    let screw = Ballscrew::new(&p.ballscrew, &p.friction, &Condition::from_params(&p.ballscrew));
+    let j = total_inertia_kg_m2(&p.motor, &p.ballscrew);
+    let kt = 1.5 * f64::from(p.motor.pole_pairs) * p.motor.flux_linkage_wb;
+    let b = p.motor.viscous_nm_s_per_rad;
+    let wb = p.drive.speed_bandwidth_rad_s;
+    let (kp, ki) = (j * wb / kt, j * wb * wb / (4.0 * kt));
+    let limit = p.drive.current_limit_a;
+    let (dt, sub) = (2.5e-4, 12);
+    let h = dt / sub as f64;
+    let lag = 1.0 - (-h * p.drive.current_bandwidth_rad_s).exp();
+    let accel = |w: f64, iq: f64| {
+        let l = screw.torque(w);
+        (kt * iq - b * w - l.friction_nm - l.external_nm) / j
+    };
+    let mut profile = SpeedProfile::paper_cycle(ema_twin::units::rpm_to_rad_s(rpm));
+    let (mut w, mut iq, mut integral) = (0.0f64, 0.0f64, 0.0f64);
+    let rpm_per = ema_twin::units::RPM_PER_RAD_S;
+    let mut s = String::from("time_s,iq_a,speed_meas_rpm,speed_demand_rpm\n");
+    let steps = (profile.end_s() / dt).round() as usize;
+    for n in 0..=steps {
+        let t = n as f64 * dt;
+        let demand = profile.at(t);
+        s += &format!("{t:.6},{iq:.5},{:.4},{:.4}\n", w * rpm_per, demand * rpm_per);
+        let e = demand - w;
+        let unclamped = kp * e + integral + ki * e * dt;
+        let iq_star = unclamped.clamp(-limit, limit);
+        if unclamped == iq_star {
+            integral += ki * e * dt;
+        }
+        for _ in 0..sub {
+            iq += (iq_star - iq) * lag;
+            let k1 = accel(w, iq);
+            let k2 = accel(w + 0.5 * h * k1, iq);
+            let k3 = accel(w + 0.5 * h * k2, iq);
+            let k4 = accel(w + h * k3, iq);
+            w += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+    }
+    s
+}
+
+#[test]
+fn healthy_traces_from_a_second_simulator_end_healthy_without_a_detector() {
+    // What another tool makes of the same actuator differs from the twin where the twin models
+    // the drive (current loop, PWM, speed-loop tuning and rate), not where it models the
+    // actuator: the monitor must judge the actuator, not the simulator.
+    for rpm in [500.0, 1500.0, 3000.0] {
+        let csv = second_simulator_csv(rpm);
+        let a = analyse(&csv).unwrap();
+        // Same actuator: the plateau's current agrees with the twin's to 1 %.
+        let (second, twin) = (plateau_iq_a(&csv), plateau_iq_a(&iq_csv(rpm, |_| {}, |i| i)));
+        assert!((second / twin - 1.0).abs() < 0.01, "{rpm} rpm: {second} A against the twin's {twin} A");
+        assert_eq!(a.verdict.classes.single(), Some(HealthClass::Healthy), "{rpm} rpm: {:?}", a.verdict);
+        let raised: Vec<_> = a.report.first_s.iter().enumerate().filter(|(_, t)| t.is_some()).collect();
+        assert!(raised.is_empty(), "{rpm} rpm: detectors raised {raised:?}");
+    }
+}
+
+/// Mean `iq_a` of a trace CSV from 5 s to 15 s (the plateau of the paper's cycle), A.
+fn plateau_iq_a(csv: &str) -> f64 {
+    let (sum, n) = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let mut f = l.split(',').map(|v| v.parse::<f64>().unwrap());
+            let (t, iq) = (f.next()?, f.next()?);
+            (5.0..15.0).contains(&t).then_some(iq)
+        })
+        .fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    sum / n as f64
 }

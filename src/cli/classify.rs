@@ -92,13 +92,11 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
     if let Some(dir) = &a.plots {
         super::plots::classification(dir, &rows, &[&paper, &improved])?;
     }
-    let nested = a.nested.then(|| nested_improved(&rows, a.tie, a.folds, a.seeds));
+    let nested = a.nested.then(|| Protocol::Improved.assess_nested(&rows, a.tie, a.folds, a.seeds));
     if a.json {
         let mut v = json_of(&paper)?;
         if let Some(n) = &nested {
-            v["improved_nested"] = serde_json::json!({
-                "accuracy": n.0, "accuracy_sd": n.1, "healthy_faulty": n.2, "k_chosen": n.3,
-            });
+            v["improved_nested"] = serde_json::to_value(n)?;
         }
         v["rows"] = rows.len().into();
         v["tie"] = serde_json::to_value(a.tie)?;
@@ -132,20 +130,24 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
         print_report(&mut out, &paper)?;
         writeln!(
             out,
-            "\nImproved: k-NN (k = {}) on standardised {:?}",
+            "\nImproved: k-NN (k = {}) on {:?}, currents normalised for speed and weighed into one \
+             discriminant score",
             a.k_improved,
             Protocol::Improved.feature_names()
         )?;
         print_report(&mut out, &improved)?;
-        if let Some((acc, sd, hf, ks)) = &nested {
+        if let Some(n) = &nested {
             writeln!(
                 out,
-                "  k by nested CV (inner 5-fold on each training set, k in {:?}): {:.1} +- {:.1} %, \
-                 Healthy<->Faulty {hf} over all seeds; k chosen {}",
+                "  k by nested CV (inner 5-fold on each training set, k in {:?}): {:.1} +- {:.1} % ({:.1} to \
+                 {:.1} %), Healthy<->Faulty {} over all seeds; k chosen {}",
                 crate::health::crossval::NESTED_K,
-                100.0 * acc,
-                100.0 * sd,
-                k_counts(ks)
+                100.0 * n.accuracy,
+                100.0 * n.accuracy_sd,
+                100.0 * n.accuracy_range.0,
+                100.0 * n.accuracy_range.1,
+                n.healthy_faulty,
+                k_counts(&n.k_chosen)
             )?;
         }
         match crate::health::ceiling::ceiling(&rows) {
@@ -161,22 +163,6 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
         }
     }
     Ok(std::process::ExitCode::SUCCESS)
-}
-
-/// The improved protocol with k chosen by nested cross-validation over fold seeds 1..=`seeds`:
-/// (mean accuracy, its sd, Healthy<->Faulty confusions summed over the seeds, k per outer fold).
-fn nested_improved(rows: &[Row], tie: TieRule, folds: usize, seeds: usize) -> (f64, f64, usize, Vec<usize>) {
-    use rayon::prelude::*;
-    let d = Protocol::Improved.design(rows);
-    let spec = Protocol::Improved.spec(5, tie);
-    let runs: Vec<_> = (1..=seeds as u64)
-        .into_par_iter()
-        .map(|seed| crate::health::crossval::nested_cross_validate(&d.x, &d.y, spec, folds, seed))
-        .collect();
-    let accs: Vec<f64> = runs.iter().map(|r| r.0.accuracy).collect();
-    let (mean, sd, _, _) = crate::health::crossval::mean_sd(&accs);
-    let hf = runs.iter().map(|r| r.0.healthy_faulty_confusions()).sum();
-    (mean, sd, hf, runs.into_iter().flat_map(|r| r.1).collect())
 }
 
 /// "k = 5 x 12, k = 7 x 8" for the ks chosen.

@@ -130,8 +130,8 @@ enum Command {
         /// Neighbourhood size.
         #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
         k: usize,
-        /// Neighbourhood size of the improved protocol.
-        #[arg(long, default_value_t = 5, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+        /// Neighbourhood size of the improved protocol (31: what nested cross-validation chooses most on the shipped design; `--nested` chooses it per fold).
+        #[arg(long, default_value_t = 31, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
         k_improved: usize,
         /// Cross-validation folds.
         #[arg(long, default_value_t = 10)]

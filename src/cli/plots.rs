@@ -81,10 +81,10 @@ pub fn confusion(out: &mut OutputSet, path: &Path, r: &ProtocolReport) -> PlotRe
     })?;
     let (name, scaling) = match r.protocol {
         Protocol::Paper => ("Paper protocol", "raw Euclidean"),
-        Protocol::Improved => ("Improved protocol", "standardised"),
+        Protocol::Improved => ("Improved protocol", "speed-normalised discriminant"),
     };
     svg(out, path, (760, 660), |root| {
-        // The feature list has a line of its own: the improved protocol's four names did not
+        // The feature list has a line of its own: the improved protocol's names do not
         // fit beside the title in the chart's width.
         let t1 = format!("{name}: k-NN, k = {}, {scaling}", e.k);
         let features = format!("features [{}]", r.protocol.feature_names().join(", "));

@@ -2,7 +2,7 @@
 //! precision and recall.
 
 use super::class::HealthClass;
-use super::knn::{Knn, TieRule};
+use super::knn::{FeatureMap, Knn, TieRule};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardUniform};
@@ -65,13 +65,13 @@ pub struct KnnSpec {
     pub k: usize,
     /// How a tied vote is broken.
     pub tie: TieRule,
-    /// Standardise every feature over the training set.
-    pub standardise: bool,
+    /// How features are mapped, fitted on each training set.
+    pub map: FeatureMap,
 }
 
 impl KnnSpec {
     fn fit(&self, x: &[Vec<f64>], y: &[HealthClass]) -> Knn {
-        Knn::fit(x, y, self.k, self.tie, self.standardise)
+        Knn::fit(x, y, self.k, self.tie, self.map)
     }
 }
 
@@ -188,7 +188,7 @@ pub fn cross_validate(
 }
 
 /// Neighbourhood sizes nested cross-validation chooses among.
-pub const NESTED_K: [usize; 8] = [1, 3, 5, 7, 9, 11, 15, 21];
+pub const NESTED_K: [usize; 12] = [1, 3, 5, 7, 9, 11, 15, 21, 31, 41, 51, 71];
 /// Inner folds of nested cross-validation.
 const INNER_FOLDS: usize = 5;
 
@@ -229,6 +229,45 @@ pub fn nested_cross_validate(
     (Evaluation { accuracy, confusion, precision, recall, k: mode, folds, seed }, chosen)
 }
 
+/// Nested cross-validation over fold seeds: the accuracy with k chosen inside every fold.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NestedAssessment {
+    /// Mean accuracy over the fold seeds, 0-1.
+    pub accuracy: f64,
+    /// Its standard deviation over the seeds (population), 0-1.
+    pub accuracy_sd: f64,
+    /// Lowest and highest accuracy over the seeds, 0-1.
+    pub accuracy_range: (f64, f64),
+    /// Healthy rows called Faulty plus Faulty rows called Healthy, summed over the seeds.
+    pub healthy_faulty: usize,
+    /// The k each outer fold chose, seed after seed.
+    pub k_chosen: Vec<usize>,
+}
+
+/// [`nested_cross_validate`] for fold seeds 1..=`seeds` (in parallel).
+pub fn assess_nested(
+    x: &[Vec<f64>],
+    y: &[HealthClass],
+    spec: KnnSpec,
+    folds: usize,
+    seeds: usize,
+) -> NestedAssessment {
+    use rayon::prelude::*;
+    let runs: Vec<_> = (1..=seeds as u64)
+        .into_par_iter()
+        .map(|seed| nested_cross_validate(x, y, spec, folds, seed))
+        .collect();
+    let accs: Vec<f64> = runs.iter().map(|r| r.0.accuracy).collect();
+    let (accuracy, accuracy_sd, lo, hi) = mean_sd(&accs);
+    NestedAssessment {
+        accuracy,
+        accuracy_sd,
+        accuracy_range: (lo, hi),
+        healthy_faulty: runs.iter().map(|r| r.0.healthy_faulty_confusions()).sum(),
+        k_chosen: runs.into_iter().flat_map(|r| r.1).collect(),
+    }
+}
+
 /// Leave-one-out: every row classified by a model trained on all the others.
 pub fn leave_one_out(x: &[Vec<f64>], y: &[HealthClass], spec: KnnSpec) -> Evaluation {
     let fold: Vec<usize> = (0..x.len()).collect();
@@ -266,7 +305,7 @@ mod tests {
     use super::*;
     use HealthClass::*;
 
-    const ONE_NN: KnnSpec = KnnSpec { k: 1, tie: TieRule::Smallest, standardise: false };
+    const ONE_NN: KnnSpec = KnnSpec { k: 1, tie: TieRule::Smallest, map: FeatureMap::Raw };
 
     #[test]
     fn folds_are_stratified_and_seeded() {

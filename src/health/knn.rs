@@ -1,7 +1,9 @@
 //! k-nearest-neighbour classification as in the paper (equation 2: Euclidean distance on the
-//! raw features), with optional standardisation for the improved feature set.
+//! raw features), with standardised features for the live classifier and the speed-normalised
+//! discriminant of the improved protocol.
 
 use super::class::HealthClass;
+use super::discriminant::SpeedDiscriminant;
 use serde::{Deserialize, Serialize};
 
 /// How a tie in the vote is broken.
@@ -25,6 +27,79 @@ fn alphabetical_rank(c: HealthClass) -> usize {
     }
 }
 
+/// How features are mapped before distances are taken; fitted on the training rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FeatureMap {
+    /// Raw features, as the paper's equation 2.
+    #[default]
+    Raw,
+    /// Every feature to zero mean and unit standard deviation over the training set.
+    Standardised,
+    /// [rpm, currents...] to one standardised score ([`SpeedDiscriminant`]).
+    SpeedDiscriminant,
+}
+
+/// Mapped features a model can hold per row.
+const MAX_MAPPED: usize = 8;
+
+/// A fitted [`FeatureMap`].
+#[derive(Debug, Clone)]
+enum Mapping {
+    /// Per-feature (mean, scale); identity for raw features.
+    Affine(Vec<(f64, f64)>),
+    /// A discriminant score, then its training (mean, scale).
+    Discriminant(SpeedDiscriminant, (f64, f64)),
+}
+
+impl Mapping {
+    fn fit(rows: &[Vec<f64>], labels: &[HealthClass], map: FeatureMap) -> Self {
+        let dim = rows[0].len();
+        match map {
+            FeatureMap::Raw => Mapping::Affine(vec![(0.0, 1.0); dim]),
+            FeatureMap::Standardised => {
+                Mapping::Affine((0..dim).map(|j| mean_scale(rows.iter().map(|r| r[j]))).collect())
+            }
+            FeatureMap::SpeedDiscriminant => match SpeedDiscriminant::fit(rows, labels) {
+                Some(d) => {
+                    let scale = mean_scale(rows.iter().map(|r| d.score(r)));
+                    Mapping::Discriminant(d, scale)
+                }
+                // Rows the discriminant cannot take (a non-positive entry) keep their
+                // standardised features rather than fail the fit.
+                None => Mapping::fit(rows, labels, FeatureMap::Standardised),
+            },
+        }
+    }
+
+    fn out_dim(&self) -> usize {
+        match self {
+            Mapping::Affine(s) => s.len(),
+            Mapping::Discriminant(..) => 1,
+        }
+    }
+
+    /// Maps `q` into `out[..out_dim]`.
+    fn apply(&self, q: &[f64], out: &mut [f64; MAX_MAPPED]) {
+        match self {
+            Mapping::Affine(s) => {
+                for ((o, v), (m, sc)) in out.iter_mut().zip(q).zip(s) {
+                    *o = (v - m) / sc;
+                }
+            }
+            Mapping::Discriminant(d, (m, sc)) => out[0] = (d.score(q) - m) / sc,
+        }
+    }
+}
+
+/// Mean and standard deviation of `xs` (1 where the deviation is zero).
+fn mean_scale(xs: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    let n = xs.clone().count().max(1) as f64;
+    let mean = xs.clone().sum::<f64>() / n;
+    let var = xs.map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    (mean, if var > 0.0 { var.sqrt() } else { 1.0 })
+}
+
 /// A prediction with its evidence.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Prediction {
@@ -32,7 +107,7 @@ pub struct Prediction {
     pub class: HealthClass,
     /// Votes per class, in [`HealthClass::ALL`] order.
     pub votes: [usize; 3],
-    /// Distance to the nearest training point, in feature units (standardised if the model is).
+    /// Distance to the nearest training point, in mapped feature units.
     pub nearest_distance: f64,
 }
 
@@ -47,35 +122,31 @@ impl Prediction {
 /// A trained k-NN model.
 #[derive(Debug, Clone)]
 pub struct Knn {
+    /// Features per input row.
     dim: usize,
-    /// Training features, row-major, already scaled.
+    /// Training features, row-major, already mapped (`mapping.out_dim()` per row).
     x: Vec<f64>,
     y: Vec<HealthClass>,
-    /// Per-feature (mean, scale); identity for the raw paper protocol.
-    scale: Vec<(f64, f64)>,
+    mapping: Mapping,
     k: usize,
     tie: TieRule,
 }
 
 impl Knn {
-    /// Trains on `rows` (each of length `dim`) and labels; `standardise` scales every feature
-    /// to zero mean and unit standard deviation over the training set.
-    pub fn fit(rows: &[Vec<f64>], labels: &[HealthClass], k: usize, tie: TieRule, standardise: bool) -> Self {
+    /// Trains on `rows` (each of length `dim`) and labels, mapping features by `map`.
+    pub fn fit(rows: &[Vec<f64>], labels: &[HealthClass], k: usize, tie: TieRule, map: FeatureMap) -> Self {
         assert!(!rows.is_empty() && rows.len() == labels.len() && k >= 1);
         let dim = rows[0].len();
-        let n = rows.len() as f64;
-        let scale = (0..dim)
-            .map(|j| {
-                if !standardise {
-                    return (0.0, 1.0);
-                }
-                let mean = rows.iter().map(|r| r[j]).sum::<f64>() / n;
-                let var = rows.iter().map(|r| (r[j] - mean).powi(2)).sum::<f64>() / n;
-                (mean, if var > 0.0 { var.sqrt() } else { 1.0 })
-            })
-            .collect::<Vec<_>>();
-        let x = rows.iter().flat_map(|r| r.iter().zip(&scale).map(|(v, (m, s))| (v - m) / s)).collect();
-        Self { dim, x, y: labels.to_vec(), scale, k, tie }
+        assert!(dim <= MAX_MAPPED, "at most {MAX_MAPPED} features");
+        let mapping = Mapping::fit(rows, labels, map);
+        let out = mapping.out_dim();
+        let mut buf = [0.0; MAX_MAPPED];
+        let mut x = Vec::with_capacity(rows.len() * out);
+        for r in rows {
+            mapping.apply(r, &mut buf);
+            x.extend_from_slice(&buf[..out]);
+        }
+        Self { dim, x, y: labels.to_vec(), mapping, k, tie }
     }
 
     /// Neighbourhood size.
@@ -92,14 +163,13 @@ impl Knn {
     /// classifier) allocate nothing once `scratch` has grown to the training-set size.
     pub fn predict_into(&self, q: &[f64], scratch: &mut Vec<(f64, usize)>) -> Prediction {
         assert_eq!(q.len(), self.dim);
+        let mut mapped = [0.0; MAX_MAPPED];
+        self.mapping.apply(q, &mut mapped);
+        let out = self.mapping.out_dim();
+        let mapped = &mapped[..out];
         scratch.clear();
-        scratch.extend(self.x.chunks_exact(self.dim).enumerate().map(|(i, p)| {
-            let d2 = p
-                .iter()
-                .zip(q)
-                .zip(&self.scale)
-                .map(|((a, v), (m, s))| (a - (v - m) / s).powi(2))
-                .sum::<f64>();
+        scratch.extend(self.x.chunks_exact(out).enumerate().map(|(i, p)| {
+            let d2 = p.iter().zip(mapped).map(|(a, v)| (a - v).powi(2)).sum::<f64>();
             (d2, i)
         }));
         // Equal distances keep training order, so results never depend on the sort.
@@ -145,7 +215,7 @@ mod tests {
             vec![10.0, 1.0],
             vec![4.0, 0.0],
         ];
-        Knn::fit(&rows, &[Healthy, Healthy, Healthy, Degrading, Degrading, Faulty], k, tie, false)
+        Knn::fit(&rows, &[Healthy, Healthy, Healthy, Degrading, Degrading, Faulty], k, tie, FeatureMap::Raw)
     }
 
     #[test]
@@ -175,8 +245,8 @@ mod tests {
         assert_eq!(p.shares(), [2.0 / 3.0, 0.0, 1.0 / 3.0]);
         // Standardising makes a feature in large units stop dominating.
         let rows = vec![vec![0.0, 1000.0], vec![1.0, 0.0]];
-        let raw = Knn::fit(&rows, &[Healthy, Faulty], 1, TieRule::Smallest, false);
-        let std = Knn::fit(&rows, &[Healthy, Faulty], 1, TieRule::Smallest, true);
+        let raw = Knn::fit(&rows, &[Healthy, Faulty], 1, TieRule::Smallest, FeatureMap::Raw);
+        let std = Knn::fit(&rows, &[Healthy, Faulty], 1, TieRule::Smallest, FeatureMap::Standardised);
         let q = [0.1, 600.0];
         assert_eq!(raw.predict(&q).class, Healthy);
         assert_eq!(std.predict(&q).class, Healthy);

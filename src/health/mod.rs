@@ -8,6 +8,7 @@ pub mod class;
 pub mod cranfield;
 pub mod crossval;
 pub mod dataset;
+pub mod discriminant;
 pub mod features;
 mod fit;
 pub mod forest;

@@ -1,19 +1,21 @@
 //! The two classification protocols compared on the same dataset and folds: the paper's
-//! (features [demand rpm, peak steady Iq], raw Euclidean) and the improved one (standardised,
-//! adding the start-up peak, as the paper's conclusion suggests, and the share of Coulomb
-//! friction identified from the same current and speed).
+//! (features [demand rpm, peak steady Iq], raw Euclidean) and the improved one (the steady and
+//! the start-up peak, as the paper's conclusion suggests, normalised for speed and weighed into
+//! one score by [`super::discriminant::SpeedDiscriminant`]).
 //!
-//! Why they help: the steady peak measures efficiency through the viscous friction and the
-//! start-up peak through the breakaway friction; a unit's two frictions scatter independently
-//! (docs/dataset.md), so two readings of the same efficiency average part of that scatter
-//! out. A contact driven towards sticking adds friction that barely grows with speed, which
-//! the Coulomb fraction sees whatever the efficiency.
+//! Why it helps: normalised for speed, every training row is a neighbour whatever its speed,
+//! not only the third run at the query's; and the steady peak measures efficiency through the
+//! viscous friction, the start-up peak through the breakaway friction, whose unit spreads are
+//! independent (docs/dataset.md), so two readings of the same efficiency average part of that
+//! scatter out.
 
 use super::class::HealthClass;
-use super::crossval::{Assessment, Evaluation, KnnSpec, assess, cross_validate};
+use super::crossval::{
+    Assessment, Evaluation, KnnSpec, NestedAssessment, assess, assess_nested, cross_validate,
+};
 use super::dataset::Row;
 use super::forest::{ForestAssessment, assess_forest};
-use super::knn::{Knn, TieRule};
+use super::knn::{FeatureMap, Knn, TieRule};
 use serde::{Deserialize, Serialize};
 
 /// A feature set with its scaling.
@@ -22,8 +24,8 @@ use serde::{Deserialize, Serialize};
 pub enum Protocol {
     /// [demand rpm, peak steady Iq A], raw Euclidean distance (the paper's equation 2).
     Paper,
-    /// Standardised [demand rpm, peak steady Iq A, peak start-up Iq A, identified Coulomb
-    /// fraction].
+    /// [demand rpm, peak steady Iq A, peak start-up Iq A] mapped to one speed-normalised
+    /// discriminant score.
     Improved,
 }
 
@@ -56,7 +58,7 @@ impl Protocol {
     pub fn feature_names(self) -> &'static [&'static str] {
         match self {
             Protocol::Paper => &["demand_rpm", "peak_iq_steady_a"],
-            Protocol::Improved => &["demand_rpm", "peak_iq_steady_a", "peak_iq_start_a", "coulomb_fraction"],
+            Protocol::Improved => &["demand_rpm", "peak_iq_steady_a", "peak_iq_start_a"],
         }
     }
 
@@ -65,18 +67,21 @@ impl Protocol {
         let iq = r.peak_iq_steady_a?;
         match self {
             Protocol::Paper => Some(vec![r.demand_rpm, iq]),
-            Protocol::Improved => Some(vec![r.demand_rpm, iq, r.peak_iq_start_a?, r.coulomb_fraction?]),
+            Protocol::Improved => Some(vec![r.demand_rpm, iq, r.peak_iq_start_a?]),
         }
     }
 
-    /// Whether features are standardised (zero mean, unit deviation over the training set).
-    pub fn standardise(self) -> bool {
-        self == Protocol::Improved
+    /// How the features are mapped before distances are taken.
+    pub fn feature_map(self) -> FeatureMap {
+        match self {
+            Protocol::Paper => FeatureMap::Raw,
+            Protocol::Improved => FeatureMap::SpeedDiscriminant,
+        }
     }
 
     /// The k-NN model this protocol builds with `k` neighbours and tie rule `tie`.
     pub fn spec(self, k: usize, tie: TieRule) -> KnnSpec {
-        KnnSpec { k, tie, standardise: self.standardise() }
+        KnnSpec { k, tie, map: self.feature_map() }
     }
 
     /// The design matrix of `rows`.
@@ -85,7 +90,10 @@ impl Protocol {
             Design { x: Vec::with_capacity(rows.len()), y: Vec::with_capacity(rows.len()), left_out: 0 };
         for r in rows {
             match self.features(r) {
-                Some(f) if f.iter().all(|v| v.is_finite()) => {
+                Some(f)
+                    if f.iter().all(|v| v.is_finite())
+                        && (self == Protocol::Paper || f.iter().all(|v| *v > 0.0)) =>
+                {
                     d.x.push(f);
                     d.y.push(r.class);
                 }
@@ -98,7 +106,7 @@ impl Protocol {
     /// Trains a model on all usable `rows`, or `None` if there are none.
     pub fn fit(self, rows: &[Row], k: usize, tie: TieRule) -> Option<Knn> {
         let d = self.design(rows);
-        (!d.x.is_empty()).then(|| Knn::fit(&d.x, &d.y, k, tie, self.standardise()))
+        (!d.x.is_empty()).then(|| Knn::fit(&d.x, &d.y, k, tie, self.feature_map()))
     }
 
     /// Cross-validates on `rows` with one fold seed.
@@ -111,6 +119,13 @@ impl Protocol {
     pub fn assess(self, rows: &[Row], k: usize, tie: TieRule, folds: usize, seeds: usize) -> Assessment {
         let d = self.design(rows);
         assess(&d.x, &d.y, self.spec(k, tie), folds, seeds)
+    }
+
+    /// Mean and spread over fold seeds 1..=`seeds` with k chosen by nested cross-validation
+    /// in every outer fold ([`super::crossval::nested_cross_validate`]).
+    pub fn assess_nested(self, rows: &[Row], tie: TieRule, folds: usize, seeds: usize) -> NestedAssessment {
+        let d = self.design(rows);
+        assess_nested(&d.x, &d.y, self.spec(1, tie), folds, seeds)
     }
 
     /// The protocol assessed on `rows` with `k` neighbours and tie rule `tie` over `folds`

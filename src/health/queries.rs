@@ -2,7 +2,7 @@
 
 use super::class::HealthClass;
 use super::dataset::Row;
-use super::knn::{Knn, TieRule};
+use super::knn::{FeatureMap, Knn, TieRule};
 use super::protocol::Protocol;
 use serde::{Deserialize, Serialize};
 
@@ -83,7 +83,7 @@ pub fn compare(rows: &[Row], tie: TieRule) -> Option<QueryComparison> {
     let cells = crate::analysis::reproduce::published_cells();
     let x: Vec<Vec<f64>> = cells.iter().map(|c| vec![c.1, c.2]).collect();
     let y: Vec<HealthClass> = cells.iter().map(|c| table_class(c.0, c.3.as_deref())).collect();
-    let tables: Vec<Knn> = f.queries.k.iter().map(|&k| Knn::fit(&x, &y, k, tie, false)).collect();
+    let tables: Vec<Knn> = f.queries.k.iter().map(|&k| Knn::fit(&x, &y, k, tie, FeatureMap::Raw)).collect();
     let (mut agree, mut total, mut paper_supported, mut twin_supported) = (0, 0, 0, 0);
     let results = f
         .queries

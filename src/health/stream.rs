@@ -18,7 +18,7 @@ use super::class::HealthClass;
 use super::dataset::Row;
 use super::features::Identification;
 use super::identify::{FrictionEstimate, FrictionIdentifier, NotIdentified, reference_viscous_nm_s_per_rad};
-use super::knn::{Knn, Prediction, TieRule};
+use super::knn::{FeatureMap, Knn, Prediction, TieRule};
 use crate::analysis::peak::STEADY_BLOCK_S;
 use serde::Serialize;
 
@@ -108,7 +108,7 @@ impl LiveClassifier {
             .filter_map(|r| r.peak_iq_steady_a.map(|iq| (log_features(r.demand_rpm, iq).to_vec(), r.class)))
             .unzip();
         Self {
-            model: Knn::fit(&x, &y, k, tie, true),
+            model: Knn::fit(&x, &y, k, tie, FeatureMap::Standardised),
             scratch: Vec::with_capacity(x.len()),
             identifier: FrictionIdentifier::new(kt, inertia, ts),
             reference_viscous: reference_viscous_nm_s_per_rad(),
