@@ -19,8 +19,11 @@ fn app() -> App {
 }
 
 fn press(app: &mut App, c: char) {
-    let cmd =
-        keys::command(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE), app.help()).expect("bound key");
+    let cmd = keys::command(
+        KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE),
+        keys::Mode::of(false, app.picker().is_some(), app.help()),
+    )
+    .expect("bound key");
     app.handle(cmd);
 }
 
@@ -156,12 +159,12 @@ fn help_overlay_snapshot() {
     // Every key and what it does, whole, at the smallest terminal too (two columns there).
     for (w, h) in [(80, 24), (120, 40)] {
         let s = screen(&a, w, h);
-        for (_, keys) in keys::HELP {
-            for (k, what) in *keys {
-                assert!(s.contains(k) && s.contains(what), "{w}x{h} help lacks {k}: {what}\n{s}");
-            }
+        // Every row of the key table, and the keys that act everywhere, with what they do.
+        for b in keys::MAIN.iter().flat_map(|g| g.rows.iter()).chain(keys::ALWAYS) {
+            let k = keys::label(b);
+            assert!(s.contains(&k) && s.contains(b.does), "{w}x{h} help lacks {k}: {}\n{s}", b.does);
         }
-        assert!(s.contains("Esc or q closes this help"), "{s}");
+        assert!(s.contains("?/Esc/q close this help"), "{s}");
     }
     insta::assert_snapshot!("help_overlay", screen(&a, 120, 40));
 }
@@ -203,10 +206,23 @@ fn layouts_at_80x24_and_160x45_keep_the_essentials() {
             status.contains("t ") && status.contains("x1") && status.contains("rec off"),
             "{w}x{h}: {status}"
         );
-        // Every alarm is named and the mechanics keep efficiency and jam severity.
+        // From 30 rows every alarm is named; below, the panel names those up ("none up").
         for k in ema_twin::twin::alarms::AlarmKind::ALL {
-            assert!(s.contains(k.label()) || s.contains(k.short_label()), "{w}x{h}: {} missing", k.label());
+            let named = s.contains(k.label()) || s.contains(k.short_label());
+            assert!(named || (h < 30 && s.contains("none up")), "{w}x{h}: {} missing", k.label());
         }
+        // The Iq chart has at least a third of the left column's rows.
+        let iq_rows = s.lines().position(|l| l.starts_with('\u{2514}')).unwrap() + 1;
+        assert!(3 * iq_rows >= usize::from(h) - 2, "{w}x{h}: Iq chart {iq_rows} rows");
+        // Keys are styled apart from what they do: the footer's are its only cyan cells.
+        let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
+        let buf = term.draw(|f| view::draw(f, &a)).unwrap().buffer.clone();
+        let cyan: String = (0..w)
+            .filter_map(|x| buf.cell((x, h - 1)))
+            .filter(|c| c.fg == ratatui::style::Color::Cyan)
+            .map(|c| c.symbol().to_string())
+            .collect();
+        assert!(cyan.contains('?') && cyan.contains('q') && !cyan.contains("help"), "{w}x{h}: {cyan}");
         assert!(s.contains("eta 80 %") && s.contains("jam 0.33/0.00"), "{w}x{h}:\n{s}");
         assert!(s.contains("inject jam onset"), "{w}x{h}: the operator's action is in the log");
     }
@@ -223,16 +239,24 @@ fn the_faults_panel_lists_what_is_in_force_with_its_times() {
     }
     a.advance(0.5);
     let s = screen(&a, 120, 40);
-    assert!(s.contains("jam nut 0.33  from 3.0 s"), "{s}");
-    assert!(s.contains("eff. -5 pts  from 3.0 s"), "{s}");
+    // The state per kind, read from the screw's condition, with when it last changed.
+    assert!(s.contains("jam nut 0.33  since 3.0 s"), "{s}");
+    assert!(s.contains("eta 75 % (-5 pts)  since 3.0 s"), "{s}");
     // The axial gust is injected for 2 s: its end is known.
     assert!(s.contains("axial 3000 N  3.0-5.0 s"), "{s}");
     a.advance(2.0);
     assert!(!screen(&a, 120, 40).contains("axial 3000 N"), "gone once it has ramped out");
+    // Two more jam presses: one row, the resulting severity, the time of the last press.
+    for c in "jj".chars() {
+        press(&mut a, c);
+        a.advance(0.5);
+    }
+    let s = screen(&a, 120, 40);
+    assert!(s.contains("jam nut 1.00  since 6.0 s") && !s.contains("jam nut 0.33"), "{s}");
     press(&mut a, 'C');
     a.advance(0.1);
     let s = screen(&a, 120, 40);
-    assert!(!s.contains("jam nut") && s.contains("Faults"), "{s}");
+    assert!(!s.contains("jam nut") && !s.contains("Faults"), "no fault in force, no panel: {s}");
 }
 
 #[test]
@@ -265,12 +289,16 @@ fn the_alarm_banner_calls_until_acknowledged_and_the_bell_rings_once_per_rise() 
 fn the_event_log_scrolls_back_and_follows_again() {
     let mut a = app();
     a.advance(3.0);
-    for c in "nnnnnnnnnnnn".chars() {
+    for c in "n".repeat(40).chars() {
         press(&mut a, c);
         a.advance(0.01); // each line its own time
     }
     let key = |a: &mut App, k: KeyCode| {
-        let cmd = keys::command(KeyEvent::new(k, KeyModifiers::NONE), a.help()).unwrap();
+        let cmd = keys::command(
+            KeyEvent::new(k, KeyModifiers::NONE),
+            keys::Mode::of(false, a.picker().is_some(), a.help()),
+        )
+        .unwrap();
         a.handle(cmd);
     };
     let newest = a.events().last().unwrap().trim_start().to_string();
@@ -326,14 +354,14 @@ fn a_snapshot_holds_the_plotted_window_and_the_screen() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "time_s,iq_a,id_a,speed_demand_rpm,speed_rpm,friction_torque_nm,load_torque_nm,position_m"
+        "time_s,iq_a,iq_ref_a,id_a,speed_demand_rpm,speed_rpm,friction_torque_nm,load_torque_nm,position_m"
     );
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), a.plots().iq.len());
     let last = rows.last().unwrap();
     let (t, iq) = *a.plots().iq.last().unwrap();
     assert_eq!((last[0], last[1]), (t, iq));
-    assert_eq!(last[4], a.plots().speed.last().unwrap().1);
+    assert_eq!(last[5], a.plots().speed.last().unwrap().1);
     // The screen as text is what a terminal of that size shows.
     let mut term = Terminal::new(TestBackend::new(80, 24)).unwrap();
     let frame = term.draw(|f| view::draw(f, &a)).unwrap();
@@ -355,7 +383,7 @@ fn the_picker_loads_a_shipped_scenario_and_reports_a_bad_one() {
     let i = p.entries.iter().position(|e| e.ends_with("paper_500rpm.toml")).expect("a shipped scenario");
     // Keys are modal while it is open: a fault key does nothing.
     let j = KeyEvent::new(KeyCode::Char('e'), KeyModifiers::NONE);
-    assert_eq!(keys::picker_command(j), None);
+    assert_eq!(keys::command(j, keys::Mode::Picker), None);
     a.handle(Command::PickerStep(i as i32));
     assert!(screen(&a, 80, 24).contains("paper_500rpm.toml"));
     a.handle(Command::PickerChoose);
@@ -382,7 +410,7 @@ fn the_picker_loads_a_shipped_scenario_and_reports_a_bad_one() {
     );
     // Esc closes without loading.
     press(&mut a, 'o');
-    a.handle(keys::picker_command(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE)).unwrap());
+    a.handle(keys::command(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE), keys::Mode::Picker).unwrap());
     assert!(a.picker().is_none());
 }
 
@@ -396,5 +424,74 @@ fn at_80x24_the_faults_panel_never_squeezes_out_the_health_strip() {
     a.advance(1.0);
     let s = screen(&a, 80, 24);
     assert!(s.contains("| all"), "{s}");
-    assert!(s.contains("newest shown") || s.contains("Faults (3"), "{s}");
+    assert!(s.contains("eta 75 %") && s.contains("load factor x1.20") && s.contains("Stribeck x1.50"), "{s}");
+}
+
+#[test]
+fn the_readme_picture_is_the_dashboard_as_drawn() {
+    // The README shows docs/dashboard.svg: the dashboard at 120x36 on the default scenario,
+    // 4 s after a jam onset at the ball-nut. Drawn from the test backend, so that it cannot
+    // fall behind the code; EMA_TWIN_UPDATE_PICTURE=1 rewrites it after a deliberate change.
+    let mut a = app();
+    a.advance(8.0);
+    press(&mut a, 'j');
+    a.advance(4.0);
+    a.stats = ema_twin::dashboard::app::Stats { fps: 30.0, realtime_factor: 1.0 };
+    let mut term = Terminal::new(TestBackend::new(120, 36)).unwrap();
+    let frame = term.draw(|f| view::draw(f, &a)).unwrap();
+    let svg = view::buffer_svg(frame.buffer);
+    assert!(svg.starts_with("<svg") && svg.contains("Currents") && svg.contains("jam nut 0.33"), "{svg}");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/dashboard.svg");
+    if std::env::var_os("EMA_TWIN_UPDATE_PICTURE").is_some() {
+        std::fs::write(&path, &svg).unwrap();
+    }
+    let shipped = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        shipped == svg,
+        "docs/dashboard.svg is not the dashboard as drawn now: rerun with EMA_TWIN_UPDATE_PICTURE=1"
+    );
+    let readme =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    assert!(readme.contains("](docs/dashboard.svg)"), "the README shows the picture");
+}
+
+#[test]
+fn an_ambiguous_verdict_is_amber_and_the_trend_keeps_it_as_a_set() {
+    // The paper's x1.2 gust on a healthy actuator mid-plateau: at one speed the change is what a
+    // jam would add, so the verdict is a set. It is drawn amber (never red), and the session
+    // trend stores the set, not a Faulty period.
+    let mut a = app();
+    a.advance(8.0);
+    press(&mut a, 'g');
+    a.advance(4.0);
+    let v = a.verdict();
+    assert!(v.classes.single().is_none() && v.classes.contains(HealthClass::Healthy), "{v:?}");
+    let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    let buf = term.draw(|f| view::draw(f, &a)).unwrap().buffer.clone();
+    let badge = (0..120u16)
+        .filter_map(|x| buf.cell((x, 1)))
+        .find(|c| c.bg != ratatui::style::Color::Reset)
+        .expect("the verdict badge");
+    assert_eq!(badge.bg, ratatui::style::Color::Indexed(214), "amber, not {:?}", badge.bg);
+    let trend = a.session_trend().cells(64);
+    assert!(trend.iter().any(|c| c.single().is_none() && !c.is_empty()), "{trend:?}");
+    assert!(!trend.iter().any(|c| c.single() == Some(HealthClass::Faulty)), "{trend:?}");
+}
+
+#[test]
+fn the_achieved_speed_shows_whenever_it_falls_short() {
+    let mut a = app();
+    a.advance(1.0);
+    for _ in 0..6 {
+        press(&mut a, '+'); // x100
+    }
+    a.stats = ema_twin::dashboard::app::Stats { fps: 30.0, realtime_factor: 85.0 };
+    for w in [80, 120, 160] {
+        let s = screen(&a, w, 30);
+        let status = s.lines().rev().nth(1).unwrap();
+        assert!(status.contains("running x100 (achieved 85.0x)"), "{w}: {status}");
+    }
+    a.stats = ema_twin::dashboard::app::Stats { fps: 30.0, realtime_factor: 99.0 };
+    let status = screen(&a, 80, 30).lines().rev().nth(1).unwrap().to_string();
+    assert!(status.contains("running x100") && !status.contains("(achieved"), "{status}");
 }

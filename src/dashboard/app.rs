@@ -8,14 +8,13 @@ use super::command::ProfileChoice;
 use super::history::{History, SessionTrend};
 use super::live::Live;
 use super::picker::Picker;
-use crate::health::class::HealthClass;
 use crate::health::dataset::Row;
 use crate::health::monitor::MonitorState;
 use crate::health::pipeline::HealthPipeline;
 use crate::health::stream::LiveState;
 use crate::health::unit_model::UnitModel;
 use crate::health::unit_monitor::{UnitLive, UnitMonitor};
-use crate::health::verdict::Verdict;
+use crate::health::verdict::{ClassSet, Verdict};
 use crate::model::profile::paper_cycle;
 use crate::recording::{Closed, RecordError, Recorder};
 use crate::scenario::Scenario;
@@ -275,13 +274,13 @@ impl App {
     pub fn verdict(&self) -> Verdict {
         self.pipeline().verdict()
     }
-    /// The worst class over the whole session.
+    /// The verdict over the whole session.
     pub fn session_trend(&self) -> &SessionTrend {
         &self.live().session
     }
 
     /// Class history, oldest first.
-    pub fn class_history(&self) -> impl Iterator<Item = &Option<HealthClass>> {
+    pub fn class_history(&self) -> impl Iterator<Item = &ClassSet> {
         self.live().class_history.iter()
     }
     /// Event log, oldest first.
@@ -376,5 +375,129 @@ impl App {
             ProfileChoice::Scenario => self.scenario.duration_s,
             ProfileChoice::Paper(_) => paper_cycle::DURATION_S,
         }
+    }
+}
+
+/// One row of the Faults panel: the resulting state of one fault kind, not the presses that
+/// made it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultState {
+    /// What is changed and to what ("jam nut 1.00", "eta 70 % (-10 pts)").
+    pub what: String,
+    /// When it last changed, cycle time s (the latest fault of its kind to start or be
+    /// scheduled).
+    pub changed_s: f64,
+    /// When its last timed fault ends, cycle time s.
+    pub until_s: Option<f64>,
+    /// Not in force yet: scheduled for `changed_s`.
+    pub scheduled: bool,
+}
+
+/// The quantities the Faults panel shows, each read from the screw's condition.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Quantity {
+    AngleNut,
+    AngleScrew,
+    Efficiency,
+    JamNut,
+    JamScrew,
+    LoadFactor,
+    Axial,
+    Stribeck,
+    Coulomb,
+    Seizure,
+}
+
+impl Quantity {
+    const ALL: [Quantity; 10] = [
+        Quantity::AngleNut,
+        Quantity::AngleScrew,
+        Quantity::Efficiency,
+        Quantity::JamNut,
+        Quantity::JamScrew,
+        Quantity::LoadFactor,
+        Quantity::Axial,
+        Quantity::Stribeck,
+        Quantity::Coulomb,
+        Quantity::Seizure,
+    ];
+
+    /// Whether a fault of `kind` changes this quantity.
+    fn moved_by(self, kind: &crate::twin::faults::FaultKind) -> bool {
+        use crate::twin::faults::{Contact, FaultKind as K};
+        let at = |c: &Contact, nut: bool| matches!(c, Contact::Both) || matches!(c, Contact::Nut) == nut;
+        match (self, kind) {
+            (Quantity::AngleNut, K::ContactAngle { contact, .. }) => at(contact, true),
+            (Quantity::AngleScrew, K::ContactAngle { contact, .. }) => at(contact, false),
+            (Quantity::JamNut, K::Jam { contact, .. }) => at(contact, true),
+            (Quantity::JamScrew, K::Jam { contact, .. }) => at(contact, false),
+            (Quantity::Efficiency, K::EfficiencyDrop { .. })
+            | (Quantity::LoadFactor, K::LoadFactor { .. })
+            | (Quantity::Axial, K::AxialForce { .. })
+            | (Quantity::Stribeck, K::Stribeck { .. })
+            | (Quantity::Coulomb, K::Coulomb { .. })
+            | (Quantity::Seizure, K::Seizure) => true,
+            _ => false,
+        }
+    }
+
+    /// Its value now, against the nominal condition `base`.
+    fn describe(
+        self,
+        c: &crate::model::ballscrew::Condition,
+        base: &crate::model::ballscrew::Condition,
+    ) -> String {
+        let deg = |now: f64, nominal: f64| (now - nominal).to_degrees();
+        match self {
+            Quantity::AngleNut => {
+                format!("nut angle {:+.1} deg", deg(c.contact_angle_nut_rad, base.contact_angle_nut_rad))
+            }
+            Quantity::AngleScrew => {
+                format!(
+                    "screw angle {:+.1} deg",
+                    deg(c.contact_angle_screw_rad, base.contact_angle_screw_rad)
+                )
+            }
+            Quantity::Efficiency => format!(
+                "eta {:.0} % ({:+.0} pts)",
+                100.0 * c.efficiency,
+                100.0 * (c.efficiency - base.efficiency)
+            ),
+            Quantity::JamNut => format!("jam nut {:.2}", c.jam_nut),
+            Quantity::JamScrew => format!("jam screw {:.2}", c.jam_screw),
+            Quantity::LoadFactor => format!("load factor x{:.2}", c.load_factor),
+            Quantity::Axial => format!("axial {:.0} N", c.external_force_n),
+            Quantity::Stribeck => format!("Stribeck x{:.2}", c.stribeck_factor),
+            Quantity::Coulomb => format!("Coulomb x{:.2}", c.coulomb_factor),
+            Quantity::Seizure => format!("seized {:.0} %", 100.0 * c.seized),
+        }
+    }
+}
+
+impl App {
+    /// The Faults panel: per fault kind in force, its resulting state and when it last changed;
+    /// then faults scheduled for later in the cycle.
+    pub fn fault_states(&self) -> Vec<FaultState> {
+        let t = self.twin.time_s();
+        let c = self.twin.condition();
+        let base = crate::model::ballscrew::Condition::from_params(&self.twin.params().ballscrew);
+        let live: Vec<_> =
+            self.twin.faults().iter().filter(|f| f.until_s.is_none_or(|u| u + f.ramp_s > t)).collect();
+        let mut rows = Vec::new();
+        for q in Quantity::ALL {
+            let mine: Vec<_> = live.iter().filter(|f| f.at_s <= t && q.moved_by(&f.kind)).collect();
+            let Some(changed_s) = mine.iter().map(|f| f.at_s).reduce(f64::max) else { continue };
+            let until_s = mine.iter().filter_map(|f| f.until_s).reduce(f64::max);
+            rows.push(FaultState { what: q.describe(c, &base), changed_s, until_s, scheduled: false });
+        }
+        for f in live.iter().filter(|f| f.at_s > t) {
+            rows.push(FaultState {
+                what: f.kind.short(),
+                changed_s: f.at_s,
+                until_s: f.until_s,
+                scheduled: true,
+            });
+        }
+        rows
     }
 }

@@ -63,4 +63,7 @@ pub enum Command {
     ToggleHelp,
     /// Leave.
     Quit,
+    /// Stop the process as Ctrl-Z does in a shell, the terminal restored; `fg` brings the
+    /// dashboard back. The event loop, which owns the terminal, carries it out.
+    Suspend,
 }

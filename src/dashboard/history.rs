@@ -1,9 +1,9 @@
 //! Fixed-size scrolling histories of the signals the dashboard plots, sampled in simulated time
 //! so that the plots look the same at any speed multiplier.
 
-use crate::health::class::HealthClass;
+use crate::health::verdict::ClassSet;
 use crate::twin::Sample;
-use crate::twin::signals::{FRICTION, ID, IQ, LOAD, POSITION, SPEED, SPEED_DEMAND, Signal};
+use crate::twin::signals::{FRICTION, ID, IQ, IQ_REF, LOAD, POSITION, SPEED, SPEED_DEMAND, Signal};
 use std::collections::VecDeque;
 
 /// Trend signals are kept at this period, s ...
@@ -60,13 +60,15 @@ impl<T: Copy> Ring<T> {
 pub type Point = (f64, f64);
 
 /// The signals the trends keep, in the order of [`History::trends`] and of snapshots.
-pub const TRENDS: [&Signal; 7] = [IQ, ID, SPEED_DEMAND, SPEED, FRICTION, LOAD, POSITION];
+pub const TRENDS: [&Signal; 8] = [IQ, IQ_REF, ID, SPEED_DEMAND, SPEED, FRICTION, LOAD, POSITION];
 
 /// All plotted histories.
 #[derive(Debug, Clone)]
 pub struct History {
     /// Iq, A.
     pub iq: Ring<Point>,
+    /// Its demand iq*, A.
+    pub iq_ref: Ring<Point>,
     /// Id, A.
     pub id: Ring<Point>,
     /// Speed demand, rpm.
@@ -89,6 +91,7 @@ impl Default for History {
     fn default() -> Self {
         Self {
             iq: Ring::new(TREND_POINTS),
+            iq_ref: Ring::new(TREND_POINTS),
             id: Ring::new(TREND_POINTS),
             speed_ref: Ring::new(TREND_POINTS),
             speed: Ring::new(TREND_POINTS),
@@ -105,12 +108,21 @@ impl Default for History {
 impl History {
     /// The trends of [`TRENDS`], in its order.
     pub fn trends(&self) -> [&Ring<Point>; TRENDS.len()] {
-        [&self.iq, &self.id, &self.speed_ref, &self.speed, &self.friction, &self.load, &self.position]
+        [
+            &self.iq,
+            &self.iq_ref,
+            &self.id,
+            &self.speed_ref,
+            &self.speed,
+            &self.friction,
+            &self.load,
+            &self.position,
+        ]
     }
 
     fn trends_mut(&mut self) -> [&mut Ring<Point>; TRENDS.len()] {
-        let Self { iq, id, speed_ref, speed, friction, load, position, .. } = self;
-        [iq, id, speed_ref, speed, friction, load, position]
+        let Self { iq, iq_ref, id, speed_ref, speed, friction, load, position, .. } = self;
+        [iq, iq_ref, id, speed_ref, speed, friction, load, position]
     }
 
     /// Records `s`, taken at display time `t_s` (s, cycles added up), where it is due; the nut's
@@ -132,13 +144,15 @@ impl History {
     }
 }
 
-/// The worst health class over the whole session, in at most [`SESSION_BUCKETS`] buckets whose
-/// length doubles whenever they fill (pairs merged): bounded memory however long the session.
+/// The verdict over the whole session, in at most [`SESSION_BUCKETS`] buckets whose length
+/// doubles whenever they fill (pairs merged): bounded memory however long the session. A
+/// bucket keeps its severest verdict *as it was*: a class set that could not be told apart
+/// stays a set, so that an honest ambiguity is never stored as a fault.
 #[derive(Debug, Clone)]
 pub struct SessionTrend {
-    buckets: Vec<Option<HealthClass>>,
-    /// Worst class of the bucket being filled, and the entries in it.
-    open: (Option<HealthClass>, usize),
+    buckets: Vec<ClassSet>,
+    /// Severest verdict of the bucket being filled, and the entries in it.
+    open: (ClassSet, usize),
     /// Entries per bucket.
     per_bucket: usize,
 }
@@ -146,24 +160,30 @@ pub struct SessionTrend {
 /// Buckets of the session trend.
 pub const SESSION_BUCKETS: usize = 64;
 
+/// The severer of two verdicts: the worse worst class first; at the same worst class, a single
+/// class outranks a set (Faulty alone outranks "Degrading or Faulty"). Not judged ranks last.
+pub fn severer(a: ClassSet, b: ClassSet) -> ClassSet {
+    let key = |s: ClassSet| (s.worst(), s.single().is_some());
+    if key(b) > key(a) { b } else { a }
+}
+
 impl Default for SessionTrend {
     fn default() -> Self {
-        Self { buckets: Vec::with_capacity(SESSION_BUCKETS), open: (None, 0), per_bucket: 1 }
+        Self { buckets: Vec::with_capacity(SESSION_BUCKETS), open: (ClassSet::default(), 0), per_bucket: 1 }
     }
 }
 
 impl SessionTrend {
-    /// Adds one entry (None: not judged; a class outranks it, Faulty outranks Degrading
-    /// outranks Healthy).
-    pub fn push(&mut self, c: Option<HealthClass>) {
-        self.open = (self.open.0.max(c), self.open.1 + 1);
+    /// Adds one entry (an empty set: not judged).
+    pub fn push(&mut self, c: ClassSet) {
+        self.open = (severer(self.open.0, c), self.open.1 + 1);
         if self.open.1 < self.per_bucket {
             return;
         }
         self.buckets.push(self.open.0);
-        self.open = (None, 0);
+        self.open = (ClassSet::default(), 0);
         if self.buckets.len() == SESSION_BUCKETS {
-            let merged: Vec<_> = self.buckets.chunks(2).map(|p| p[0].max(p[1])).collect();
+            let merged: Vec<_> = self.buckets.chunks(2).map(|p| severer(p[0], p[1])).collect();
             self.buckets = merged;
             self.per_bucket *= 2;
         }
@@ -174,9 +194,9 @@ impl SessionTrend {
         self.per_bucket
     }
 
-    /// The trend in at most `width` cells, oldest first: each the worst of the buckets it
+    /// The trend in at most `width` cells, oldest first: each the severest of the buckets it
     /// covers, the bucket being filled included.
-    pub fn cells(&self, width: usize) -> Vec<Option<HealthClass>> {
+    pub fn cells(&self, width: usize) -> Vec<ClassSet> {
         let mut all = self.buckets.clone();
         if self.open.1 > 0 {
             all.push(self.open.0);
@@ -188,7 +208,7 @@ impl SessionTrend {
             .map(|i| {
                 let (a, b) =
                     (i * all.len() / width, ((i + 1) * all.len() / width).max(i * all.len() / width + 1));
-                all[a..b].iter().copied().max().flatten()
+                all[a..b].iter().copied().fold(ClassSet::default(), severer)
             })
             .collect()
     }
@@ -201,23 +221,40 @@ mod tests {
 
     #[test]
     fn the_session_trend_keeps_the_worst_class_in_bounded_buckets() {
+        let (h, d, f) = (ClassSet::of(Healthy), ClassSet::of(Degrading), ClassSet::of(Faulty));
         let mut t = SessionTrend::default();
         for _ in 0..1000 {
-            t.push(Some(Healthy));
+            t.push(h);
         }
-        t.push(Some(Faulty));
+        t.push(f);
         for _ in 0..1000 {
-            t.push(Some(Degrading));
+            t.push(d);
         }
         let cells = t.cells(1000);
         assert!(cells.len() <= SESSION_BUCKETS + 1, "{}", cells.len());
         assert!(t.per_bucket() >= 2001 / SESSION_BUCKETS);
         // The single Faulty entry survives every merge, in order between the two halves.
-        let f = cells.iter().position(|c| *c == Some(Faulty)).expect("the Faulty entry is kept");
-        assert!(cells[..f].iter().all(|c| *c == Some(Healthy)));
-        assert!(cells[f + 1..].iter().all(|c| *c == Some(Degrading)));
+        let at = cells.iter().position(|c| *c == f).expect("the Faulty entry is kept");
+        assert!(cells[..at].iter().all(|c| *c == h));
+        assert!(cells[at + 1..].iter().all(|c| *c == d));
         // Squeezed into 4 cells: still there.
-        assert!(t.cells(4).contains(&Some(Faulty)));
+        assert!(t.cells(4).contains(&f));
         assert_eq!(t.cells(0), Vec::new());
+    }
+
+    #[test]
+    fn an_ambiguity_is_kept_as_one_and_never_becomes_a_fault() {
+        let h = ClassSet::of(Healthy);
+        let all = h.with(Degrading).with(Faulty);
+        let mut t = SessionTrend::default();
+        for i in 0..3000 {
+            t.push(if (1000..1010).contains(&i) { all } else { h });
+        }
+        let cells = t.cells(8);
+        assert!(cells.contains(&all) && !cells.contains(&ClassSet::of(Faulty)), "{cells:?}");
+        // Faulty alone outranks the ambiguity that names it; the ambiguity outranks Degrading.
+        assert_eq!(severer(all, ClassSet::of(Faulty)), ClassSet::of(Faulty));
+        assert_eq!(severer(ClassSet::of(Degrading), all), all);
+        assert_eq!(severer(ClassSet::default(), h), h);
     }
 }

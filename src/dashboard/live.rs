@@ -5,8 +5,8 @@
 use super::alarms::{AlarmBoard, Change};
 use super::history::{History, Ring, SessionTrend};
 use super::log::EventLog;
-use crate::health::class::HealthClass;
 use crate::health::unit_monitor::UnitLive;
+use crate::health::verdict::ClassSet;
 use crate::recording::Recorder;
 use crate::session::Context;
 use crate::twin::Sample;
@@ -25,7 +25,7 @@ pub struct Live {
     /// The alarms as shown.
     pub alarms: AlarmBoard,
     /// The worst class of the verdict every [`CLASS_PERIOD_S`], newest last.
-    pub class_history: Ring<Option<HealthClass>>,
+    pub class_history: Ring<ClassSet>,
     /// The worst class over the whole session.
     pub session: SessionTrend,
     next_class_s: f64,
@@ -104,9 +104,10 @@ impl Observer<Context> for Live {
         }
         if t >= self.next_class_s {
             self.next_class_s = t + CLASS_PERIOD_S;
-            let worst = ctx.health.as_ref().and_then(|h| h.verdict().classes.worst());
-            self.class_history.push(worst);
-            self.session.push(worst);
+            // The verdict as it was: a set the data cannot split stays a set.
+            let classes = ctx.health.as_ref().map(|h| h.verdict().classes).unwrap_or_default();
+            self.class_history.push(classes);
+            self.session.push(classes);
         }
         self.last = *s;
     }

@@ -17,8 +17,11 @@ pub mod snapshot;
 pub mod view;
 
 use app::{App, Stats};
+use command::Command;
+use keys::Mode;
 use ratatui::crossterm::event::{self, DisableBracketedPaste, EnableBracketedPaste, Event, KeyEventKind};
 use std::io;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -51,10 +54,11 @@ pub struct FrameReport {
 /// handlers set it) or `frames` frames have been drawn; the terminal is restored on every exit
 /// path, panics included.
 pub fn run(app: &mut App, frames: Option<u64>, stop: &AtomicBool) -> io::Result<FrameReport> {
+    let jobs = JobControl::install()?;
     // try_init installs a panic hook that restores the terminal before the panic message.
     let mut terminal = ratatui::try_init()?;
     let result = ratatui::crossterm::execute!(io::stdout(), EnableBracketedPaste)
-        .and_then(|()| event_loop(&mut terminal, app, stop, frames));
+        .and_then(|()| event_loop(&mut terminal, app, stop, frames, &jobs));
     let _ = ratatui::crossterm::execute!(io::stdout(), DisableBracketedPaste);
     let restored = ratatui::try_restore();
     if restored.is_err() {
@@ -64,6 +68,69 @@ pub fn run(app: &mut App, frames: Option<u64>, stop: &AtomicBool) -> io::Result<
     }
     restored?;
     result
+}
+
+/// Job control. In raw mode Ctrl-Z is a key, not a signal, and a SIGTSTP from elsewhere
+/// (`kill -TSTP`) would stop the process with the terminal still raw. Both suspend the
+/// dashboard here, with the terminal restored first. A SIGCONT after any stop, SIGSTOP
+/// included, brings raw mode and the whole screen back.
+struct JobControl {
+    stop_asked: Arc<AtomicBool>,
+    continued: Arc<AtomicBool>,
+    ids: [signal_hook::SigId; 2],
+}
+
+impl JobControl {
+    fn install() -> io::Result<Self> {
+        use signal_hook::consts::{SIGCONT, SIGTSTP};
+        let (stop_asked, continued) = (Arc::new(AtomicBool::new(false)), Arc::new(AtomicBool::new(false)));
+        let a = signal_hook::flag::register(SIGTSTP, Arc::clone(&stop_asked))?;
+        let b = signal_hook::flag::register(SIGCONT, Arc::clone(&continued)).inspect_err(|_| {
+            signal_hook::low_level::unregister(a);
+        })?;
+        Ok(Self { stop_asked, continued, ids: [a, b] })
+    }
+
+    /// Restores the terminal, stops the process until it is continued, then takes the
+    /// terminal back.
+    fn suspend(&self, terminal: &mut ratatui::DefaultTerminal) -> io::Result<()> {
+        let _ = ratatui::crossterm::execute!(io::stdout(), DisableBracketedPaste);
+        ratatui::try_restore()?;
+        signal_hook::low_level::emulate_default_handler(signal_hook::consts::SIGTSTP)?;
+        self.resume(terminal)
+    }
+
+    /// Raw mode, the alternate screen and bracketed paste again, and a full redraw.
+    fn resume(&self, terminal: &mut ratatui::DefaultTerminal) -> io::Result<()> {
+        use ratatui::crossterm::terminal::{EnterAlternateScreen, enable_raw_mode};
+        self.continued.store(false, Ordering::Relaxed);
+        enable_raw_mode()?;
+        ratatui::crossterm::execute!(io::stdout(), EnterAlternateScreen, EnableBracketedPaste)?;
+        // Not `clear`, which asks the terminal for the cursor position: the input thread would
+        // take the answer. A resize to the present size clears and redraws everything.
+        let size = terminal.size()?;
+        terminal.resize(ratatui::layout::Rect::new(0, 0, size.width, size.height))
+    }
+
+    /// Acts on a stop or continue signal that arrived since the last call.
+    fn poll(&self, terminal: &mut ratatui::DefaultTerminal) -> io::Result<()> {
+        if self.stop_asked.swap(false, Ordering::Relaxed) {
+            self.suspend(terminal)
+        } else if self.continued.load(Ordering::Relaxed) {
+            self.resume(terminal)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+impl Drop for JobControl {
+    /// Once the dashboard is gone, Ctrl-Z and SIGTSTP stop the process as they always do.
+    fn drop(&mut self) {
+        for id in self.ids {
+            signal_hook::low_level::unregister(id);
+        }
+    }
 }
 
 /// Reads terminal events on a thread of its own and hands them over a channel (`None` once
@@ -95,6 +162,7 @@ fn event_loop(
     app: &mut App,
     stop: &AtomicBool,
     frames: Option<u64>,
+    jobs: &JobControl,
 ) -> io::Result<FrameReport> {
     let start = Instant::now();
     let sim_start = app.sim_time_s();
@@ -117,6 +185,8 @@ fn event_loop(
             app.advance(sim);
         }
         let frame = terminal.draw(|f| view::draw(f, app))?;
+        // Keys act on what is shown: nothing is shown while the terminal is too small.
+        let too_small = frame.area.width < view::MIN_SIZE.0 || frame.area.height < view::MIN_SIZE.1;
         if app.take_snapshot_request() {
             let screen = view::buffer_text(frame.buffer);
             let csv = app.snapshot_csv();
@@ -158,13 +228,14 @@ fn event_loop(
             idle += t0.elapsed();
             match got {
                 Ok(Some(Event::Key(k))) if k.kind != KeyEventKind::Release => {
-                    let cmd = if app.picker().is_some() {
-                        keys::picker_command(k)
-                    } else {
-                        keys::command(k, app.help())
-                    };
-                    if let Some(cmd) = cmd {
-                        app.handle(cmd);
+                    match keys::command(k, Mode::of(too_small, app.picker().is_some(), app.help())) {
+                        Some(Command::Suspend) => {
+                            jobs.suspend(terminal)?;
+                            // The screen is redrawn whole, now.
+                            break;
+                        }
+                        Some(cmd) => app.handle(cmd),
+                        None => {}
                     }
                 }
                 // Bracketed paste delivers pasted text whole: it is never typed as commands.
@@ -182,6 +253,7 @@ fn event_loop(
                 break;
             }
         }
+        jobs.poll(terminal)?;
         if input_gone {
             break;
         }

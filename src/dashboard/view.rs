@@ -4,22 +4,24 @@
 mod chart;
 mod overlays;
 mod panels;
+mod style;
 
 use super::app::{App, Pace, SPEEDS};
 use super::command::ProfileChoice;
-use super::keys::FOOTER;
+use super::keys::{self, Mode};
 use crate::twin::alarms::ALARMS;
-use chart::{collect, draw_chart, draw_currents, speed_title};
+use chart::{draw_currents, draw_phases, draw_speed};
 use overlays::{draw_help, draw_picker};
-use panels::{active_faults, draw_alarms, draw_faults, draw_health, draw_log, draw_mechanics};
+use panels::{draw_alarms, draw_faults, draw_health, draw_log, draw_mechanics, mechanics_lines};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout};
 use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
+use style::{DOES_STYLE, KEY_STYLE};
 
-/// Rows of the alarm panel with one alarm a row, and two a row (under 30 terminal rows, so that
-/// the event log keeps a few lines), borders included.
-const ALARM_ROWS: (u16, u16) = (ALARMS as u16 + 2, (ALARMS as u16).div_ceil(2) + 2);
+/// Rows of the alarm panel with every alarm one a row, borders included.
+const ALARM_ROWS: u16 = ALARMS as u16 + 2;
 
 /// Smallest terminal the layout fits.
 pub const MIN_SIZE: (u16, u16) = (80, 24);
@@ -29,7 +31,8 @@ pub fn draw(frame: &mut Frame, app: &App) {
     let area = frame.area();
     if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
         let msg = format!(
-            "Terminal too small: {}x{}, the dashboard needs {}x{}.\nEnlarge the window, or press q to quit.",
+            "Terminal too small: {}x{}, the dashboard needs {}x{}.\nEnlarge the window, or press q to \
+             quit. No other key acts until the dashboard is shown.",
             area.width, area.height, MIN_SIZE.0, MIN_SIZE.1
         );
         frame.render_widget(Paragraph::new(msg).wrap(Wrap { trim: true }), area);
@@ -41,26 +44,42 @@ pub fn draw(frame: &mut Frame, app: &App) {
         // The side panels need about 36 columns for their lines; at 80 that is 45 %, from about
         // 100 columns on the 36 % they get anyway.
         Layout::horizontal([Constraint::Min(40), Constraint::Length((area.width * 36 / 100).max(36))]).areas(main);
-    // Under 30 rows the phase waveforms would get two rows each, too few to read: the space
-    // goes to the currents and the speed instead.
+    // The Iq chart is the mission's centrepiece: at least a third of the left column at every
+    // size (a jam's step of under 1 A must show). Under 30 rows the phase waveforms would get
+    // two rows each, too few to read: the space goes to the currents and the speed instead.
     let roomy = area.height >= 30;
-    let (currents_rows, phase_rows) = if roomy {
-        (Constraint::Length(7), Constraint::Percentage(50))
+    let mech_rows = (mechanics_lines(app, left.width).len() as u16).clamp(1, 4) + 2;
+    let charts = left.height.saturating_sub(mech_rows);
+    let iq_rows = (charts * 2 / 5).max(left.height.div_ceil(3));
+    let (speed_rows, phase_rows) = if roomy {
+        let speed = charts.saturating_sub(iq_rows) / 2;
+        (speed, charts.saturating_sub(iq_rows + speed))
     } else {
-        (Constraint::Percentage(50), Constraint::Length(0))
+        (charts.saturating_sub(iq_rows), 0)
     };
-    let [currents, phases, speed, mech] =
-        // The mechanics line wraps onto a second row where the left column is narrow.
-        Layout::vertical([currents_rows, phase_rows, Constraint::Percentage(50), Constraint::Length(if left.width < 100 { 4 } else { 3 })])
-            .areas(left);
-    let faults = active_faults(app);
-    let alarm_rows = if roomy { ALARM_ROWS.0 } else { ALARM_ROWS.1 };
+    let [currents, phases, speed, mech] = Layout::vertical([
+        Constraint::Length(iq_rows),
+        Constraint::Length(phase_rows),
+        Constraint::Length(speed_rows),
+        Constraint::Length(mech_rows),
+    ])
+    .areas(left);
+    let faults = app.fault_states();
+    // Under 30 rows the panel lists only the alarms that are up, two a row, so that the event
+    // log keeps lines to read.
+    let up = crate::twin::alarms::AlarmKind::ALL.into_iter().filter(|&k| app.alarm(k)).count() as u16;
+    let alarm_rows = if roomy { ALARM_ROWS } else { up.div_ceil(2).max(1) + 2 };
     // The faults take what the health panel (10 or 11), the alarms and 3 rows of log leave: the
     // health panel's strip is its last line and must not be squeezed out.
     // A unit model takes one more line of the health panel.
     let health_rows = 10 + u16::from(app.unit().is_some());
     let spare = right.height.saturating_sub(health_rows + alarm_rows + 3).max(3);
-    let fault_rows = ((faults.len().clamp(1, if roomy { 8 } else { 3 }) + 2) as u16).min(spare);
+    // No fault in force: no panel, and its rows go to the event log.
+    let fault_rows = if faults.is_empty() {
+        0
+    } else {
+        ((faults.len().min(if roomy { 8 } else { 3 }) + 2) as u16).min(spare)
+    };
     let [health, alarms, fault_area, log] = Layout::vertical([
         Constraint::Length(health_rows),
         Constraint::Length(alarm_rows),
@@ -71,32 +90,15 @@ pub fn draw(frame: &mut Frame, app: &App) {
 
     draw_currents(frame, app, currents);
     if roomy {
-        draw_chart(
-            frame,
-            app,
-            phases,
-            " Phase currents (A vs s) ",
-            &[
-                ("ia", Color::Cyan, app.plots().phases.iter().map(|p| (p.0, p.1)).collect()),
-                ("ib", Color::Magenta, app.plots().phases.iter().map(|p| (p.0, p.2)).collect()),
-                ("ic", Color::Yellow, app.plots().phases.iter().map(|p| (p.0, p.3)).collect()),
-            ],
-        );
+        draw_phases(frame, app, phases);
     }
-    draw_chart(
-        frame,
-        app,
-        speed,
-        &speed_title(app),
-        &[
-            ("demand", Color::Gray, collect(&app.plots().speed_ref)),
-            ("actual", Color::Green, collect(&app.plots().speed)),
-        ],
-    );
+    draw_speed(frame, app, speed);
     draw_mechanics(frame, app, mech);
     draw_health(frame, app, health);
-    draw_alarms(frame, app, alarms, if roomy { 1 } else { 2 });
-    draw_faults(frame, &faults, fault_area);
+    draw_alarms(frame, app, alarms, !roomy);
+    if !faults.is_empty() {
+        draw_faults(frame, &faults, fault_area);
+    }
     draw_log(frame, app, log);
     // The status bar is the alarm banner while any alarm is up: red until acknowledged.
     let mut up = app.alarms_up().peekable();
@@ -106,8 +108,8 @@ pub fn draw(frame: &mut Frame, app: &App) {
         Some(_) => Style::new().bg(Color::Red).fg(Color::White).add_modifier(Modifier::BOLD),
     };
     frame.render_widget(Paragraph::new(status_line(app, status.width)).style(bar), status);
-    frame
-        .render_widget(Paragraph::new(fit(FOOTER, footer.width)).style(Style::new().fg(Color::Gray)), footer);
+    let mode = Mode::of(false, app.picker().is_some(), app.help());
+    frame.render_widget(Paragraph::new(footer_line(&keys::footer(mode), footer.width)), footer);
     if app.help() {
         draw_help(frame, area);
     }
@@ -122,6 +124,16 @@ fn status_line(app: &App, width: u16) -> String {
         Pace::Max => "max".to_string(),
     };
     let state = if app.paused() { "PAUSED" } else { "running" };
+    // What the machine achieves, beside the demand whenever it falls short (and always at max),
+    // at the run state's priority so that no width hides it.
+    let achieved = app.stats.realtime_factor;
+    let short = match app.pace() {
+        _ if app.paused() || achieved <= 0.0 => false,
+        Pace::Times(i) => achieved < 0.95 * SPEEDS[i],
+        Pace::Max => true,
+    };
+    let run_state =
+        if short { format!("{state} {pace} (achieved {achieved:.1}x)") } else { format!("{state} {pace}") };
     let dir = if app.extending() { "extend" } else { "retract" };
     let cont = if app.continuous() { ", continuous" } else { "" };
     let profile = match app.profile() {
@@ -162,8 +174,8 @@ fn status_line(app: &App, width: u16) -> String {
             )],
         ),
         (5, vec![profile]),
-        (0, vec![format!("{state} {pace}")]),
-        (6, vec![format!("achieved {:.1}x", app.stats.realtime_factor)]),
+        (0, vec![run_state]),
+        (6, if short { vec![] } else { vec![format!("achieved {achieved:.1}x")] }),
         (3, vec![format!("{:.0} fps", app.stats.fps)]),
         (0, vec![format!("rec {rec}")]),
         freeze,
@@ -188,24 +200,26 @@ fn status_line(app: &App, width: u16) -> String {
 }
 
 /// The footer's key hints that fit in `width`: `? help` and `q quit` first, then the others in
-/// their order, as many as fit.
-fn fit(footer: &str, width: u16) -> String {
-    let hints: Vec<&str> = footer.split("  ").map(str::trim).filter(|h| !h.is_empty()).collect();
-    let essential = |h: &str| h.starts_with('?') || h.starts_with("q ");
-    let mut used = hints.iter().filter(|h| essential(h)).map(|h| h.chars().count() + 2).sum::<usize>() + 1;
-    let mut out = Vec::new();
-    for h in &hints {
-        if essential(h) {
-            continue;
-        }
-        if used + h.chars().count() + 2 > width as usize {
+/// their order, as many as fit; each key styled apart from its word.
+fn footer_line(hints: &[(String, &str)], width: u16) -> Line<'static> {
+    let essential = |w: &str| matches!(w, "help" | "quit");
+    let len = |(k, w): &(String, &str)| k.chars().count() + w.chars().count() + 3;
+    let mut used = hints.iter().filter(|h| essential(h.1)).map(len).sum::<usize>() + 1;
+    let mut shown: Vec<&(String, &str)> = Vec::new();
+    for h in hints.iter().filter(|h| !essential(h.1)) {
+        if used + len(h) > width as usize {
             break;
         }
-        used += h.chars().count() + 2;
-        out.push(*h);
+        used += len(h);
+        shown.push(h);
     }
-    out.extend(hints.iter().filter(|h| essential(h)));
-    format!(" {}", out.join("  "))
+    shown.extend(hints.iter().filter(|h| essential(h.1)));
+    let mut spans = vec![Span::raw(" ")];
+    for (k, w) in shown {
+        spans.push(Span::styled(k.clone(), KEY_STYLE));
+        spans.push(Span::styled(format!(" {w}  "), DOES_STYLE));
+    }
+    Line::from(spans)
 }
 
 /// The screen in `buf` as plain text, one line per row, trailing blanks trimmed (snapshots).
@@ -219,4 +233,90 @@ pub fn buffer_text(buf: &ratatui::buffer::Buffer) -> String {
         out.push('\n');
     }
     out
+}
+
+/// The screen in `buf` as an SVG picture: every cell's character in its colours, on a dark
+/// terminal background (the README's picture is drawn by this from the test backend).
+pub fn buffer_svg(buf: &ratatui::buffer::Buffer) -> String {
+    use std::fmt::Write;
+    const CELL_W: f64 = 8.4;
+    const CELL_H: f64 = 17.0;
+    let area = buf.area;
+    let (w, h) = (f64::from(area.width) * CELL_W, f64::from(area.height) * CELL_H);
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.1} {h:.1}\" \
+         font-family=\"'DejaVu Sans Mono', Menlo, Consolas, monospace\" font-size=\"14\">\n\
+         <rect width=\"100%\" height=\"100%\" fill=\"{}\"/>\n",
+        svg_colour(Color::Black, true)
+    );
+    for y in area.top()..area.bottom() {
+        let row = f64::from(y - area.top());
+        let mut x = area.left();
+        while x < area.right() {
+            let Some(first) = buf.cell((x, y)) else { break };
+            let style = (first.fg, first.bg, first.modifier.contains(Modifier::BOLD));
+            let mut text = String::new();
+            let start = x;
+            while x < area.right() {
+                let Some(c) = buf.cell((x, y)) else { break };
+                if (c.fg, c.bg, c.modifier.contains(Modifier::BOLD)) != style {
+                    break;
+                }
+                text.push_str(c.symbol());
+                x += 1;
+            }
+            let (x0, len) = (f64::from(start - area.left()) * CELL_W, f64::from(x - start) * CELL_W);
+            if style.1 != Color::Reset {
+                let _ = writeln!(
+                    out,
+                    "<rect x=\"{x0:.1}\" y=\"{:.1}\" width=\"{len:.1}\" height=\"{CELL_H}\" fill=\"{}\"/>",
+                    row * CELL_H,
+                    svg_colour(style.1, true)
+                );
+            }
+            if text.trim().is_empty() {
+                continue;
+            }
+            let escaped = text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+            let _ = writeln!(
+                out,
+                "<text x=\"{x0:.1}\" y=\"{:.1}\" textLength=\"{len:.1}\" lengthAdjust=\"spacingAndGlyphs\" \
+                 xml:space=\"preserve\" fill=\"{}\"{}>{escaped}</text>",
+                row * CELL_H + 13.0,
+                svg_colour(style.0, false),
+                if style.2 { " font-weight=\"bold\"" } else { "" }
+            );
+        }
+    }
+    out.push_str("</svg>\n");
+    out
+}
+
+/// A terminal colour as the usual dark theme draws it (`background`: where Reset is the
+/// background rather than the text).
+fn svg_colour(c: Color, background: bool) -> String {
+    let hex = match c {
+        Color::Reset if background => "#1e1e1e",
+        Color::Reset => "#d4d4d4",
+        Color::Black => "#1e1e1e",
+        Color::Red => "#e74c3c",
+        Color::Green => "#2ecc71",
+        Color::Yellow => "#f1c40f",
+        Color::Blue => "#3b8eea",
+        Color::Magenta => "#d670d6",
+        Color::Cyan => "#29b8db",
+        Color::Gray => "#b0b0b0",
+        Color::DarkGray => "#6b6b6b",
+        Color::LightRed => "#f14c4c",
+        Color::LightGreen => "#23d18b",
+        Color::LightYellow => "#f5f543",
+        Color::LightBlue => "#3b8eea",
+        Color::LightMagenta => "#d670d6",
+        Color::LightCyan => "#29b8db",
+        Color::White => "#f0f0f0",
+        Color::Indexed(214) => "#ffaf00",
+        Color::Rgb(r, g, b) => return format!("#{r:02x}{g:02x}{b:02x}"),
+        Color::Indexed(_) => "#d4d4d4",
+    };
+    hex.to_string()
 }

@@ -226,6 +226,8 @@ const fn eq(a: &[u8], b: &[u8]) -> bool {
 
 /// Measured q current, A.
 pub const IQ: &Signal = by_name("iq_a");
+/// Torque-current demand iq*, A.
+pub const IQ_REF: &Signal = by_name("iq_ref_a");
 /// Measured d current, A.
 pub const ID: &Signal = by_name("id_a");
 /// Phase currents, A.

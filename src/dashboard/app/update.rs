@@ -181,6 +181,8 @@ impl App {
             }
             Command::ToggleHelp => self.help = !self.help,
             Command::Quit => self.quit = true,
+            // The terminal is the event loop's: it suspends before the state sees the key.
+            Command::Suspend => {}
         }
     }
 

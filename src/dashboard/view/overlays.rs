@@ -1,11 +1,12 @@
 //! What opens over the screen: the help with every key, and the scenario picker.
 
-use crate::dashboard::keys::HELP;
+use super::style::{DOES_STYLE, KEY_STYLE};
+use crate::dashboard::keys::{self, ALWAYS, Binding, HELP_OPEN, MAIN};
 use crate::dashboard::picker::Picker;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
-use ratatui::style::{Color, Modifier, Style};
-use ratatui::text::Line;
+use ratatui::style::{Modifier, Style};
+use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph};
 
 /// The scenario picker: a window of the list around the selection, which is highlighted.
@@ -30,27 +31,85 @@ pub(super) fn draw_picker(frame: &mut Frame, area: Rect, p: &Picker) {
             }
         })
         .collect();
-    lines.push(Line::styled(" up/down choose  Enter load  Esc close", Style::new().fg(Color::Gray)));
+    lines.push(hint_line(keys::PICKER));
     let title = format!(" Open a scenario ({} of {}) ", p.selected + 1, p.entries.len());
     frame.render_widget(Clear, r);
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), r);
 }
 
+/// A mode's rows on one line: each row's keys, then what they do.
+fn hint_line(rows: &[Binding]) -> Line<'static> {
+    let mut spans = vec![Span::raw(" ")];
+    for b in rows.iter().filter(|b| !b.keys.is_empty()) {
+        spans.push(Span::styled(keys::label(b), KEY_STYLE));
+        spans.push(Span::styled(format!(" {}  ", b.does), DOES_STYLE));
+    }
+    Line::from(spans)
+}
+
+/// The help's groups: the main table's, with the keys that act everywhere under the last.
+fn help_groups() -> Vec<(&'static str, Vec<&'static Binding>)> {
+    let mut groups: Vec<(&str, Vec<&Binding>)> =
+        MAIN.iter().map(|g| (g.title, g.rows.iter().collect())).collect();
+    if let Some(last) = groups.last_mut() {
+        last.1.extend(ALWAYS.iter());
+    }
+    groups
+}
+
+/// What the health panel's abbreviations mean: (as shown, meaning), each meaning at most 28
+/// characters so that the help's half of an 80-column screen holds it.
+fn legend() -> Vec<(String, String)> {
+    use crate::health::monitor::{Detector, Z_EXCESS};
+    let mut rows = vec![
+        ("resid".to_string(), "Iq above the model's, A".to_string()),
+        ("z".to_string(), format!("resid in spreads (exc at {Z_EXCESS:.0})")),
+        ("eta~ jam~".to_string(), "eff., jam the fit implies".to_string()),
+    ];
+    let meaning = |d: Detector| match d {
+        Detector::Excess => "load over the nominal model",
+        Detector::Change => "load changed, same speed",
+        Detector::Jam => "jam severity reached Faulty",
+        Detector::Seizure => "stalled at the limit: locked",
+        Detector::Breakaway => "breakaway peak rose",
+    };
+    rows.extend(Detector::ALL.map(|d| (d.short().to_string(), meaning(d).to_string())));
+    rows.push(("b Fc".to_string(), "viscous, Coulomb fit".to_string()));
+    rows.push(("\u{2588} \u{2592} \u{b7}".to_string(), "one class, a set, not judged".to_string()));
+    rows
+}
+
+fn legend_lines(key_w: usize) -> Vec<Line<'static>> {
+    let mut lines = vec![Line::styled(" Health panel", Style::new().add_modifier(Modifier::BOLD))];
+    for (k, what) in legend() {
+        lines.push(Line::from(vec![
+            Span::styled(format!(" {k:<key_w$}"), KEY_STYLE),
+            Span::raw(format!(" {what}")),
+        ]));
+    }
+    lines
+}
+
 pub(super) fn draw_help(frame: &mut Frame, area: Rect) {
-    let group_lines = |groups: &[(&str, &[(&str, &str)])], key_w: usize| {
+    let group_lines = |groups: &[(&str, Vec<&Binding>)], key_w: usize| {
         let mut lines = Vec::new();
-        for (group, keys) in groups {
+        for (group, rows) in groups {
             lines.push(Line::styled(format!(" {group}"), Style::new().add_modifier(Modifier::BOLD)));
-            for (k, what) in *keys {
-                lines.push(Line::raw(format!(" {k:<key_w$} {what}")));
+            for b in rows {
+                lines.push(Line::from(vec![
+                    Span::styled(format!(" {:<key_w$}", keys::label(b)), KEY_STYLE),
+                    Span::raw(format!(" {}", b.does)),
+                ]));
             }
         }
         lines
     };
-    let close = Line::styled(" ?, Esc or q closes this help", Style::new().fg(Color::Gray));
-    let one: usize = HELP.iter().map(|(_, k)| k.len() + 1).sum::<usize>() + 2;
+    let close = hint_line(HELP_OPEN);
+    let groups = help_groups();
+    let one: usize = groups.iter().map(|(_, k)| k.len() + 1).sum::<usize>() + legend().len() + 1 + 2;
     if one as u16 + 2 <= area.height {
-        let mut lines = group_lines(HELP, 18);
+        let mut lines = group_lines(&groups, 18);
+        lines.extend(legend_lines(18));
         lines.push(Line::raw(""));
         lines.push(close);
         let h = lines.len() as u16 + 2;
@@ -62,10 +121,11 @@ pub(super) fn draw_help(frame: &mut Frame, area: Rect) {
         return;
     }
     // Too short for one column (80 x 24): the faults beside the rest, the whole width.
-    let (faults, rest): (Vec<_>, Vec<_>) = HELP.iter().copied().partition(|(g, _)| g.starts_with("Faults"));
-    let mut left = group_lines(&rest, 16);
+    let (faults, rest): (Vec<_>, Vec<_>) = groups.into_iter().partition(|(g, _)| g.starts_with("Faults"));
+    let mut left = group_lines(&rest, 13);
     left.push(close);
-    let right = group_lines(&faults, 9);
+    let mut right = group_lines(&faults, 9);
+    right.extend(legend_lines(9));
     let h = (left.len().max(right.len()) as u16 + 2).min(area.height);
     let r = Rect { x: area.x, y: area.y + (area.height - h) / 2, width: area.width, height: h };
     frame.render_widget(Clear, r);

@@ -1,45 +1,72 @@
 //! The side panels: mechanics, health (verdict, monitor, k-NN, identification, class strip),
 //! alarms, faults in force and the event log.
 
-use crate::dashboard::app::App;
+use crate::dashboard::app::{App, FaultState};
 use crate::dashboard::live::CLASS_HISTORY;
 use crate::health::class::HealthClass;
 use crate::health::monitor::{self, Detector};
 use crate::health::unit_monitor::UnitMonitor;
+use crate::health::verdict::ClassSet;
 use crate::twin::alarms::AlarmKind;
 use crate::units::MM_PER_M;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Paragraph, Wrap};
+use ratatui::widgets::{Block, Paragraph};
 
-pub(super) fn draw_mechanics(frame: &mut Frame, app: &App, area: Rect) {
+/// The Mechanics panel's text rows in a panel `width` columns wide (borders included).
+pub(super) fn mechanics_lines(app: &App, width: u16) -> Vec<String> {
     let s = app.last();
     let c = app.twin().condition();
-    // What faults change first, so that a narrow screen keeps it.
-    let text = format!(
-        "eta {:.0} %  jam {:.2}/{:.2}  angles {:.1}/{:.1} deg  nut {:.1} mm  friction {:.2} N m  load {:.2} N m",
-        c.efficiency * 100.0,
-        c.jam_nut,
-        c.jam_screw,
-        c.contact_angle_nut_rad.to_degrees(),
-        c.contact_angle_screw_rad.to_degrees(),
-        app.plots().position.last().map_or(0.0, |p| p.1 * MM_PER_M),
-        s.friction_torque_nm,
-        s.load_torque_nm,
-    );
-    frame.render_widget(
-        Paragraph::new(text).wrap(Wrap { trim: true }).block(Block::bordered().title(" Mechanics ")),
-        area,
-    );
+    let screw = &app.twin().params().ballscrew;
+    let nut_m = app.plots().position.last().map_or(0.0, |p| p.1);
+    // Without end stops the paper's cycle runs the nut far past the stroke: say so.
+    let past = if !screw.end_stops && !(0.0..=screw.length_m).contains(&nut_m) {
+        " past stroke".to_string()
+    } else {
+        String::new()
+    };
+    // What faults change first, so that a narrow screen keeps it; a line breaks between
+    // items, never inside one.
+    let items = [
+        format!("eta {:.0} %", c.efficiency * 100.0),
+        format!("jam {:.2}/{:.2}", c.jam_nut, c.jam_screw),
+        format!(
+            "angles {:.1}/{:.1} deg",
+            c.contact_angle_nut_rad.to_degrees(),
+            c.contact_angle_screw_rad.to_degrees()
+        ),
+        format!("friction {:.2} N m", s.friction_torque_nm),
+        format!("load {:.2} N m", s.load_torque_nm),
+        format!("nut {:.1} mm{past}", nut_m * MM_PER_M),
+    ];
+    let width = usize::from(width.saturating_sub(3));
+    let mut lines: Vec<String> = vec![String::new()];
+    for item in items {
+        let row = lines.last_mut().expect("a row");
+        if row.is_empty() {
+            row.push_str(&item);
+        } else if row.chars().count() + 2 + item.chars().count() <= width {
+            row.push_str("  ");
+            row.push_str(&item);
+        } else {
+            lines.push(item);
+        }
+    }
+    lines
+}
+
+pub(super) fn draw_mechanics(frame: &mut Frame, app: &App, area: Rect) {
+    let lines: Vec<Line> =
+        mechanics_lines(app, area.width).into_iter().map(|l| Line::raw(format!(" {l}"))).collect();
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Mechanics ")), area);
 }
 
 pub(super) fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     let h = app.health();
     let m = app.monitor();
     let v = app.verdict();
-    let worst = v.classes.worst();
     let mut lines = Vec::new();
     let name = match v.classes.single() {
         _ if v.classes.is_empty() => "- (not judged)".to_string(),
@@ -54,7 +81,7 @@ pub(super) fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     lines.push(Line::from(vec![
         Span::styled(
             format!(" {name} "),
-            Style::new().fg(Color::Black).bg(class_colour(worst)).add_modifier(Modifier::BOLD),
+            Style::new().fg(Color::Black).bg(verdict_colour(v.classes)).add_modifier(Modifier::BOLD),
         ),
         Span::raw(if v.classes.is_empty() {
             String::new()
@@ -119,9 +146,8 @@ pub(super) fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     // The newest entries that fit, then the whole session's worst classes beside them.
     let inner = usize::from(area.width.saturating_sub(2));
     let recent_cells = CLASS_HISTORY.min(inner.saturating_sub(8) / 2).max(1);
-    let cell =
-        |c: Option<HealthClass>| Span::styled(c.map_or("·", |_| "█"), Style::new().fg(class_colour(c)));
-    let history: Vec<Option<HealthClass>> = app.class_history().copied().collect();
+    let cell = |c: ClassSet| Span::styled(verdict_glyph(c), Style::new().fg(verdict_colour(c)));
+    let history: Vec<ClassSet> = app.class_history().copied().collect();
     let recent = &history[history.len().saturating_sub(recent_cells)..];
     let mut strip_line = vec![Span::raw(" ")];
     strip_line.extend(recent.iter().map(|&c| cell(c)));
@@ -133,48 +159,48 @@ pub(super) fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
-pub(super) fn draw_alarms(frame: &mut Frame, app: &App, area: Rect, per_row: usize) {
+/// The alarm panel: every alarm, one a row; `compact`, only those up, two a row (" none up"
+/// when none is).
+pub(super) fn draw_alarms(frame: &mut Frame, app: &App, area: Rect, compact: bool) {
+    let per_row = if compact { 2 } else { 1 };
     let width = (area.width.saturating_sub(2) as usize / per_row).max(1);
     let cell = |k: AlarmKind| {
         let label = if k.label().len() + 3 > width { k.short_label() } else { k.label() };
         if app.alarm(k) {
-            let text = format!(" ■ {}", label.to_uppercase());
+            let text = format!(" \u{25a0} {}", label.to_uppercase());
             Span::styled(format!("{text:<width$}"), Style::new().fg(Color::Red).add_modifier(Modifier::BOLD))
         } else {
-            let text = format!(" · {label}");
+            let text = format!(" \u{b7} {label}");
             Span::styled(format!("{text:<width$}"), Style::new().fg(Color::DarkGray))
         }
     };
-    let lines: Vec<Line> = AlarmKind::ALL
+    let shown: Vec<AlarmKind> = AlarmKind::ALL.into_iter().filter(|&k| !compact || app.alarm(k)).collect();
+    let mut lines: Vec<Line> = shown
         .chunks(per_row)
         .map(|row| Line::from(row.iter().map(|&k| cell(k)).collect::<Vec<_>>()))
         .collect();
+    if lines.is_empty() {
+        lines.push(Line::styled(" none up", Style::new().fg(Color::DarkGray)));
+    }
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Alarms ")), area);
 }
 
-/// The faults in force or scheduled, in cycle time: (what, from s, until s).
-pub(super) fn active_faults(app: &App) -> Vec<(String, f64, Option<f64>)> {
-    let t = app.twin().time_s();
-    app.twin()
-        .faults()
-        .iter()
-        .filter(|f| f.until_s.is_none_or(|u| u + f.ramp_s > t))
-        .map(|f| (f.kind.short(), f.at_s, f.until_s))
-        .collect()
-}
-
-pub(super) fn draw_faults(frame: &mut Frame, faults: &[(String, f64, Option<f64>)], area: Rect) {
+/// The Faults panel: the state per kind in force and when it last changed, then what is
+/// scheduled; the newest rows when they do not all fit.
+pub(super) fn draw_faults(frame: &mut Frame, faults: &[FaultState], area: Rect) {
     let rows = area.height.saturating_sub(2) as usize;
     let mut lines: Vec<Line> = faults
         .iter()
         .rev()
         .take(rows)
-        .map(|(what, from, until)| {
-            let span = match until {
-                Some(u) => format!("{from:.1}-{u:.1} s"),
-                None => format!("from {from:.1} s"),
+        .map(|f| {
+            let when = match (f.scheduled, f.until_s) {
+                (true, _) => format!("at {:.1} s", f.changed_s),
+                (false, Some(u)) => format!("{:.1}-{u:.1} s", f.changed_s),
+                (false, None) => format!("since {:.1} s", f.changed_s),
             };
-            Line::raw(format!(" {what}  {span}"))
+            let style = if f.scheduled { Style::new().fg(Color::DarkGray) } else { Style::new() };
+            Line::styled(format!(" {}  {when}", f.what), style)
         })
         .collect();
     lines.reverse();
@@ -189,15 +215,74 @@ pub(super) fn draw_faults(frame: &mut Frame, faults: &[(String, f64, Option<f64>
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
+/// The event log, newest last, each event wrapped whole onto as many rows as it needs (its
+/// continuation indented), so that no value or file name is cut. Scrolled back, the view stops
+/// where the oldest event reaches the top.
 pub(super) fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
-    let rows = area.height.saturating_sub(2) as usize;
-    let back = app.log_scroll();
-    let mut lines: Vec<Line> =
-        app.events().rev().skip(back).take(rows).map(|e| Line::raw(e.trim_start().to_string())).collect();
+    let rows = usize::from(area.height.saturating_sub(2));
+    // A column of margin inside the border, as the other panels have.
+    let width = usize::from(area.width.saturating_sub(3)).max(8);
+    let events: Vec<&str> = app.events().map(|e| e.trim_start()).collect();
+    // How many events back the view may start: the newest window that still fills the rows.
+    let mut used = 0;
+    let mut fit_from_oldest = 0;
+    for e in &events {
+        used += wrap(e, width).len();
+        if used > rows {
+            break;
+        }
+        fit_from_oldest += 1;
+    }
+    let max_back = events.len().saturating_sub(fit_from_oldest.max(1));
+    let back = app.log_scroll().min(max_back);
+    let mut lines: Vec<Line> = Vec::new();
+    for e in events.iter().rev().skip(back) {
+        let mut wrapped = wrap(e, width);
+        if lines.len() + wrapped.len() > rows {
+            if !lines.is_empty() {
+                break;
+            }
+            // Taller than the panel: its head, with its time, and a mark that more follows.
+            wrapped.truncate(rows);
+            if let Some(last) = wrapped.last_mut() {
+                last.push_str(" \u{2026}");
+            }
+        }
+        lines.extend(wrapped.into_iter().rev().map(|r| Line::raw(format!(" {r}"))));
+    }
     lines.reverse();
     let title =
         if back > 0 { format!(" Events ({back} newer below; End follows) ") } else { " Events ".to_string() };
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
+}
+
+/// `text` in rows of at most `width` characters, broken between words where it can be; rows
+/// after the first indented by two.
+pub(super) fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut rows = vec![String::new()];
+    for word in text.split(' ') {
+        let len = rows.last().expect("a row").chars().count();
+        // Nothing on the row yet (a continuation row starts with its indent).
+        let fresh = len == if rows.len() > 1 { 2 } else { 0 };
+        if !fresh && len + 1 + word.chars().count() > width {
+            rows.push("  ".to_string());
+        } else if !fresh {
+            rows.last_mut().expect("a row").push(' ');
+        }
+        push_hard(&mut rows, word, width);
+    }
+    rows
+}
+
+/// Appends `word` to the last row, continuing on new indented rows where it is longer than the
+/// row has room for (`width` above 2).
+fn push_hard(rows: &mut Vec<String>, word: &str, width: usize) {
+    for ch in word.chars() {
+        if rows.last().expect("a row").chars().count() >= width {
+            rows.push("  ".to_string());
+        }
+        rows.last_mut().expect("a row").push(ch);
+    }
 }
 
 /// The fitted unit model's word in `width` columns: its verdict and z, or why there is none.
@@ -209,12 +294,35 @@ fn unit_line(u: &UnitMonitor, width: usize) -> Line<'static> {
         (Some(v), None) if v.classes.single().is_none() => {
             let label = v.classes.label();
             let word = if label.len() + z.len() + 6 <= width { label } else { v.classes.letters() };
-            (word, Color::Yellow)
+            (word, AMBIGUOUS)
         }
         (Some(v), None) => (v.classes.label(), class_colour(v.classes.worst())),
         (None, None) => ("not judged yet".to_string(), Color::DarkGray),
     };
     Line::from(vec![Span::raw(" unit "), Span::styled(word, Style::new().fg(colour)), Span::raw(z)])
+}
+
+/// Amber: a verdict naming more than one class, which current cannot tell apart. Never red:
+/// red is for Faulty alone (and for a raised alarm).
+pub(super) const AMBIGUOUS: Color = Color::Indexed(214);
+
+/// The colour of a verdict: its class's when it names one, amber when it names several.
+pub(super) fn verdict_colour(c: ClassSet) -> Color {
+    match c.single() {
+        Some(one) => class_colour(Some(one)),
+        None if c.is_empty() => class_colour(None),
+        None => AMBIGUOUS,
+    }
+}
+
+/// A strip cell: solid for one class, shaded for a set, a dot when not judged, so that the
+/// strip reads the same without colour.
+fn verdict_glyph(c: ClassSet) -> &'static str {
+    match c.single() {
+        Some(_) => "█",
+        None if c.is_empty() => "·",
+        None => "▒",
+    }
 }
 
 fn class_colour(c: Option<HealthClass>) -> Color {
@@ -223,5 +331,32 @@ fn class_colour(c: Option<HealthClass>) -> Color {
         Some(HealthClass::Degrading) => Color::Yellow,
         Some(HealthClass::Faulty) => Color::Red,
         None => Color::DarkGray,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap;
+
+    #[test]
+    fn wrapping_keeps_every_character_and_breaks_between_words() {
+        let text = "  12.500 s  inject gust: load factor x1.2 (the paper's gust) into snapshot-0012.500s.csv";
+        for width in [8, 20, 37, 200] {
+            let rows = wrap(text, width);
+            assert!(rows.iter().all(|r| r.chars().count() <= width), "{width}: {rows:?}");
+            // The text comes back when the continuation indents are taken out.
+            let joined: String = rows
+                .iter()
+                .enumerate()
+                .map(|(i, r)| if i == 0 { r.clone() } else { format!(" {}", &r[2..]) })
+                .collect();
+            let squash = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+            if width >= 30 {
+                assert_eq!(squash(&joined), squash(text), "{width}: {rows:?}");
+            }
+            assert!(rows.iter().any(|r| r.contains("x1.2")) || width < 20, "{width}: {rows:?}");
+        }
+        assert_eq!(wrap("short", 20), vec!["short".to_string()]);
+        assert_eq!(wrap("aaaa bbbb", 6), vec!["aaaa".to_string(), "  bbbb".to_string()]);
     }
 }
