@@ -385,7 +385,10 @@ fn the_picker_loads_a_shipped_scenario_and_reports_a_bad_one() {
     let j = KeyEvent::new(KeyCode::Char('e'), KeyModifiers::NONE);
     assert_eq!(keys::command(j, keys::Mode::Picker), None);
     a.handle(Command::PickerStep(i as i32));
-    assert!(screen(&a, 80, 24).contains("paper_500rpm.toml"));
+    let s = screen(&a, 80, 24);
+    assert!(s.contains("paper_500rpm.toml"), "{s}");
+    // Its key line, from its own table, is whole.
+    assert!(s.contains("Enter load") && s.contains("Esc/q/o close"), "{s}");
     a.handle(Command::PickerChoose);
     assert!(a.picker().is_none());
     assert_eq!(a.scenario_name(), "paper_500rpm");

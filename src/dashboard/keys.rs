@@ -209,7 +209,7 @@ pub const PICKER: &[Binding] = &[
             special(KeyCode::PageUp, || Command::PickerStep(-10)),
             special(KeyCode::PageDown, || Command::PickerStep(10)),
         ],
-        "ten at a time",
+        "by 10",
         None,
     ),
     row(&[special(KeyCode::Enter, || Command::PickerChoose)], "load", Some("load")),

@@ -223,18 +223,22 @@ pub(super) fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
     // A column of margin inside the border, as the other panels have.
     let width = usize::from(area.width.saturating_sub(3)).max(8);
     let events: Vec<&str> = app.events().map(|e| e.trim_start()).collect();
-    // How many events back the view may start: the newest window that still fills the rows.
-    let mut used = 0;
-    let mut fit_from_oldest = 0;
-    for e in &events {
-        used += wrap(e, width).len();
-        if used > rows {
-            break;
+    // Scrolled back, the view may start at most this many events back: where the oldest events
+    // just fill the rows (only wrapped when scrolled, so following costs nothing per frame).
+    let back = match app.log_scroll() {
+        0 => 0,
+        asked => {
+            let mut used = 0;
+            let fit_from_oldest = events
+                .iter()
+                .take_while(|e| {
+                    used += wrap(e, width).len();
+                    used <= rows
+                })
+                .count();
+            asked.min(events.len().saturating_sub(fit_from_oldest.max(1)))
         }
-        fit_from_oldest += 1;
-    }
-    let max_back = events.len().saturating_sub(fit_from_oldest.max(1));
-    let back = app.log_scroll().min(max_back);
+    };
     let mut lines: Vec<Line> = Vec::new();
     for e in events.iter().rev().skip(back) {
         let mut wrapped = wrap(e, width);
