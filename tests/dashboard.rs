@@ -498,3 +498,16 @@ fn the_achieved_speed_shows_whenever_it_falls_short() {
     let status = screen(&a, 80, 30).lines().rev().nth(1).unwrap().to_string();
     assert!(status.contains("running x100") && !status.contains("(achieved"), "{status}");
 }
+
+#[test]
+fn a_fault_pressed_while_paused_shows_in_its_state_at_once() {
+    let mut a = app();
+    a.advance(3.0);
+    press(&mut a, ' ');
+    assert!(a.paused());
+    press(&mut a, 'j');
+    press(&mut a, 'g');
+    let s = screen(&a, 120, 40);
+    assert!(s.contains("jam nut 0.33  since 3.0 s") && s.contains("load factor x1.20"), "{s}");
+    assert!(s.contains("jam 0.33/0.00"), "the mechanics line too: {s}");
+}

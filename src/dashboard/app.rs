@@ -479,7 +479,8 @@ impl App {
     /// then faults scheduled for later in the cycle.
     pub fn fault_states(&self) -> Vec<FaultState> {
         let t = self.twin.time_s();
-        let c = self.twin.condition();
+        // What the next step runs on, so that a press while paused shows at once.
+        let c = &self.twin.scheduled_condition();
         let base = crate::model::ballscrew::Condition::from_params(&self.twin.params().ballscrew);
         let live: Vec<_> =
             self.twin.faults().iter().filter(|f| f.until_s.is_none_or(|u| u + f.ramp_s > t)).collect();

@@ -283,15 +283,17 @@ impl FaultSchedule {
 
     /// The condition at `t_s`: `base` with every fault added at its strength.
     pub fn condition_at(&mut self, t_s: f64, base: &Condition) -> Condition {
+        // Inside a ramp, endpoints included: at a ramp's first instant the weight is still 0
+        // (or 1 when ramping out), but it changes at the next step.
+        self.ramping = self.faults.iter().any(|f| f.in_ramp(t_s));
+        self.condition_of(t_s, base)
+    }
+
+    /// The condition at `t_s`, the schedule left as it is (for displays between steps).
+    pub fn condition_of(&self, t_s: f64, base: &Condition) -> Condition {
         let mut c = *base;
-        self.ramping = false;
         for f in &self.faults {
             let w = f.weight(t_s);
-            // Inside a ramp, endpoints included: at a ramp's first instant the weight is still 0
-            // (or 1 when ramping out), but it changes at the next step.
-            if f.in_ramp(t_s) {
-                self.ramping = true;
-            }
             if w > 0.0 {
                 f.apply(&mut c, w);
             }

@@ -193,6 +193,13 @@ impl Twin {
         &self.condition
     }
 
+    /// The condition the faults scheduled so far give at the present time: what the next step
+    /// runs on. It differs from [`Twin::condition`] between an injection and that step (a
+    /// paused dashboard).
+    pub fn scheduled_condition(&self) -> Condition {
+        self.faults.condition_of(self.time_s(), &self.base)
+    }
+
     /// The speed profile.
     pub fn profile(&self) -> &SpeedProfile {
         &self.profile

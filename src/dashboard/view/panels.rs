@@ -18,7 +18,7 @@ use ratatui::widgets::{Block, Paragraph};
 /// The Mechanics panel's text rows in a panel `width` columns wide (borders included).
 pub(super) fn mechanics_lines(app: &App, width: u16) -> Vec<String> {
     let s = app.last();
-    let c = app.twin().condition();
+    let c = &app.twin().scheduled_condition();
     let screw = &app.twin().params().ballscrew;
     let nut_m = app.plots().position.last().map_or(0.0, |p| p.1);
     // Without end stops the paper's cycle runs the nut far past the stroke: say so.
