@@ -58,7 +58,7 @@ impl SpeedDiscriminant {
             })
             .collect::<Option<_>>()?;
         let mut map = Self { u_centre, u_scale, curves, weights: vec![1.0; dim - 1] };
-        let residuals: Vec<Vec<f64>> = rows.iter().map(|r| map.residuals(r)).collect();
+        let residuals: Vec<Vec<f64>> = rows.iter().map(|r| map.residuals(r).collect()).collect();
         map.weights = fisher_direction(&residuals, labels).unwrap_or_else(|| vec![1.0; dim - 1]);
         Some(map)
     }
@@ -73,17 +73,17 @@ impl SpeedDiscriminant {
         if !positive(row) {
             return f64::NAN;
         }
-        self.residuals(row).iter().zip(&self.weights).map(|(r, w)| r * w).sum()
+        // Without a vector of residuals: cross-validation scores every row of every fold.
+        self.residuals(row).zip(&self.weights).map(|(r, w)| r * w).sum()
     }
 
     /// Each current's natural log relative to its speed curve.
-    fn residuals(&self, row: &[f64]) -> Vec<f64> {
+    fn residuals<'a>(&'a self, row: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
         let s = (row[0].ln() - self.u_centre) / self.u_scale;
         self.curves
             .iter()
             .zip(&row[1..])
-            .map(|(c, v)| v.ln() - c.iter().rev().fold(0.0, |acc, a| acc * s + a))
-            .collect()
+            .map(move |(c, v)| v.ln() - c.iter().rev().fold(0.0, |acc, a| acc * s + a))
     }
 }
 

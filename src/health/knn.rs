@@ -62,7 +62,8 @@ impl Mapping {
             }
             FeatureMap::SpeedDiscriminant => match SpeedDiscriminant::fit(rows, labels) {
                 Some(d) => {
-                    let scale = mean_scale(rows.iter().map(|r| d.score(r)));
+                    let scores: Vec<f64> = rows.iter().map(|r| d.score(r)).collect();
+                    let scale = mean_scale(scores.iter().copied());
                     Mapping::Discriminant(d, scale)
                 }
                 // Rows the discriminant cannot take (a non-positive entry) keep their
