@@ -48,7 +48,8 @@ pub fn draw(frame: &mut Frame, app: &App) {
     // size (a jam's step of under 1 A must show). Under 30 rows the phase waveforms would get
     // two rows each, too few to read: the space goes to the currents and the speed instead.
     let roomy = area.height >= 30;
-    let mech_rows = (mechanics_lines(app, left.width).len() as u16).clamp(1, 4) + 2;
+    let mech_lines = mechanics_lines(app, left.width);
+    let mech_rows = (mech_lines.len() as u16).clamp(1, 4) + 2;
     let charts = left.height.saturating_sub(mech_rows);
     let iq_rows = (charts * 2 / 5).max(left.height.div_ceil(3));
     let (speed_rows, phase_rows) = if roomy {
@@ -93,7 +94,7 @@ pub fn draw(frame: &mut Frame, app: &App) {
         draw_phases(frame, app, phases);
     }
     draw_speed(frame, app, speed);
-    draw_mechanics(frame, app, mech);
+    draw_mechanics(frame, mech_lines, mech);
     draw_health(frame, app, health);
     draw_alarms(frame, app, alarms, !roomy);
     if !faults.is_empty() {

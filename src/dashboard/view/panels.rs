@@ -57,9 +57,9 @@ pub(super) fn mechanics_lines(app: &App, width: u16) -> Vec<String> {
     lines
 }
 
-pub(super) fn draw_mechanics(frame: &mut Frame, app: &App, area: Rect) {
-    let lines: Vec<Line> =
-        mechanics_lines(app, area.width).into_iter().map(|l| Line::raw(format!(" {l}"))).collect();
+/// The Mechanics panel with its rows from [`mechanics_lines`] at the panel's width.
+pub(super) fn draw_mechanics(frame: &mut Frame, lines: Vec<String>, area: Rect) {
+    let lines: Vec<Line> = lines.into_iter().map(|l| Line::raw(format!(" {l}"))).collect();
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(" Mechanics ")), area);
 }
 
