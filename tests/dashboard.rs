@@ -510,4 +510,9 @@ fn a_fault_pressed_while_paused_shows_in_its_state_at_once() {
     let s = screen(&a, 120, 40);
     assert!(s.contains("jam nut 0.33  since 3.0 s") && s.contains("load factor x1.20"), "{s}");
     assert!(s.contains("jam 0.33/0.00"), "the mechanics line too: {s}");
+    // Two angle steps that cancel leave no row: the state is nominal again.
+    press(&mut a, 'n');
+    press(&mut a, 'N');
+    let s = screen(&a, 120, 40);
+    assert!(!s.contains("nut angle"), "{s}");
 }

@@ -441,6 +441,27 @@ impl Quantity {
         }
     }
 
+    /// Whether it is back at its nominal value in `c` (faults that cancel out: `n` then `N`).
+    fn at_nominal(
+        self,
+        c: &crate::model::ballscrew::Condition,
+        base: &crate::model::ballscrew::Condition,
+    ) -> bool {
+        let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+        match self {
+            Quantity::AngleNut => same(c.contact_angle_nut_rad, base.contact_angle_nut_rad),
+            Quantity::AngleScrew => same(c.contact_angle_screw_rad, base.contact_angle_screw_rad),
+            Quantity::Efficiency => same(c.efficiency, base.efficiency),
+            Quantity::JamNut => same(c.jam_nut, base.jam_nut),
+            Quantity::JamScrew => same(c.jam_screw, base.jam_screw),
+            Quantity::LoadFactor => same(c.load_factor, base.load_factor),
+            Quantity::Axial => same(c.external_force_n, base.external_force_n),
+            Quantity::Stribeck => same(c.stribeck_factor, base.stribeck_factor),
+            Quantity::Coulomb => same(c.coulomb_factor, base.coulomb_factor),
+            Quantity::Seizure => same(c.seized, base.seized),
+        }
+    }
+
     /// Its value now, against the nominal condition `base`.
     fn describe(
         self,
@@ -488,6 +509,10 @@ impl App {
         for q in Quantity::ALL {
             let mine: Vec<_> = live.iter().filter(|f| f.at_s <= t && q.moved_by(&f.kind)).collect();
             let Some(changed_s) = mine.iter().map(|f| f.at_s).reduce(f64::max) else { continue };
+            // Faults that cancel out leave nothing to show; a ramp still under way does.
+            if q.at_nominal(c, &base) && mine.iter().all(|f| f.ramp_s == 0.0) {
+                continue;
+            }
             let until_s = mine.iter().filter_map(|f| f.until_s).reduce(f64::max);
             rows.push(FaultState { what: q.describe(c, &base), changed_s, until_s, scheduled: false });
         }
