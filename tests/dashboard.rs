@@ -27,10 +27,15 @@ fn press(app: &mut App, c: char) {
     app.handle(cmd);
 }
 
-fn screen(app: &App, w: u16, h: u16) -> String {
+/// The dashboard drawn on a `w` x `h` test terminal.
+fn buffer(app: &App, w: u16, h: u16) -> ratatui::buffer::Buffer {
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
     t.draw(|f| view::draw(f, app)).unwrap();
-    let buf = t.backend().buffer().clone();
+    t.backend().buffer().clone()
+}
+
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let buf = buffer(app, w, h);
     (0..h).map(|y| (0..w).map(|x| buf[(x, y)].symbol().to_string()).collect::<String>() + "\n").collect()
 }
 
@@ -215,8 +220,7 @@ fn layouts_at_80x24_and_160x45_keep_the_essentials() {
         let iq_rows = s.lines().position(|l| l.starts_with('\u{2514}')).unwrap() + 1;
         assert!(3 * iq_rows >= usize::from(h) - 2, "{w}x{h}: Iq chart {iq_rows} rows");
         // Keys are styled apart from what they do: the footer's are its only cyan cells.
-        let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
-        let buf = term.draw(|f| view::draw(f, &a)).unwrap().buffer.clone();
+        let buf = buffer(&a, w, h);
         let cyan: String = (0..w)
             .filter_map(|x| buf.cell((x, h - 1)))
             .filter(|c| c.fg == ratatui::style::Color::Cyan)
@@ -440,9 +444,7 @@ fn the_readme_picture_is_the_dashboard_as_drawn() {
     press(&mut a, 'j');
     a.advance(4.0);
     a.stats = ema_twin::dashboard::app::Stats { fps: 30.0, realtime_factor: 1.0 };
-    let mut term = Terminal::new(TestBackend::new(120, 36)).unwrap();
-    let frame = term.draw(|f| view::draw(f, &a)).unwrap();
-    let svg = view::buffer_svg(frame.buffer);
+    let svg = view::buffer_svg(&buffer(&a, 120, 36));
     assert!(svg.starts_with("<svg") && svg.contains("Currents") && svg.contains("jam nut 0.33"), "{svg}");
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/dashboard.svg");
     if std::env::var_os("EMA_TWIN_UPDATE_PICTURE").is_some() {
@@ -469,8 +471,7 @@ fn an_ambiguous_verdict_is_amber_and_the_trend_keeps_it_as_a_set() {
     a.advance(4.0);
     let v = a.verdict();
     assert!(v.classes.single().is_none() && v.classes.contains(HealthClass::Healthy), "{v:?}");
-    let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
-    let buf = term.draw(|f| view::draw(f, &a)).unwrap().buffer.clone();
+    let buf = buffer(&a, 120, 40);
     let badge = (0..120u16)
         .filter_map(|x| buf.cell((x, 1)))
         .find(|c| c.bg != ratatui::style::Color::Reset)
