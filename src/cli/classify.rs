@@ -203,7 +203,11 @@ fn json_of(r: &ProtocolReport) -> Result<serde_json::Value, serde_json::Error> {
 fn print_report(out: &mut impl Write, r: &ProtocolReport) -> std::io::Result<()> {
     let e = &r.assessment;
     if r.left_out > 0 {
-        writeln!(out, "({} rows left out: a feature was not identified)", r.left_out)?;
+        writeln!(
+            out,
+            "({} rows left out: a feature was not identified, or a current the protocol takes the log of was not positive)",
+            r.left_out
+        )?;
     }
     writeln!(
         out,

@@ -36,7 +36,8 @@ pub struct Design {
     pub x: Vec<Vec<f64>>,
     /// Their classes.
     pub y: Vec<HealthClass>,
-    /// Rows left out because a feature was not identified.
+    /// Rows left out because a feature was not identified (or, for the improved protocol, a current
+    /// was not positive).
     pub left_out: usize,
 }
 
