@@ -19,11 +19,8 @@ fn app() -> App {
 }
 
 fn press(app: &mut App, c: char) {
-    let cmd = keys::command(
-        KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE),
-        keys::Mode::of(false, app.picker().is_some(), app.help()),
-    )
-    .expect("bound key");
+    let cmd = keys::command(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE), app.key_mode(false))
+        .expect("bound key");
     app.handle(cmd);
 }
 
@@ -162,7 +159,7 @@ fn help_overlay_snapshot() {
     a.advance(1.0);
     press(&mut a, '?');
     // Every key and what it does, whole, at the smallest terminal too (two columns there).
-    for (w, h) in [(80, 24), (120, 40)] {
+    for (w, h) in [(80, 24), (120, 40), (200, 50)] {
         let s = screen(&a, w, h);
         // Every row of the key table, and the keys that act everywhere, with what they do.
         for b in keys::MAIN.iter().flat_map(|g| g.rows.iter()).chain(keys::ALWAYS) {
@@ -196,12 +193,12 @@ fn restart_resumes_a_finished_cycle_and_paste_is_never_typed() {
 }
 
 #[test]
-fn layouts_at_80x24_and_160x45_keep_the_essentials() {
+fn layouts_from_80x24_to_200x50_keep_the_essentials() {
     let mut a = app();
     a.advance(3.0);
     press(&mut a, 'j');
     a.advance(1.0);
-    for (w, h) in [(80, 24), (120, 40), (160, 45)] {
+    for (w, h) in [(80, 24), (120, 40), (160, 45), (200, 50)] {
         let s = screen(&a, w, h);
         let last_two: Vec<&str> = s.lines().rev().take(2).collect();
         let (footer, status) = (last_two[0], last_two[1]);
@@ -298,11 +295,7 @@ fn the_event_log_scrolls_back_and_follows_again() {
         a.advance(0.01); // each line its own time
     }
     let key = |a: &mut App, k: KeyCode| {
-        let cmd = keys::command(
-            KeyEvent::new(k, KeyModifiers::NONE),
-            keys::Mode::of(false, a.picker().is_some(), a.help()),
-        )
-        .unwrap();
+        let cmd = keys::command(KeyEvent::new(k, KeyModifiers::NONE), a.key_mode(false)).unwrap();
         a.handle(cmd);
     };
     let newest = a.events().last().unwrap().trim_start().to_string();
@@ -516,4 +509,119 @@ fn a_fault_pressed_while_paused_shows_in_its_state_at_once() {
     press(&mut a, 'N');
     let s = screen(&a, 120, 40);
     assert!(!s.contains("nut angle"), "{s}");
+}
+
+/// The text inside the Events panel, its lines joined and runs of spaces collapsed.
+fn events_panel(app: &App, w: u16, h: u16) -> String {
+    let s = screen(app, w, h);
+    let rows: Vec<Vec<char>> = s.lines().map(|l| l.chars().collect()).collect();
+    let (top, left) = rows
+        .iter()
+        .enumerate()
+        .find_map(|(y, r)| {
+            let line: String = r.iter().collect();
+            line.find("\u{250c} Events").map(|b| (y, line[..b].chars().count()))
+        })
+        .unwrap_or_else(|| panic!("{w}x{h}: no Events panel:\n{s}"));
+    let right = (left + 1..rows[top].len()).find(|&x| rows[top][x] == '\u{2510}').unwrap();
+    let text: Vec<String> = rows[top + 1..]
+        .iter()
+        .take_while(|r| r[left] != '\u{2514}')
+        .map(|r| r[left + 1..right].iter().collect())
+        .collect();
+    text.join(" ").split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Asserts that `event` reads whole at `w` x `h`: in the Events panel, or, where it is taller than
+/// the panel, on the full-screen log that the panel's title offers.
+fn reads_in_full(a: &mut App, w: u16, h: u16, event: &str) {
+    if events_panel(a, w, h).contains(event) {
+        return;
+    }
+    let s = screen(a, w, h);
+    assert!(s.contains("Events (L shows all)"), "{w}x{h}: {event} cut, and no way to read it:\n{s}");
+    assert!(events_panel(a, w, h).ends_with('\u{2026}'), "{w}x{h}: the cut is not marked:\n{s}");
+    press(a, 'L');
+    assert!(events_panel(a, w, h).contains(event), "{w}x{h}: {event} cut on the full-screen log");
+    press(a, 'L');
+    assert!(!a.log_full());
+}
+
+#[test]
+fn every_injection_and_file_written_reads_in_full_in_the_event_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app();
+    a.set_output_dir(dir.path().to_path_buf());
+    a.advance(3.0);
+    let newest = |a: &App| a.events().last().unwrap().split_whitespace().collect::<Vec<_>>().join(" ");
+    let sizes = [(80, 24), (120, 40), (200, 50)];
+    for (key, words) in [('g', "x1.2"), ('j', "severity 0.33"), ('e', "efficiency")] {
+        press(&mut a, key);
+        let event = newest(&a);
+        assert!(event.contains(words), "{key}: {event}");
+        for (w, h) in sizes {
+            reads_in_full(&mut a, w, h, &event);
+        }
+    }
+    press(&mut a, 'p');
+    assert!(a.take_snapshot_request());
+    a.save_snapshot("screen");
+    let event = newest(&a);
+    let written: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into())
+        .collect();
+    assert_eq!(written.len(), 2, "{written:?}");
+    for f in &written {
+        let stem = f.rsplit_once('.').unwrap().0;
+        assert!(event.contains(&format!("saved {stem}.csv and .txt")), "{event} does not name {f}");
+    }
+    for (w, h) in sizes {
+        reads_in_full(&mut a, w, h, &event);
+    }
+    // A scenario the picker refuses: the whole reason, file and field, reads in the log.
+    std::fs::write(dir.path().join("bad.toml"), "[profile]\nspeed_rpm = -5\n").unwrap();
+    a.set_scenario_dir(dir.path().to_path_buf());
+    press(&mut a, 'o');
+    assert_eq!(a.picker().unwrap().chosen(), Some(dir.path().join("bad.toml").as_path()));
+    a.handle(Command::PickerChoose);
+    let event = newest(&a);
+    assert!(event.contains("bad.toml"), "{event}");
+    for (w, h) in sizes {
+        reads_in_full(&mut a, w, h, &event);
+    }
+}
+
+#[test]
+fn esc_twice_from_an_overlay_leaves_the_dashboard_running_and_a_small_screen_takes_no_keys() {
+    let mut a = app();
+    a.advance(1.0);
+    let esc = |a: &mut App, too_small: bool| {
+        let mode = a.key_mode(too_small);
+        if let Some(cmd) = keys::command(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE), mode) {
+            a.handle(cmd);
+        }
+    };
+    for open in ['?', 'o'] {
+        press(&mut a, open);
+        assert!(a.help() || a.picker().is_some());
+        esc(&mut a, false);
+        assert!(!a.help() && a.picker().is_none(), "{open}: Esc closes the overlay");
+        esc(&mut a, false);
+        esc(&mut a, false);
+        assert!(!a.quitting(), "{open}: Esc Esc quit the dashboard");
+    }
+    // Too small: what is drawn says so, and no key of the main table acts.
+    let s = screen(&a, 40, 10);
+    assert!(s.contains("too small"), "{s}");
+    let before = a.fault_states().len();
+    // (q still quits: the screen says so.)
+    for c in "jgeEb ".chars() {
+        let mode = a.key_mode(true);
+        if let Some(cmd) = keys::command(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE), mode) {
+            a.handle(cmd);
+        }
+    }
+    assert_eq!(a.fault_states().len(), before, "a fault was injected unseen");
+    assert!(!a.quitting() && !a.paused());
 }

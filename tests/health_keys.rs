@@ -29,11 +29,8 @@ fn session(keys_pressed: &str) -> Seen {
     let mut app = App::new(Scenario::builtin_default(), &envelope_dataset());
     app.advance(PRESS_S);
     for c in keys_pressed.chars() {
-        let cmd = keys::command(
-            KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE),
-            keys::Mode::of(false, app.picker().is_some(), app.help()),
-        )
-        .expect("bound key");
+        let cmd = keys::command(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE), app.key_mode(false))
+            .expect("bound key");
         app.handle(cmd);
     }
     let mut jam_alarm_after_s = None;

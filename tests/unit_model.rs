@@ -272,11 +272,9 @@ fn the_dashboard_loads_a_unit_model_and_flags_a_fault_injected_by_key() {
         let before = app.unit().unwrap().0.verdict();
         if press {
             for _ in 0..2 {
-                let cmd = keys::command(
-                    KeyEvent::new(KeyCode::Char('e'), KeyModifiers::NONE),
-                    keys::Mode::of(false, app.picker().is_some(), app.help()),
-                )
-                .unwrap();
+                let cmd =
+                    keys::command(KeyEvent::new(KeyCode::Char('e'), KeyModifiers::NONE), app.key_mode(false))
+                        .unwrap();
                 app.handle(cmd);
             }
         }

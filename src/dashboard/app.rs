@@ -73,6 +73,8 @@ pub struct App {
     pace: Pace,
     last_pace: usize,
     help: bool,
+    /// The event log fills the screen.
+    log_full: bool,
     quit: bool,
     /// Operator actions on the time axis of the charts: (session time s, an injection).
     markers: VecDeque<(f64, bool)>,
@@ -118,6 +120,7 @@ impl App {
             pace: Pace::Times(REAL_TIME),
             last_pace: REAL_TIME,
             help: false,
+            log_full: false,
             quit: false,
             markers: VecDeque::with_capacity(MARKERS),
             last_family: None,
@@ -205,6 +208,16 @@ impl App {
         self.help
     }
 
+    /// The event log fills the screen.
+    pub fn log_full(&self) -> bool {
+        self.log_full
+    }
+
+    /// The table keys are looked up in, given whether the terminal is too small to draw on.
+    pub fn key_mode(&self, too_small: bool) -> super::keys::Mode {
+        super::keys::Mode::of(too_small, self.picker.is_some(), self.help, self.log_full)
+    }
+
     /// The live histories (what the charts show unless an alarm froze them).
     pub fn history(&self) -> &History {
         &self.live().history
@@ -250,9 +263,23 @@ impl App {
         super::snapshot::csv(self.plots())
     }
 
-    /// Notes `text` in the event log (the frame loop's own events, such as a written snapshot).
+    /// Notes `text` in the event log (the frame loop's own events).
     pub fn note(&mut self, text: String) {
         self.log(text);
+    }
+
+    /// Writes the snapshot asked for, with `screen` (the frame as text) beside the plotted
+    /// window, into the output folder, and logs the file name written or why none was.
+    pub fn save_snapshot(&mut self, screen: &str) {
+        let csv = self.snapshot_csv();
+        let note = match super::snapshot::write(self.output_dir(), self.sim_time_s(), &csv, screen) {
+            Ok((c, _)) => {
+                let name = c.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+                format!("saved {name}.csv and .txt")
+            }
+            Err(e) => format!("snapshot not written: {e}"),
+        };
+        self.log(note);
     }
     /// The operator asked to leave.
     pub fn quitting(&self) -> bool {

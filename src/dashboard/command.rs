@@ -61,6 +61,8 @@ pub enum Command {
     ClosePicker,
     /// Show or hide the help overlay.
     ToggleHelp,
+    /// Show or hide the event log on the whole screen, every line in full.
+    ToggleLog,
     /// Leave.
     Quit,
     /// Stop the process as Ctrl-Z does in a shell, the terminal restored; `fg` brings the

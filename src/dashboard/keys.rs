@@ -46,20 +46,27 @@ pub enum Mode {
     Help,
     /// The scenario picker is open.
     Picker,
+    /// The event log fills the screen.
+    Log,
     /// The terminal is smaller than the layout: nothing is shown, so nothing may be injected.
     TooSmall,
 }
 
 impl Mode {
-    /// The mode of a screen: too small beats the picker, the picker beats the help.
-    pub fn of(too_small: bool, picker_open: bool, help_open: bool) -> Self {
-        match (too_small, picker_open, help_open) {
-            (true, _, _) => Mode::TooSmall,
-            (_, true, _) => Mode::Picker,
-            (_, _, true) => Mode::Help,
+    /// The mode of a screen: too small beats the picker, the picker the help, the help the
+    /// full-screen log.
+    pub fn of(too_small: bool, picker_open: bool, help_open: bool, log_open: bool) -> Self {
+        match (too_small, picker_open, help_open, log_open) {
+            (true, ..) => Mode::TooSmall,
+            (_, true, ..) => Mode::Picker,
+            (_, _, true, _) => Mode::Help,
+            (.., true) => Mode::Log,
             _ => Mode::Main,
         }
     }
+
+    /// Every mode.
+    pub const ALL: [Mode; 5] = [Mode::Main, Mode::Help, Mode::Picker, Mode::Log, Mode::TooSmall];
 }
 
 const fn key(c: char, command: fn() -> Command) -> Key {
@@ -175,6 +182,7 @@ pub const MAIN: &[Group] = &[
                 "scroll log / follow",
                 None,
             ),
+            row(&[key('L', || Command::ToggleLog)], "event log full screen", Some("log")),
             row(&[key('?', || Command::ToggleHelp)], "this help", Some("help")),
             row(&[key('q', || Command::Quit)], "quit", Some("quit")),
         ],
@@ -191,6 +199,30 @@ pub const HELP_OPEN: &[Binding] = &[row(
     "close this help",
     Some("close"),
 )];
+
+/// While the event log fills the screen.
+pub const LOG_OPEN: &[Binding] = &[
+    row(
+        &[
+            special(KeyCode::Up, || Command::ScrollLog(1)),
+            special(KeyCode::Down, || Command::ScrollLog(-1)),
+            special(KeyCode::PageUp, || Command::ScrollLog(10)),
+            special(KeyCode::PageDown, || Command::ScrollLog(-10)),
+        ],
+        "scroll",
+        Some("scroll"),
+    ),
+    row(&[special(KeyCode::End, || Command::FollowLog)], "newest", Some("newest")),
+    row(
+        &[
+            special(KeyCode::Esc, || Command::ToggleLog),
+            key('L', || Command::ToggleLog),
+            key('q', || Command::ToggleLog),
+        ],
+        "close",
+        Some("close"),
+    ),
+];
 
 /// While the scenario picker is open.
 pub const PICKER: &[Binding] = &[
@@ -233,6 +265,7 @@ pub fn rows(mode: Mode) -> impl Iterator<Item = &'static Binding> {
         Mode::Main => Box::new(MAIN.iter().flat_map(|g| g.rows.iter())),
         Mode::Help => Box::new(HELP_OPEN.iter()),
         Mode::Picker => Box::new(PICKER.iter()),
+        Mode::Log => Box::new(LOG_OPEN.iter()),
         Mode::TooSmall => Box::new(TOO_SMALL.iter()),
     };
     ALWAYS.iter().chain(own)
@@ -291,7 +324,7 @@ mod tests {
 
     #[test]
     fn every_key_of_the_table_dispatches_its_command_and_no_other_key_does_anything() {
-        for mode in [Mode::Main, Mode::Help, Mode::Picker, Mode::TooSmall] {
+        for mode in Mode::ALL {
             let keys: Vec<&Key> = rows(mode).flat_map(|b| b.keys).collect();
             for k in &keys {
                 let m = if k.ctrl { KeyModifiers::CONTROL } else { KeyModifiers::NONE };
@@ -318,7 +351,7 @@ mod tests {
 
     #[test]
     fn chords_do_nothing_but_ctrl_c_and_ctrl_z_in_every_mode() {
-        for mode in [Mode::Main, Mode::Help, Mode::Picker, Mode::TooSmall] {
+        for mode in Mode::ALL {
             assert_eq!(press(KeyCode::Char('c'), KeyModifiers::CONTROL, mode), Some(Command::Quit));
             assert_eq!(
                 press(KeyCode::Char('C'), KeyModifiers::CONTROL | KeyModifiers::SHIFT, mode),
@@ -336,13 +369,14 @@ mod tests {
 
     #[test]
     fn esc_never_quits_and_overlays_are_modal() {
-        for mode in [Mode::Main, Mode::Help, Mode::Picker, Mode::TooSmall] {
+        for mode in Mode::ALL {
             assert_ne!(press(KeyCode::Esc, KeyModifiers::NONE, mode), Some(Command::Quit), "{mode:?}");
         }
         assert_eq!(press(KeyCode::Esc, KeyModifiers::NONE, Mode::Help), Some(Command::ToggleHelp));
         assert_eq!(press(KeyCode::Esc, KeyModifiers::NONE, Mode::Picker), Some(Command::ClosePicker));
-        // With the help open or the screen too small, no key acts on the run.
-        for mode in [Mode::Help, Mode::TooSmall] {
+        assert_eq!(press(KeyCode::Esc, KeyModifiers::NONE, Mode::Log), Some(Command::ToggleLog));
+        // With the help or the log open, or the screen too small, no key acts on the run.
+        for mode in [Mode::Help, Mode::Log, Mode::TooSmall] {
             for c in ['j', 'e', ' ', 'r', '1', 'C', 'm', '+', 'g', 'p', 'R'] {
                 assert_eq!(press(KeyCode::Char(c), KeyModifiers::NONE, mode), None, "{c:?} in {mode:?}");
             }
@@ -352,7 +386,7 @@ mod tests {
 
     #[test]
     fn the_footer_names_only_keys_of_the_table() {
-        for mode in [Mode::Main, Mode::Help, Mode::Picker, Mode::TooSmall] {
+        for mode in Mode::ALL {
             let hints = footer(mode);
             assert!(!hints.is_empty(), "{mode:?}");
             for (keys, word) in hints {

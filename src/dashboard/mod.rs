@@ -18,7 +18,6 @@ pub mod view;
 
 use app::{App, Stats};
 use command::Command;
-use keys::Mode;
 use ratatui::crossterm::event::{self, DisableBracketedPaste, EnableBracketedPaste, Event, KeyEventKind};
 use std::io;
 use std::sync::Arc;
@@ -77,6 +76,8 @@ pub fn run(app: &mut App, frames: Option<u64>, stop: &AtomicBool) -> io::Result<
 struct JobControl {
     stop_asked: Arc<AtomicBool>,
     continued: Arc<AtomicBool>,
+    /// Set when the terminal was taken back, until the frame loop has seen it.
+    came_back: AtomicBool,
     ids: [signal_hook::SigId; 2],
 }
 
@@ -88,7 +89,7 @@ impl JobControl {
         let b = signal_hook::flag::register(SIGCONT, Arc::clone(&continued)).inspect_err(|_| {
             signal_hook::low_level::unregister(a);
         })?;
-        Ok(Self { stop_asked, continued, ids: [a, b] })
+        Ok(Self { stop_asked, continued, came_back: AtomicBool::new(false), ids: [a, b] })
     }
 
     /// Restores the terminal, stops the process until it is continued, then takes the
@@ -104,12 +105,18 @@ impl JobControl {
     fn resume(&self, terminal: &mut ratatui::DefaultTerminal) -> io::Result<()> {
         use ratatui::crossterm::terminal::{EnterAlternateScreen, enable_raw_mode};
         self.continued.store(false, Ordering::Relaxed);
+        self.came_back.store(true, Ordering::Relaxed);
         enable_raw_mode()?;
         ratatui::crossterm::execute!(io::stdout(), EnterAlternateScreen, EnableBracketedPaste)?;
         // Not `clear`, which asks the terminal for the cursor position: the input thread would
         // take the answer. A resize to the present size clears and redraws everything.
         let size = terminal.size()?;
         terminal.resize(ratatui::layout::Rect::new(0, 0, size.width, size.height))
+    }
+
+    /// Whether the process came back from a stop since the last call.
+    fn take_came_back(&self) -> bool {
+        self.came_back.swap(false, Ordering::Relaxed)
     }
 
     /// Acts on a stop or continue signal that arrived since the last call.
@@ -175,6 +182,11 @@ fn event_loop(
     let input = spawn_input()?;
     let mut input_gone = false;
     while !app.quitting() && !stop.load(Ordering::Relaxed) && frames.is_none_or(|n| drawn < n) {
+        if jobs.take_came_back() {
+            // The time stopped is neither simulated nor counted against the achieved factor.
+            (last, next_frame) = (Instant::now(), Instant::now());
+            (window_t, window_frames, window_sim) = (Instant::now(), 0, app.sim_time_s());
+        }
         let now = Instant::now();
         let wall = (now - last).min(Duration::from_secs_f64(MAX_CATCH_UP_S));
         last = now;
@@ -188,16 +200,7 @@ fn event_loop(
         // Keys act on what is shown: nothing is shown while the terminal is too small.
         let too_small = frame.area.width < view::MIN_SIZE.0 || frame.area.height < view::MIN_SIZE.1;
         if app.take_snapshot_request() {
-            let screen = view::buffer_text(frame.buffer);
-            let csv = app.snapshot_csv();
-            let note = match snapshot::write(app.output_dir(), app.sim_time_s(), &csv, &screen) {
-                Ok((c, _)) => {
-                    let name = c.file_stem().unwrap_or_default().to_string_lossy().into_owned();
-                    format!("saved {name}.csv and .txt")
-                }
-                Err(e) => format!("snapshot not written: {e}"),
-            };
-            app.note(note);
+            app.save_snapshot(&view::buffer_text(frame.buffer));
         }
         if app.take_bell() {
             use std::io::Write;
@@ -228,7 +231,7 @@ fn event_loop(
             idle += t0.elapsed();
             match got {
                 Ok(Some(Event::Key(k))) if k.kind != KeyEventKind::Release => {
-                    match keys::command(k, Mode::of(too_small, app.picker().is_some(), app.help())) {
+                    match keys::command(k, app.key_mode(too_small)) {
                         Some(Command::Suspend) => {
                             jobs.suspend(terminal)?;
                             // The screen is redrawn whole, now.

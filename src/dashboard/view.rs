@@ -8,7 +8,7 @@ mod style;
 
 use super::app::{App, Pace, SPEEDS};
 use super::command::ProfileChoice;
-use super::keys::{self, Mode};
+use super::keys;
 use crate::twin::alarms::ALARMS;
 use chart::{draw_currents, draw_phases, draw_speed};
 use overlays::{draw_help, draw_picker};
@@ -109,8 +109,12 @@ pub fn draw(frame: &mut Frame, app: &App) {
         Some(_) => Style::new().bg(Color::Red).fg(Color::White).add_modifier(Modifier::BOLD),
     };
     frame.render_widget(Paragraph::new(status_line(app, status.width)).style(bar), status);
-    let mode = Mode::of(false, app.picker().is_some(), app.help());
+    let mode = app.key_mode(false);
     frame.render_widget(Paragraph::new(footer_line(&keys::footer(mode), footer.width)), footer);
+    if app.log_full() {
+        frame.render_widget(ratatui::widgets::Clear, main);
+        draw_log(frame, app, main);
+    }
     if app.help() {
         draw_help(frame, area);
     }

@@ -180,6 +180,7 @@ impl App {
                 }
             }
             Command::ToggleHelp => self.help = !self.help,
+            Command::ToggleLog => self.log_full = !self.log_full,
             Command::Quit => self.quit = true,
             // The terminal is the event loop's: it suspends before the state sees the key.
             Command::Suspend => {}

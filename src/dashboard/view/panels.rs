@@ -240,6 +240,7 @@ pub(super) fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
         }
     };
     let mut lines: Vec<Line> = Vec::new();
+    let mut cut = false;
     for e in events.iter().rev().skip(back) {
         let mut wrapped = wrap(e, width);
         if lines.len() + wrapped.len() > rows {
@@ -249,14 +250,22 @@ pub(super) fn draw_log(frame: &mut Frame, app: &App, area: Rect) {
             // Taller than the panel: its head, with its time, and a mark that more follows.
             wrapped.truncate(rows);
             if let Some(last) = wrapped.last_mut() {
+                // The mark must show, so it takes the row's last columns if need be.
+                while last.chars().count() + 2 > width {
+                    last.pop();
+                }
                 last.push_str(" \u{2026}");
             }
+            cut = true;
         }
         lines.extend(wrapped.into_iter().rev().map(|r| Line::raw(format!(" {r}"))));
     }
     lines.reverse();
-    let title =
-        if back > 0 { format!(" Events ({back} newer below; End follows) ") } else { " Events ".to_string() };
+    let title = match (back, cut) {
+        (0, false) => " Events ".to_string(),
+        (0, true) => " Events (L shows all) ".to_string(),
+        _ => format!(" Events ({back} newer below; End follows) "),
+    };
     frame.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
