@@ -464,12 +464,19 @@ fn an_ambiguous_verdict_is_amber_and_the_trend_keeps_it_as_a_set() {
     a.advance(4.0);
     let v = a.verdict();
     assert!(v.classes.single().is_none() && v.classes.contains(HealthClass::Healthy), "{v:?}");
-    let buf = buffer(&a, 120, 40);
-    let badge = (0..120u16)
-        .filter_map(|x| buf.cell((x, 1)))
-        .find(|c| c.bg != ratatui::style::Color::Reset)
-        .expect("the verdict badge");
-    assert_eq!(badge.bg, ratatui::style::Color::Indexed(214), "amber, not {:?}", badge.bg);
+    for (w, h) in [(80, 24), (120, 40), (200, 50)] {
+        let buf = buffer(&a, w, h);
+        let badge = (0..w)
+            .filter_map(|x| buf.cell((x, 1)))
+            .find(|c| c.bg != ratatui::style::Color::Reset)
+            .expect("the verdict badge");
+        assert_eq!(badge.bg, ratatui::style::Color::Indexed(214), "{w}x{h}: amber, not {:?}", badge.bg);
+        // Nothing on the screen is red while no alarm is up and the verdict is a set.
+        let red = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).any(|(x, y)| {
+            buf.cell((x, y)).is_some_and(|c| c.bg == ratatui::style::Color::Red && c.symbol() != " ")
+        });
+        assert!(!red || a.alarms_up().next().is_some(), "{w}x{h}: a red badge on an ambiguity");
+    }
     let trend = a.session_trend().cells(64);
     assert!(trend.iter().any(|c| c.single().is_none() && !c.is_empty()), "{trend:?}");
     assert!(!trend.iter().any(|c| c.single() == Some(HealthClass::Faulty)), "{trend:?}");
