@@ -275,3 +275,125 @@ fn a_malformed_source_date_epoch_is_refused_before_anything_is_written() {
         assert_eq!(names.len(), 1, "{names:?}");
     }
 }
+
+/// The pids the next processes are likely to get, from the kernel's last one (Linux).
+#[cfg(feature = "recording")]
+fn next_pids(n: u32) -> Option<std::ops::Range<u32>> {
+    let last: u32 = std::fs::read_to_string("/proc/sys/kernel/ns_last_pid").ok()?.trim().parse().ok()?;
+    Some(last + 1..last + 1 + n)
+}
+
+#[cfg(feature = "recording")]
+#[test]
+fn a_recording_never_writes_through_a_planted_link_or_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let Some(pids) = next_pids(400) else {
+        eprintln!("SKIPPED: no /proc/sys/kernel/ns_last_pid to guess the next pids");
+        return;
+    };
+    for plant_links in [true, false] {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::write(d.join("s.toml"), SCENARIO).unwrap();
+        std::fs::write(d.join("victim"), "not a recording").unwrap();
+        // What a pid-named temporary file (`.NAME.part-PID`) would have opened: a link to a file
+        // of someone else's, or a read-only file, at each of the next pids' names.
+        let planted: Vec<_> = pids.clone().map(|pid| d.join(format!(".t.rrd.part-{pid}"))).collect();
+        for p in &planted {
+            if plant_links {
+                std::os::unix::fs::symlink(d.join("victim"), p).unwrap();
+            } else {
+                std::fs::write(p, "planted").unwrap();
+                std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o444)).unwrap();
+            }
+        }
+        let os = std::ffi::OsStr::new;
+        let out = run(&[os("run"), os("s.toml"), os("--record"), os("t.rrd")], d);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(std::fs::read_to_string(d.join("victim")).unwrap(), "not a recording");
+        for p in &planted {
+            let m = std::fs::symlink_metadata(p).unwrap();
+            assert_eq!(m.file_type().is_symlink(), plant_links, "{} replaced", p.display());
+            if !plant_links {
+                assert_eq!(std::fs::read_to_string(p).unwrap(), "planted", "{} written", p.display());
+            }
+        }
+        let rrd = std::fs::symlink_metadata(d.join("t.rrd")).unwrap();
+        assert!(rrd.is_file() && rrd.len() > 1000, "{rrd:?}");
+        assert_eq!(rrd.permissions().mode() & 0o777, 0o644);
+        let entries = std::fs::read_dir(d).unwrap().count();
+        assert_eq!(entries, planted.len() + 3, "a temporary file or folder was left");
+    }
+}
+
+/// Runs `ema-twin ARGS` in `dir` with its files limited to `limit` bytes (RLIMIT_FSIZE, with
+/// SIGXFSZ ignored so that a write past it fails as on a full disk instead of killing).
+#[cfg(feature = "recording")]
+fn run_with_file_limit(args: &[&str], dir: &Path, limit: u64) -> Output {
+    use std::os::unix::process::CommandExt;
+    let mut cmd = bin();
+    cmd.args(args).current_dir(dir);
+    // SAFETY: setrlimit and signal are async-signal-safe.
+    unsafe {
+        cmd.pre_exec(move || {
+            let lim = libc::rlimit { rlim_cur: limit, rlim_max: limit };
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &lim) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).output().unwrap()
+}
+
+#[cfg(feature = "recording")]
+#[test]
+fn a_recording_that_cannot_be_written_says_why_and_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_3000rpm.toml");
+    let scenario = scenario.to_str().unwrap();
+    // The 20 s cycle's file is about 1.4 MB: a 200 kB limit stops the writer mid-run.
+    let out = run_with_file_limit(&["run", scenario, "--record", "t.rrd"], d, 200_000);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("t.rrd") && err.contains("File too large"), "the cause is named: {err}");
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 0, "something was left");
+
+    // A real full disk, where this machine lets the test mount one (root, or it says so).
+    let mnt = d.join("small");
+    std::fs::create_dir(&mnt).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=512k", "tmpfs"])
+        .arg(&mnt)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("SKIPPED the full-disk half: cannot mount a small tmpfs here (needs root)");
+        return;
+    }
+    struct Unmount<'a>(&'a Path);
+    impl Drop for Unmount<'_> {
+        fn drop(&mut self) {
+            let _ = Command::new("umount").arg(self.0).status();
+        }
+    }
+    let _unmount = Unmount(&mnt);
+    let target = mnt.join("t.rrd");
+    let os = std::ffi::OsStr::new;
+    // Filling during the run, then full from the start.
+    for prefill in [false, true] {
+        if prefill {
+            let mut f = std::fs::File::create(mnt.join("filler")).unwrap();
+            while std::io::Write::write_all(&mut f, &[0u8; 4096]).is_ok() {}
+        }
+        let out = run(&[os("run"), os(scenario), os("--record"), target.as_os_str()], d);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "prefill {prefill}: {err}");
+        assert!(err.contains("is full"), "prefill {prefill}: the full disk is named: {err}");
+        let left: Vec<_> = std::fs::read_dir(&mnt).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(left.len(), usize::from(prefill), "prefill {prefill}: left {left:?}");
+    }
+}

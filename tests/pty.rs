@@ -7,6 +7,8 @@ use std::os::unix::process::CommandExt;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
 /// A pty pair (master, slave) sized 80x24, or `None` on a machine without pseudo-terminals.
 fn openpty() -> Option<(OwnedFd, OwnedFd)> {
     let (mut master, mut slave) = (0, 0);
@@ -35,14 +37,10 @@ fn dashboard_on(slave: OwnedFd, args: &[&std::ffi::OsStr]) -> Command {
     cmd
 }
 
-#[test]
-fn closing_the_terminal_ends_the_dashboard_and_keeps_the_recording() {
-    let dir = tempfile::tempdir().unwrap();
-    let rrd = dir.path().join("session.rrd");
-    let Some((master, slave)) = openpty() else { return };
-    let mut cmd = dashboard_on(slave, &["--record".as_ref(), rrd.as_os_str()]);
-    // SAFETY: only async-signal-safe calls between fork and exec: a new session whose
-    // controlling terminal is the pty, as a terminal emulator sets up its shell.
+/// Starts `cmd` in a session of its own whose controlling terminal is the pty on its standard
+/// input, as a terminal emulator starts its shell.
+fn in_own_session(cmd: &mut Command) {
+    // SAFETY: only async-signal-safe calls between fork and exec.
     unsafe {
         cmd.pre_exec(|| {
             if libc::setsid() < 0 || libc::ioctl(0, libc::TIOCSCTTY, 0) < 0 {
@@ -51,6 +49,15 @@ fn closing_the_terminal_ends_the_dashboard_and_keeps_the_recording() {
             Ok(())
         });
     }
+}
+
+#[test]
+fn closing_the_terminal_ends_the_dashboard_and_keeps_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("session.rrd");
+    let Some((master, slave)) = openpty() else { return };
+    let mut cmd = dashboard_on(slave, &["--record".as_ref(), rrd.as_os_str()]);
+    in_own_session(&mut cmd);
     let mut child = cmd.spawn().unwrap();
     // Let it draw for two seconds, draining what it writes so that it never blocks on the pty
     // (non-blocking reads: a reader thread would hold the master open).
@@ -238,4 +245,50 @@ fn ctrl_z_and_sigtstp_suspend_with_the_terminal_restored_and_fg_brings_the_dashb
     };
     assert!(status.success(), "{status:?}");
     assert!(cooked(probe.as_raw_fd()), "the terminal was left raw");
+}
+
+#[test]
+fn q_ends_a_dashboard_streaming_to_a_viewer_that_stopped_reading() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("live.rrd");
+    let Some((master, slave)) = openpty() else { return };
+    let url = common::silent_viewer(true);
+    let mut cmd =
+        dashboard_on(slave, &["--record".as_ref(), rrd.as_os_str(), "--connect".as_ref(), url.as_ref()]);
+    in_own_session(&mut cmd);
+    let mut child = cmd.spawn().unwrap();
+    let term = std::fs::File::from(master);
+    // SAFETY: fcntl on a descriptor we own.
+    unsafe {
+        use std::os::fd::AsRawFd;
+        let fd = term.as_raw_fd();
+        libc::fcntl(fd, libc::F_SETFL, libc::fcntl(fd, libc::F_GETFL) | libc::O_NONBLOCK);
+    }
+    let drain = |limit: Duration| {
+        let (start, mut buf) = (Instant::now(), [0u8; 4096]);
+        while start.elapsed() < limit {
+            if std::io::Read::read(&mut &term, &mut buf).is_err() {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        }
+    };
+    drain(Duration::from_secs(2));
+    assert!(child.try_wait().unwrap().is_none(), "the dashboard ended by itself");
+    std::io::Write::write_all(&mut &term, b"q").unwrap();
+    let t0 = Instant::now();
+    let status = loop {
+        drain(Duration::from_millis(20));
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if t0.elapsed() > Duration::from_secs(10) {
+            let _ = child.kill();
+            panic!("q did not end a dashboard whose viewer stopped reading");
+        }
+    };
+    assert!(t0.elapsed() < Duration::from_secs(7), "ended {:?} after q", t0.elapsed());
+    assert!(!status.success(), "the viewer's failure is reported: {status:?}");
+    assert!(std::fs::metadata(&rrd).unwrap().len() > 1000, "the recording was not committed");
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left.len(), 1, "temporary files left: {left:?}");
 }

@@ -14,6 +14,9 @@ use re_log_types::{LogMsg, StoreKind};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+mod common;
+use common::silent_viewer;
+
 const SCENARIO: &str = r#"
 [profile]
 kind = "trapezoid"
@@ -522,4 +525,73 @@ fn recording_starts_and_stops_from_the_keyboard_with_the_faults_in_force() {
     app.handle(Command::ToggleRecording);
     assert_eq!(std::fs::read(dir.path().join("session-0003.500s.rrd")).unwrap(), first);
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3, "no temporary file left");
+}
+
+/// `ema-twin run SCENARIO --record F --connect URL` in `dir`, started.
+fn run_to(dir: &Path, scenario: &Path, url: &str) -> std::process::Child {
+    std::process::Command::new(env!("CARGO_BIN_EXE_ema-twin"))
+        .arg("run")
+        .arg(scenario)
+        .args(["--record", "out.rrd", "--connect", url])
+        .current_dir(dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for `child` at most `limit`; kills it and fails if it is still running then.
+fn wait_within(child: &mut std::process::Child, limit: std::time::Duration) -> std::process::ExitStatus {
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return s;
+        }
+        if t0.elapsed() > limit {
+            let _ = child.kill();
+            panic!("still running after {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_viewer_that_stops_reading_never_hangs_a_run_or_costs_its_file() {
+    use std::io::Read;
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_3000rpm.toml");
+    for accept in [true, false] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut child = run_to(dir.path(), &scenario, &silent_viewer(accept));
+        let status = wait_within(&mut child, std::time::Duration::from_secs(10));
+        let mut err = String::new();
+        child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+        assert_eq!(status.code(), Some(1), "accept {accept}: {err}");
+        assert!(err.contains("did not take all data") && err.contains("127.0.0.1"), "accept {accept}: {err}");
+        // The file is whole: it decodes to its end with every row of the 20 s cycle.
+        let path = dir.path().join("out.rrd");
+        assert_eq!(rows(&read(&path), layout::SIGNALS_ENTITY).len(), 20_000, "accept {accept}");
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, ["out.rrd"], "accept {accept}: temporary files left");
+    }
+}
+
+#[test]
+fn sigterm_ends_a_run_streaming_to_a_stalled_viewer_with_its_file_committed() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("long.toml");
+    std::fs::write(&scenario, "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\nduration_s = 3600\n")
+        .unwrap();
+    let mut child = run_to(dir.path(), &scenario, &silent_viewer(true));
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(child.try_wait().unwrap().is_none(), "the hour-long run ended early");
+    let t0 = std::time::Instant::now();
+    // SAFETY: a signal to the child we spawned.
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let status = wait_within(&mut child, std::time::Duration::from_secs(10));
+    assert!(t0.elapsed() < std::time::Duration::from_secs(7), "ended {:?} after SIGTERM", t0.elapsed());
+    assert_eq!(status.code(), Some(143), "{status:?}");
+    let path = dir.path().join("out.rrd");
+    assert!(!rows(&read(&path), layout::SIGNALS_ENTITY).is_empty());
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 2, "temporary files left: {names:?}");
 }

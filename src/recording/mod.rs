@@ -12,7 +12,11 @@ mod disabled;
 pub mod layout;
 mod options;
 #[cfg(feature = "recording")]
+mod part;
+#[cfg(feature = "recording")]
 mod recorder;
+#[cfg(feature = "recording")]
+mod viewer;
 
 #[cfg(not(feature = "recording"))]
 pub use disabled::{Closed, Recorder};

@@ -9,6 +9,8 @@ use super::layout::{
     self, RESIDUAL_Z, SIGNAL_VALUES, SIGNALS_ARCHETYPE, SIGNALS_COMPONENT, SIGNALS_ENTITY, TEXT_LOGS, VOTES,
 };
 use super::options::{DEFAULT_VIEWER, RecordError, RecordOptions, TIMELINE};
+use super::part::Part;
+use super::viewer::{self, ViewerLink};
 use crate::health::class::HealthClass;
 use crate::health::monitor::{DETECTORS, Detector, MonitorState};
 use crate::health::pipeline::HealthPipeline;
@@ -23,10 +25,13 @@ use crate::twin::run::Observer;
 use re_sdk::{RecordingStream, RecordingStreamBuilder};
 use re_sdk_types::archetypes::SeriesLines;
 use re_sdk_types::components::TextLogLevel;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// How long closing waits for pending data to reach its sinks.
 const FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
+/// How long the viewer's thread tries to flush, within [`FLUSH_TIMEOUT`]: the rest is for its
+/// stream to close.
+const VIEWER_FLUSH: std::time::Duration = std::time::Duration::from_secs(4);
 /// Vote shares and the residual are logged every this many control periods (10 Hz at 10 kHz),
 /// as the live classifier updates.
 const VOTES_EVERY: u64 = 1000;
@@ -36,18 +41,17 @@ const VIEWER_FLUSH_NS: i64 = 1_000_000_000;
 /// Otherwise, and in any case, when this many signal rows are held (larger chunks carry less
 /// per-chunk schema on disk).
 pub const MAX_ROWS: usize = 4096;
-/// A file recording: its stream and (temporary file, final file).
+/// A file recording: its stream and where its file is written.
 struct FileSink {
     rec: RecordingStream,
-    tmp: PathBuf,
-    path: PathBuf,
+    part: Part,
 }
 
 /// An open recording.
 pub struct Recorder {
     file: Option<FileSink>,
-    /// Viewer address and stream.
-    viewer: Option<(String, RecordingStream)>,
+    /// The live viewer's stream, on its own thread.
+    viewer: Option<ViewerLink>,
     every: u64,
     count: u64,
     class: Option<Option<HealthClass>>,
@@ -72,27 +76,6 @@ const ALARM_LOG: usize = 1;
 const CLASS_LOG: usize = 2;
 const VERDICT_LOG: usize = 3;
 const DETECTOR_LOG: usize = 4;
-
-/// Checks that something listens at the viewer address `url` (`rerun+http://HOST:PORT/...`):
-/// the SDK would otherwise buffer, then block logging, for a viewer that is not there.
-fn probe_viewer(url: &str) -> Result<(), String> {
-    use std::net::ToSocketAddrs;
-    let rest = url.split_once("://").map_or(url, |(_, r)| r);
-    let host_port = rest.split('/').next().unwrap_or(rest);
-    let addrs: Vec<_> =
-        host_port.to_socket_addrs().map_err(|e| format!("not a host:port address ({e})"))?.collect();
-    for a in &addrs {
-        if std::net::TcpStream::connect_timeout(a, std::time::Duration::from_secs(1)).is_ok() {
-            return Ok(());
-        }
-    }
-    Err("no Rerun viewer is listening there (start one with `rerun`)".to_string())
-}
-
-fn temp_path(target: &Path) -> PathBuf {
-    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    target.with_file_name(format!(".{name}.part-{}", std::process::id()))
-}
 
 /// The start time `secs` (s since the Unix epoch), or now, to the second.
 fn start_time(secs: Option<i64>) -> re_sdk::time::Timestamp {
@@ -139,17 +122,21 @@ impl Recorder {
         let viewer = match &opts.connect {
             Some(url) => {
                 let url = if url.is_empty() { DEFAULT_VIEWER.to_string() } else { url.clone() };
-                probe_viewer(&url).map_err(|e| start_err(&url, &e))?;
+                viewer::probe(&url).map_err(|e| start_err(&url, &e))?;
                 let rec = builder().connect_grpc_opts(url.clone()).map_err(|e| start_err(&url, &e))?;
-                Some((url, rec))
+                Some(ViewerLink::spawn(url.clone(), rec, VIEWER_FLUSH).map_err(|e| start_err(&url, &e))?)
             }
             None => None,
         };
         let file = match &opts.file {
             Some(path) => {
-                let tmp = temp_path(path);
-                let rec = builder().save(&tmp).map_err(|e| start_err(&path.display().to_string(), &e))?;
-                Some(FileSink { rec, tmp, path: path.clone() })
+                let target = path.display().to_string();
+                let part = Part::create(path).map_err(|e| start_err(&target, &e))?;
+                // On an error the folder goes with `part`: nothing is left.
+                let rec = builder()
+                    .save(part.file())
+                    .map_err(|e| start_err(&target, &part.why_unwritten(&e.to_string())))?;
+                Some(FileSink { rec, part })
             }
             None => None,
         };
@@ -189,16 +176,11 @@ impl Recorder {
         }
     }
 
-    /// The open streams: the file's, then the viewer's.
-    fn streams(&self) -> impl Iterator<Item = &RecordingStream> {
-        self.file.iter().map(|f| &f.rec).chain(self.viewer.iter().map(|(_, r)| r))
-    }
-
     /// Series names and colours of the health entities (static; the signals' are in the
     /// blueprint), sent ahead of all data: the stream's batcher then holds nothing that could
     /// land between two of the recorder's own chunks at a timing-dependent place.
-    fn styles(&self) {
-        for rec in self.streams() {
+    fn styles(&mut self) {
+        let styles = |rec: &RecordingStream| {
             for s in [&VOTES, &RESIDUAL_Z] {
                 let lines = SeriesLines::new()
                     .with_names(s.names.iter().copied())
@@ -207,6 +189,12 @@ impl Recorder {
                 let _ = rec.log_static(s.path, &lines);
             }
             let _ = rec.flush_with_timeout(FLUSH_TIMEOUT);
+        };
+        if let Some(f) = &self.file {
+            styles(&f.rec);
+        }
+        if let Some(v) = &mut self.viewer {
+            v.send(styles);
         }
     }
 
@@ -309,9 +297,15 @@ impl Recorder {
             }
         }
         for (path, (time, cols)) in chunks {
-            for rec in self.streams() {
-                // Fails only for malformed columns, which the buffers cannot build.
-                let _ = rec.send_columns(path, [time.clone()], cols.clone());
+            // Fails only for malformed columns, which the buffers cannot build.
+            if let Some(v) = &mut self.viewer {
+                let (time, cols) = (time.clone(), cols.clone());
+                v.send(move |rec| {
+                    let _ = rec.send_columns(path, [time], cols);
+                });
+            }
+            if let Some(f) = &self.file {
+                let _ = f.rec.send_columns(path, [time], cols);
             }
         }
     }
@@ -326,22 +320,20 @@ impl Recorder {
         self.send_buffered();
         // Bounded: an unreachable viewer must not hang the end of a run. The viewer's failure
         // is reported, but it does not cost the file.
-        let viewer_error = self.viewer.take().and_then(|(url, rec)| {
-            let flushed = rec.flush_with_timeout(FLUSH_TIMEOUT);
-            drop(rec);
-            flushed.err().map(|e| format!("the viewer at {url} did not take all data: {e}"))
-        });
-        let Some(FileSink { rec, tmp, path }) = self.file.take() else {
+        let viewer_error = self.viewer.take().and_then(|v| v.close(FLUSH_TIMEOUT));
+        let Some(FileSink { rec, part }) = self.file.take() else {
             return Ok(Closed { pending: None, viewer_error });
         };
         let flushed = rec.flush_with_timeout(FLUSH_TIMEOUT);
         // Dropping the last handle ends the stream and writes the footer.
         drop(rec);
-        let closed = Closed { pending: Some((tmp, path.clone())), viewer_error };
-        match flushed {
-            Ok(()) => Ok(closed),
-            // `closed` removes the incomplete file when dropped here.
-            Err(e) => Err(RecordError::Finish { path: path.display().to_string(), message: e.to_string() }),
+        let checked =
+            flushed.map_err(|e| part.why_unwritten(&e.to_string())).and_then(|()| part.check_complete());
+        let path = part.target().display().to_string();
+        match checked {
+            Ok(()) => Ok(Closed { pending: Some(part), viewer_error }),
+            // The incomplete file goes with `part`.
+            Err(message) => Err(RecordError::Finish { path, message }),
         }
     }
 }
@@ -365,13 +357,12 @@ impl Drop for Recorder {
     }
 }
 
-/// A closed recording whose file (complete, under its temporary name) is not yet in place:
+/// A closed recording whose file (complete, in its private folder) is not yet in place:
 /// [`Closed::commit`] renames it; dropping it uncommitted removes it, so that a command that
 /// fails replaces none of its outputs.
 #[must_use = "the file is removed unless committed"]
 pub struct Closed {
-    /// (temporary file, final file).
-    pending: Option<(PathBuf, PathBuf)>,
+    pending: Option<Part>,
     /// Why the viewer did not take all the data, if it did not.
     pub viewer_error: Option<String>,
 }
@@ -379,21 +370,8 @@ pub struct Closed {
 impl Closed {
     /// Renames the file into place; returns its path, if there is a file.
     pub fn commit(mut self) -> Result<Option<PathBuf>, RecordError> {
-        let Some((tmp, path)) = self.pending.take() else { return Ok(None) };
-        match std::fs::rename(&tmp, &path) {
-            Ok(()) => Ok(Some(path)),
-            Err(e) => {
-                let _ = std::fs::remove_file(&tmp);
-                Err(RecordError::Finish { path: path.display().to_string(), message: e.to_string() })
-            }
-        }
-    }
-}
-
-impl Drop for Closed {
-    fn drop(&mut self) {
-        if let Some((tmp, _)) = self.pending.take() {
-            let _ = std::fs::remove_file(tmp);
-        }
+        let Some(part) = self.pending.take() else { return Ok(None) };
+        let path = part.target().display().to_string();
+        part.commit().map(Some).map_err(|e| RecordError::Finish { path, message: e.to_string() })
     }
 }

@@ -28,3 +28,23 @@ pub fn mean(samples: &[Sample], a: f64, b: f64, f: impl Fn(&Sample) -> f64) -> f
 pub fn max(samples: &[Sample], a: f64, b: f64, f: impl Fn(&Sample) -> f64) -> f64 {
     samples.iter().filter(|s| s.t_s >= a && s.t_s < b).map(f).fold(f64::NEG_INFINITY, f64::max)
 }
+
+/// A viewer that stops reading: `accept` takes connections and holds them unread (a stalled
+/// viewer, or `kill -STOP` after the handshake); otherwise it never accepts at all (a suspended
+/// viewer, whose kernel still completes the handshake). Returns its address.
+pub fn silent_viewer(accept: bool) -> String {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    std::thread::spawn(move || {
+        let mut held = Vec::new();
+        if accept {
+            for conn in listener.incoming() {
+                held.push(conn);
+            }
+        } else {
+            std::thread::sleep(std::time::Duration::from_secs(3600));
+            drop(listener);
+        }
+    });
+    format!("rerun+http://127.0.0.1:{port}/proxy")
+}
