@@ -397,3 +397,35 @@ fn a_recording_that_cannot_be_written_says_why_and_leaves_nothing() {
         assert_eq!(left.len(), usize::from(prefill), "prefill {prefill}: left {left:?}");
     }
 }
+
+#[test]
+fn a_full_stderr_never_panics_a_command_or_changes_its_status() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), SCENARIO).unwrap();
+    std::fs::write(
+        d.join("long.toml"),
+        "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 500\nduration_s = 3600\n",
+    )
+    .unwrap();
+    let full = || Stdio::from(std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap());
+    let status = |args: &[&str]| {
+        let out = bin().args(args).current_dir(d).stdout(Stdio::null()).stderr(full()).output().unwrap();
+        out.status.code()
+    };
+    // Its notes, progress and errors all go to stderr; none of them may turn into a panic (101).
+    #[cfg(feature = "recording")]
+    {
+        assert_eq!(status(&["run", "s.toml", "--record", "t.rrd"]), Some(0));
+        assert!(d.join("t.rrd").is_file());
+    }
+    assert_eq!(status(&["monitor", "--runs", "9"]), Some(0));
+    assert_eq!(status(&["run", "missing.toml"]), Some(2));
+    // Interrupted: the note that it was is lost, the status is still 128 + SIGTERM.
+    let mut child =
+        bin().args(["run", "long.toml"]).current_dir(d).stdout(Stdio::null()).stderr(full()).spawn().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // SAFETY: a signal to the child we spawned.
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    assert_eq!(child.wait().unwrap().code(), Some(143));
+}

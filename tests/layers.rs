@@ -388,3 +388,23 @@ fn the_reader_expands_use_trees_and_skips_comments_and_strings() {
     let c = code("let x = \"crate::cli::y\"; // crate::dashboard::z\nlet q = '\"'; crate::twin::run");
     assert!(!c.contains("cli") && !c.contains("dashboard") && c.contains("crate::twin::run"), "{c}");
 }
+
+#[test]
+fn no_code_prints_with_the_macros_that_panic_on_a_failed_write() {
+    // `println!` and `eprintln!` panic when their stream is full or gone; every message goes
+    // through a write whose failure is handled (the CLI's `say!` for stderr).
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut found = Vec::new();
+    for path in modules(&src).values().chain([&src.join("main.rs"), &src.join("lib.rs")]) {
+        let text = code(&std::fs::read_to_string(path).unwrap());
+        for mac in ["println!", "print!", "eprintln!", "eprint!", "dbg!"] {
+            if text
+                .match_indices(mac)
+                .any(|(i, _)| !text[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_'))
+            {
+                found.push(format!("{}: {mac}", path.display()));
+            }
+        }
+    }
+    assert!(found.is_empty(), "{found:#?}");
+}

@@ -130,7 +130,7 @@ pub fn cmd_check(paths: &[PathBuf], junit: Option<&Path>, jobs: usize, verbose: 
     });
     bar.finish_and_clear();
     if stop.raised() {
-        eprintln!("interrupted; no results reported and no JUnit file written");
+        say!("interrupted; no results reported and no JUnit file written");
         return Ok(stop.exit_code());
     }
     let wall = t0.elapsed().as_secs_f64();

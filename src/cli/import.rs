@@ -56,7 +56,13 @@ pub fn cmd_import_cranfield(dir: &Path, out: &Path) -> CmdResult {
         return Err(e.into());
     }
     bar.finish_and_clear();
-    println!("{} cycles from {} into {} (index.csv lists them)", cycles.len(), dir.display(), shown);
+    writeln!(
+        std::io::stdout().lock(),
+        "{} cycles from {} into {} (index.csv lists them)",
+        cycles.len(),
+        dir.display(),
+        shown
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 

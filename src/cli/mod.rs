@@ -1,5 +1,14 @@
 //! The command line. With no command, the dashboard on the built-in default scenario.
 
+/// A line on stderr that never ends the process: `eprintln!` panics when stderr is full or
+/// gone, and a message about a run must not cost the run.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod analyse;
 mod atomic;
 mod bench;

@@ -24,12 +24,12 @@ fn verdict(s: &MonitorState) -> String {
 
 /// Runs the trials and prints them.
 pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
-    eprintln!("monitor: healthy units of a {runs}-run realistic dataset (seed {seed}) ...");
+    say!("monitor: healthy units of a {runs}-run realistic dataset (seed {seed}) ...");
     let bar = super::progress::progress_bar(runs.div_ceil(3) as u64, "healthy units");
     let healthy = trials::healthy(runs, seed, || bar.inc(1));
     bar.finish_and_clear();
     let grid = trials::grid();
-    eprintln!("monitor: {} fault cases ...", grid.len());
+    say!("monitor: {} fault cases ...", grid.len());
     let bar = super::progress::progress_bar(grid.len() as u64, "fault cases");
     let faults: Vec<Outcome> = {
         use rayon::prelude::*;

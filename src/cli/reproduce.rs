@@ -10,9 +10,9 @@ pub(super) fn cmd_reproduce(json: bool) -> CmdResult {
     let interactive = !json && std::io::IsTerminal::is_terminal(&std::io::stderr());
     let r = reproduce(|done, total| {
         if interactive {
-            eprint!("\rrunning paper cases {done}/{total}");
+            let _ = write!(std::io::stderr(), "\rrunning paper cases {done}/{total}");
             if done == total {
-                eprintln!();
+                say!();
             }
         }
     });

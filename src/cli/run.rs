@@ -70,20 +70,17 @@ pub(super) fn cmd_run(
     let viewer_error = closed.as_ref().and_then(|c| c.viewer_error.clone());
     let commit_recording = |closed: Option<Closed>| -> Result<(), Box<dyn std::error::Error>> {
         if let Some(p) = closed.map(Closed::commit).transpose()?.flatten() {
-            eprintln!("recorded {} s to {}", short_secs(summary.duration_s), p.display());
+            say!("recorded {} s to {}", short_secs(summary.duration_s), p.display());
         }
         if let Some(e) = &viewer_error {
-            eprintln!("ema-twin: {e}");
+            say!("ema-twin: {e}");
         }
         Ok(())
     };
     if interrupted {
         commit_recording(closed)?;
         // A partial run is not the scenario's time series: the CSV is not written.
-        eprintln!(
-            "interrupted at {:.3} s of {:.3} s; no CSV written",
-            summary.duration_s, scenario.duration_s
-        );
+        say!("interrupted at {:.3} s of {:.3} s; no CSV written", summary.duration_s, scenario.duration_s);
         return Ok(stop.exit_code());
     }
     if let Some(w) = writer {

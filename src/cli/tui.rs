@@ -17,7 +17,7 @@ pub(super) fn cmd_tui(
     rec: &RecordArgs,
 ) -> CmdResult {
     if path.is_none() && bench_frames.is_none() {
-        eprintln!("ema-twin: built without the dashboard; running the default scenario headless instead");
+        say!("ema-twin: built without the dashboard; running the default scenario headless instead");
         return super::run::cmd_run(None, None, None, false, rec);
     }
     Err("this ema-twin was built without the dashboard (cargo feature `dashboard`); build it with the \
@@ -41,9 +41,7 @@ pub(super) fn cmd_tui(
     let unit = nominal.as_deref().map(crate::health::unit_model::UnitModel::load).transpose()?;
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
         if path.is_none() && bench_frames.is_none() {
-            eprintln!(
-                "ema-twin: not a terminal, so no dashboard; running the default scenario headless instead"
-            );
+            say!("ema-twin: not a terminal, so no dashboard; running the default scenario headless instead");
             return super::run::cmd_run(None, None, None, false, rec);
         }
         return Err("the dashboard needs a terminal (use `ema-twin run SCENARIO` for a headless run)".into());
