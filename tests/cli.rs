@@ -468,3 +468,45 @@ fn a_plot_set_that_fails_at_its_last_file_replaces_none_of_the_previous_set() {
     assert!(refused.stdout.is_empty(), "{}", String::from_utf8_lossy(&refused.stdout));
     assert!(String::from_utf8_lossy(&refused.stderr).contains("--plots: refusing to write"), "{refused:?}");
 }
+
+#[test]
+fn analyse_reads_every_sample_of_a_fast_drive_at_its_own_rate() {
+    // Above 20 kHz a row interval is no whole number of microseconds; the CSV then prints
+    // nanoseconds, and a trace whose times were rounded to microseconds reads evenly spaced too.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for rate in [30_000u32, 70_000, 300_000] {
+        let scenario = format!(
+            "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\nstart_s = 0.1\nduration_s = 0.6\ndecel_start_s = 0.5\n\n[params.drive]\nsample_rate_hz = {rate}\n"
+        );
+        std::fs::write(d.join("fast.toml"), scenario).unwrap();
+        let out = bin()
+            .args(["run", "fast.toml", "--csv", "fast.csv", "--every", "1"])
+            .current_dir(d)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{rate}: {}", String::from_utf8_lossy(&out.stderr));
+        let csv = std::fs::read_to_string(d.join("fast.csv")).unwrap();
+        let t1 = csv.lines().nth(2).unwrap().split(',').next().unwrap().to_string();
+        assert_eq!(t1.split_once('.').unwrap().1.len(), 9, "{rate}: {t1}");
+        // The same trace with its times rounded to microseconds, as another tool may write it.
+        let coarse: String = csv
+            .lines()
+            .enumerate()
+            .map(|(i, l)| match (i, l.split_once(',')) {
+                (0, _) | (_, None) => format!("{l}\n"),
+                (_, Some((t, rest))) => format!("{:.6},{rest}\n", t.parse::<f64>().unwrap()),
+            })
+            .collect();
+        std::fs::write(d.join("coarse.csv"), coarse).unwrap();
+        for file in ["fast.csv", "coarse.csv"] {
+            let out = bin().args(["analyse", file]).current_dir(d).output().unwrap();
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(out.status.success(), "{rate} {file}: {}", String::from_utf8_lossy(&out.stderr));
+            let hz: f64 =
+                text.split(" s apart: ").nth(1).unwrap().split(" Hz").next().unwrap().parse().unwrap();
+            assert!((hz / f64::from(rate) - 1.0).abs() < 1e-3, "{rate} {file}: read at {hz} Hz");
+            assert!(text.contains("verdict             Healthy"), "{rate} {file}: {text}");
+        }
+    }
+}

@@ -111,7 +111,13 @@ pub fn cmd_analyse(path: &Path, scenario: Option<&Path>, nominal: Option<&Path>,
 
 /// The first line of `analyse`: the trace, its rows, sample period (s) and end (s).
 fn print_trace(out: &mut impl Write, path: &Path, rows: u64, dt_s: f64, end_s: f64) -> std::io::Result<()> {
-    writeln!(out, "trace               {} ({rows} rows, {dt_s:.6} s apart, to {end_s:.3} s)", path.display())
+    // Four significant figures of the period, whatever the rate, and the rate it means.
+    writeln!(
+        out,
+        "trace               {} ({rows} rows, {dt_s:.3e} s apart: {:.1} Hz, to {end_s:.3} s)",
+        path.display(),
+        1.0 / dt_s
+    )
 }
 
 fn print_unit(out: &mut impl Write, path: &Path, nominal: &Path, a: &UnitAnalysis) -> std::io::Result<()> {

@@ -21,7 +21,7 @@ fn read(path: &Path, f: &mut dyn FnMut(&StandSample)) -> Result<TraceInfo, Strin
     let mut file = TraceFile::open(path)?;
     let mut reader = StandReader::new(&file.header).map_err(|e| format!("{}: {e}", path.display()))?;
     file.rows(path, |line, r| reader.push(line, r, &mut |s| f(&s)))?;
-    reader.finish(&mut |s| f(&s));
+    reader.finish(&mut |s| f(&s)).map_err(|e| format!("{}: {e}", path.display()))?;
     let dt = reader.sample_time_s().map_err(|e| format!("{}: {e}", path.display()))?;
     let l = reader.layout();
     Ok(TraceInfo {

@@ -43,7 +43,7 @@ pub(super) fn cmd_run(
     let every = every.unwrap_or(scenario.output.csv_every);
     let mut twin = Twin::new(scenario.config.clone());
     let ts = twin.sample_time_s();
-    let writer = csv_path.as_deref().map(|p| TraceCsv::create(p, every)).transpose()?;
+    let writer = csv_path.as_deref().map(|p| TraceCsv::create(p, every, ts)).transpose()?;
     let recorder = rec.start(&scenario)?;
     // The health pipeline of the dashboard (k-NN and monitor against the scenario's nominal
     // parameters); the recording carries it and the alarms, as the dashboard shows them.

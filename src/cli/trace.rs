@@ -6,7 +6,7 @@ use crate::health::trace::TraceError;
 use crate::twin::Sample;
 use crate::twin::alarms::AlarmFlags;
 use crate::twin::run::Observer;
-use crate::twin::signals::{self, TIME, TIME_DECIMALS};
+use crate::twin::signals::{self, TIME};
 use std::io::Write;
 use std::path::Path;
 
@@ -20,15 +20,19 @@ pub struct TraceCsv {
     file: AtomicFile,
     every: u64,
     count: u64,
+    /// Decimals of the time column ([`signals::time_decimals`]).
+    time_decimals: usize,
     error: Option<std::io::Error>,
 }
 
 impl TraceCsv {
-    /// Starts a CSV that will become `target`, taking one sample in `every`.
-    pub fn create(target: &Path, every: u64) -> Result<Self, std::io::Error> {
+    /// Starts a CSV that will become `target`, taking one sample in `every` of a twin sampled
+    /// every `sample_time_s` (s).
+    pub fn create(target: &Path, every: u64, sample_time_s: f64) -> Result<Self, std::io::Error> {
         let mut file = AtomicFile::create(target)?;
         writeln!(file, "{}", header()).map_err(|e| with_path(e, target))?;
-        Ok(Self { file, every, count: 0, error: None })
+        let time_decimals = signals::time_decimals(sample_time_s * every as f64);
+        Ok(Self { file, every, count: 0, time_decimals, error: None })
     }
 
     /// Writes `s` if it is the first of its group of `every` samples; the first error is kept
@@ -39,7 +43,7 @@ impl TraceCsv {
         if !keep || self.error.is_some() {
             return;
         }
-        let mut r = write!(self.file, "{:.TIME_DECIMALS$}", s.t_s);
+        let mut r = write!(self.file, "{:.*}", self.time_decimals, s.t_s);
         for sig in signals::csv_columns() {
             let decimals = sig.csv_decimals.unwrap_or_default();
             r = r.and_then(|()| write!(self.file, ",{:.decimals$}", sig.file_value(s)));

@@ -141,7 +141,7 @@ impl Cycle {
                 .push(k as u64 + 2, &record, &mut |s| samples.push(s))
                 .map_err(|e| format!("{}: {e}", self.name()))?;
         }
-        reader.finish(&mut |s| samples.push(s));
+        reader.finish(&mut |s| samples.push(s)).map_err(|e| format!("{}: {e}", self.name()))?;
         let info = TraceInfo {
             name: self.name(),
             drive: reader.layout().drive(),

@@ -38,8 +38,14 @@ const MAX_RPM: f64 = 1e6;
 const MAX_M: f64 = 1e3;
 /// Largest axial load a row may carry, N.
 const MAX_N: f64 = 1e8;
-/// Sample times may differ from the first step by this fraction (the CSV's 6 decimals).
+/// Sample times may differ from the sample period by this fraction, or by what the time
+/// column's printed decimals round away, whichever is larger.
 const STEP_TOLERANCE: f64 = 0.01;
+/// The sample period is taken over as many first rows as make the time column's rounding at
+/// most this fraction of it (one row when the times are printed finely enough)...
+const PERIOD_ROUNDING: f64 = 1e-4;
+/// ... but over this many rows at most.
+const PERIOD_ROWS: usize = 4096;
 /// Longest sample period a trace may have, s.
 pub const MAX_STEP_S: f64 = 1.0;
 /// Half-width of the slope fits that derive speed and acceleration, s.
@@ -278,8 +284,10 @@ pub struct StandReader {
     step_s: Option<f64>,
     last_t: f64,
     rows: u64,
-    /// The first row, until the second gives the sample period.
-    first: Option<Raw>,
+    /// The first rows, until they give the sample period.
+    first: Vec<Raw>,
+    /// The coarsest rounding of the time column seen, s: half its last printed decimal.
+    time_rounding_s: f64,
     deriver: Option<Deriver>,
     accel: bool,
 }
@@ -429,7 +437,8 @@ impl StandReader {
             step_s: None,
             last_t: 0.0,
             rows: 0,
-            first: None,
+            first: Vec::new(),
+            time_rounding_s: 0.0,
             deriver: None,
             accel: true,
         })
@@ -477,51 +486,91 @@ impl StandReader {
         let raw = self.parse(line, fields)?;
         self.rows += 1;
         let t = raw.sample.t_s;
-        match (self.first_t, self.step_s) {
-            (None, _) => self.first_t = Some(t),
-            (Some(t0), None) => {
-                let dt = t - t0;
-                if dt <= 0.0 || dt > MAX_STEP_S {
-                    return Err(TraceError {
-                        line: Some(line),
-                        message: format!(
-                            "field {TIME}: step {dt:.6e} s from the first row; the samples need increasing times at most {MAX_STEP_S} s apart"
-                        ),
-                    });
-                }
-                self.step_s = Some(dt);
-                let mut d = Deriver::new(dt, matches!(self.layout.motion, Motion::Position(_)));
-                if !self.accel {
-                    d = d.without_acceleration();
-                }
-                if let Some(r) = self.first.take() {
-                    d.push_raw(r, out);
-                }
-                self.deriver = Some(d);
-            }
-            (Some(_), Some(dt)) => {
-                let step = t - self.last_t;
-                if (step - dt).abs() > STEP_TOLERANCE * dt {
-                    return Err(TraceError {
-                        line: Some(line),
-                        message: format!(
-                            "field {TIME}: step {step:.6} s differs from the trace's {dt:.6} s (the samples must be evenly spaced)"
-                        ),
-                    });
-                }
+        self.time_rounding_s = self.time_rounding_s.max(fields.get(self.layout.time).map_or(0.0, rounding_s));
+        if self.first_t.is_some() {
+            let step = t - self.last_t;
+            let bad = match self.step_s {
+                None => step <= 0.0 || step > MAX_STEP_S,
+                Some(dt) => (step - dt).abs() > self.step_tolerance_s(dt),
+            };
+            if bad {
+                return Err(self.uneven(line, step));
             }
         }
+        self.first_t.get_or_insert(t);
         self.last_t = t;
         match &mut self.deriver {
             Some(d) => d.push_raw(raw, out),
-            None => self.first = Some(raw),
+            None => {
+                self.first.push(raw);
+                let span = t - self.first_t.unwrap_or(t);
+                if 2.0 * self.time_rounding_s <= PERIOD_ROUNDING * span || self.first.len() > PERIOD_ROWS {
+                    self.start_deriving(out)?;
+                }
+            }
         }
         Ok(())
     }
 
+    /// How far a step may be from the sample period `dt`, s.
+    fn step_tolerance_s(&self, dt: f64) -> f64 {
+        // Two rounded times differ by up to twice the rounding from the true step.
+        (STEP_TOLERANCE * dt).max(2.0 * self.time_rounding_s * (1.0 + 1e-9))
+    }
+
+    /// The error for a row `step` (s) after the one before.
+    fn uneven(&self, line: u64, step: f64) -> TraceError {
+        let message = match self.step_s {
+            Some(dt) => format!(
+                "field {TIME}: step {step:.3e} s differs from the trace's {dt:.3e} s by more than {:.1e} s (the samples must be evenly spaced)",
+                self.step_tolerance_s(dt)
+            ),
+            None => format!(
+                "field {TIME}: step {step:.6e} s from the row before; the samples need increasing times at most {MAX_STEP_S} s apart"
+            ),
+        };
+        TraceError { line: Some(line), message }
+    }
+
+    /// Fixes the sample period from the first rows (the first step itself when they agree with
+    /// it to within the rounding), checks them against it and starts the slope stages on them.
+    fn start_deriving(&mut self, out: &mut impl FnMut(StandSample)) -> Result<(), TraceError> {
+        let n = self.first.len();
+        if n < 2 {
+            return Ok(());
+        }
+        let t0 = self.first[0].sample.t_s;
+        let first_step = self.first[1].sample.t_s - t0;
+        // Every step must agree with the first to within the tolerance, as each later one will
+        // with the period; the period itself is the mean step, unless the first is as good.
+        self.step_s = Some(first_step);
+        let tolerance = self.step_tolerance_s(first_step);
+        if let Some(w) =
+            self.first.windows(2).find(|w| (w[1].sample.t_s - w[0].sample.t_s - first_step).abs() > tolerance)
+        {
+            let (line, step) = (w[1].sample.line, w[1].sample.t_s - w[0].sample.t_s);
+            return Err(self.uneven(line, step));
+        }
+        let mean = (self.last_t - t0) / (n - 1) as f64;
+        let dt = if (mean - first_step).abs() <= PERIOD_ROUNDING * mean { first_step } else { mean };
+        self.step_s = Some(dt);
+        let mut d = Deriver::new(dt, matches!(self.layout.motion, Motion::Position(_)));
+        if !self.accel {
+            d = d.without_acceleration();
+        }
+        for r in self.first.drain(..) {
+            d.push_raw(r, out);
+        }
+        self.deriver = Some(d);
+        Ok(())
+    }
+
     /// Emits the samples still waiting, once every row is in.
-    pub fn finish(&mut self, out: &mut impl FnMut(StandSample)) {
-        if let Some(r) = self.first.take() {
+    pub fn finish(&mut self, out: &mut impl FnMut(StandSample)) -> Result<(), TraceError> {
+        if self.deriver.is_none() && self.first.len() >= 2 {
+            self.start_deriving(out)?;
+        }
+        if let Some(r) = self.first.pop() {
             // A one-row trace: nothing to differentiate.
             let mut s = r.sample;
             (s.speed, s.demand) = (r.motion, r.demand.unwrap_or(r.motion));
@@ -530,6 +579,7 @@ impl StandReader {
         if let Some(d) = &mut self.deriver {
             d.finish(out);
         }
+        Ok(())
     }
 
     /// Reads and checks one row's fields.
@@ -589,6 +639,17 @@ impl StandReader {
     }
 }
 
+/// How much a time printed as `field` may have been rounded, s: half its last decimal (0 for a
+/// number in exponent form, whose precision it does not show).
+fn rounding_s(field: &str) -> f64 {
+    let f = field.trim();
+    if f.contains(['e', 'E']) {
+        return 0.0;
+    }
+    let decimals = f.split_once('.').map_or(0, |(_, frac)| frac.len());
+    0.5 * 10f64.powi(-(decimals.min(300) as i32))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -601,7 +662,7 @@ mod tests {
             let rec = csv::StringRecord::from(row.split(',').collect::<Vec<_>>());
             r.push(k as u64 + 2, &rec, &mut |s| out.push(s))?;
         }
-        r.finish(&mut |s| out.push(s));
+        r.finish(&mut |s| out.push(s)).unwrap();
         Ok(out)
     }
 

@@ -137,6 +137,16 @@ impl TraceAnalyser {
         let pushed = self.reader.push(line, fields, &mut |s| pending.push(s));
         self.pending = pending;
         pushed?;
+        self.start_if_ready()?;
+        for k in 0..self.pending.len() {
+            let s = self.pending[k];
+            self.take(&s);
+        }
+        Ok(())
+    }
+
+    /// Starts the health pipeline once the reader knows the sample period.
+    fn start_if_ready(&mut self) -> Result<(), TraceError> {
         if self.started.is_none()
             && let Some(dt) = self.reader.step_s()
         {
@@ -155,10 +165,6 @@ impl TraceAnalyser {
                 health: HealthPipeline::new(&self.params, dt, &self.training),
                 report: MonitorReport::default(),
             });
-        }
-        for k in 0..self.pending.len() {
-            let s = self.pending[k];
-            self.take(&s);
         }
         Ok(())
     }
@@ -196,7 +202,8 @@ impl TraceAnalyser {
     /// The analysis, once every row is in.
     pub fn finish(mut self) -> Result<Analysis, TraceError> {
         let mut rest = Vec::new();
-        self.reader.finish(&mut |s| rest.push(s));
+        self.reader.finish(&mut |s| rest.push(s))?;
+        self.start_if_ready()?;
         for s in &rest {
             self.take(s);
         }

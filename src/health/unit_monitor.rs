@@ -305,7 +305,7 @@ impl UnitAnalyser {
     /// The analysis, once every row is in.
     pub fn finish(mut self) -> Result<UnitAnalysis, TraceError> {
         let m = &mut self.monitor;
-        self.reader.finish(&mut |s| m.push(&s));
+        self.reader.finish(&mut |s| m.push(&s))?;
         let rows = self.reader.rows();
         let dt = self.reader.sample_time_s()?;
         let end_s = self.reader.last_t();

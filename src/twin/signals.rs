@@ -9,8 +9,18 @@ use crate::units::{MM_PER_M, RPM_PER_RAD_S};
 
 /// The time axis' column in files, s.
 pub const TIME: &str = "time_s";
-/// Decimals of the time column in the time-series CSV.
+/// Decimals of the time column in the time-series CSV: microseconds, enough for any row
+/// interval that is a whole number of them (10 kHz and every divisor of 1 MHz).
 pub const TIME_DECIMALS: usize = 6;
+/// Decimals of the time column when the row interval is not a whole number of microseconds
+/// (30 kHz, 70 kHz): nanoseconds, so that the rows read back evenly spaced to 1e-4 of a step.
+pub const TIME_DECIMALS_FINE: usize = 9;
+
+/// The time column's decimals for rows `interval_s` (s) apart.
+pub fn time_decimals(interval_s: f64) -> usize {
+    let us = interval_s * 1e6;
+    if (us - us.round()).abs() <= 1e-6 * us.max(1.0) { TIME_DECIMALS } else { TIME_DECIMALS_FINE }
+}
 
 /// One signal.
 #[derive(Debug, Clone, Copy)]
