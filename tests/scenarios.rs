@@ -73,6 +73,27 @@ const CATALOGUE: &[(&str, Option<usize>, &[&str])] = &[
         &["expect[0].min", "missing; a signal expectation needs min, max, or value with a tolerance"],
     ),
     ("clear_without_family.toml", Some(5), &["actions[0].fault", "missing; the fault family to clear"]),
+    (
+        "clear_all_with_a_value.toml",
+        Some(8),
+        &["actions[0].severity", "does not apply to action = \"clear_all\" (it takes no value)"],
+    ),
+    (
+        "clear_with_fault_values.toml",
+        Some(9),
+        &[
+            "actions[0].ramp_s",
+            "does not apply to action = \"clear\" (it takes only fault, the family to clear)",
+        ],
+    ),
+    (
+        "jam_action_naming_a_family.toml",
+        Some(9),
+        &[
+            "actions[0].fault",
+            "does not apply to action = \"jam\" (fault names the family of a clear action only)",
+        ],
+    ),
     ("expect_unknown_key.toml", Some(8), &["unknown field `maximum`, expected one of `signal`"]),
     (
         "sensors_unknown_model.toml",

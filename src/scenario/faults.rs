@@ -32,7 +32,7 @@ pub(super) struct ActionFile {
     at_s: f64,
     action: ActionName,
     #[serde(default)]
-    ramp_s: f64,
+    ramp_s: Option<f64>,
     #[serde(default)]
     duration_s: Option<f64>,
     #[serde(default)]
@@ -202,9 +202,62 @@ pub(super) fn build_fault(f: &FaultFile, duration_s: f64) -> Result<Fault, Field
     Ok(Fault { kind, at_s: f.at_s, ramp_s: f.ramp_s, until_s: f.until_s })
 }
 
+impl ActionName {
+    /// Its name in files.
+    fn file_name(self) -> &'static str {
+        match self {
+            ActionName::Clear => "clear",
+            ActionName::ClearAll => "clear_all",
+            ActionName::ContactAngle => "contact_angle",
+            ActionName::EfficiencyDrop => "efficiency_drop",
+            ActionName::Jam => "jam",
+            ActionName::Gust => "gust",
+            ActionName::AxialForce => "axial_force",
+            ActionName::Stribeck => "stribeck",
+            ActionName::Coulomb => "coulomb",
+            ActionName::Seizure => "seizure",
+        }
+    }
+}
+
+impl ActionFile {
+    /// The optional fields and whether each is given.
+    fn given(&self) -> [(&'static str, bool); 9] {
+        [
+            ("ramp_s", self.ramp_s.is_some()),
+            ("duration_s", self.duration_s.is_some()),
+            ("contact", self.contact.is_some()),
+            ("shift_deg", self.shift_deg.is_some()),
+            ("drop_pct", self.drop_pct.is_some()),
+            ("severity", self.severity.is_some()),
+            ("factor", self.factor.is_some()),
+            ("force_n", self.force_n.is_some()),
+            ("fault", self.fault.is_some()),
+        ]
+    }
+}
+
 pub(super) fn build_action(a: &ActionFile, duration_s: f64) -> Result<TimedAction, FieldError> {
     use validate::range;
     range("at_s", a.at_s, 0.0, duration_s, "s (within the run)")?;
+    // A clearing takes no fault values, and only `clear` names a family: a value given where it
+    // is never used is a mistake, not noise.
+    let takes: &[&str] = match a.action {
+        ActionName::Clear => &["fault"],
+        ActionName::ClearAll => &[],
+        _ => &["ramp_s", "duration_s", "contact", "shift_deg", "drop_pct", "severity", "factor", "force_n"],
+    };
+    if let Some((name, _)) = a.given().iter().find(|(n, set)| *set && !takes.contains(n)) {
+        let why = match a.action {
+            ActionName::Clear => "it takes only fault, the family to clear".to_string(),
+            ActionName::ClearAll => "it takes no value".to_string(),
+            _ => "fault names the family of a clear action only".to_string(),
+        };
+        return Err((
+            name.to_string(),
+            format!("does not apply to action = \"{}\" ({why})", a.action.file_name()),
+        ));
+    }
     let kind = match a.action {
         ActionName::Clear => {
             let f = a
@@ -238,7 +291,7 @@ pub(super) fn build_action(a: &ActionFile, duration_s: f64) -> Result<TimedActio
     let as_fault = FaultFile {
         kind,
         at_s: a.at_s,
-        ramp_s: a.ramp_s,
+        ramp_s: a.ramp_s.unwrap_or(0.0),
         until_s: None,
         contact: a.contact,
         shift_deg: a.shift_deg,
