@@ -429,3 +429,28 @@ fn a_full_stderr_never_panics_a_command_or_changes_its_status() {
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     assert_eq!(child.wait().unwrap().code(), Some(143));
 }
+
+#[test]
+fn a_thread_count_from_the_environment_is_bounded_like_jobs() {
+    let dir = tempfile::tempdir().unwrap();
+    for bad in ["5000", "-1", "many", "1e3"] {
+        let out = bin()
+            .args(["dataset", "--runs", "3", "--out", "d.csv"])
+            .env("RAYON_NUM_THREADS", bad)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        refused(
+            &out,
+            &format!("RAYON_NUM_THREADS = \"{bad}\": the worker threads must be a whole number from 0"),
+        );
+        assert!(!dir.path().join("d.csv").exists());
+    }
+    let out = bin()
+        .args(["dataset", "--runs", "3", "--out", "d.csv"])
+        .env("RAYON_NUM_THREADS", "2")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}

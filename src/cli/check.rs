@@ -115,7 +115,7 @@ pub fn cmd_check(paths: &[PathBuf], junit: Option<&Path>, jobs: usize, verbose: 
         super::atomic::check_outputs(&inputs, &[("--junit", j)])?;
     }
     let training = crate::health::dataset::envelope_dataset();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(super::threads::worker_threads(jobs)).build()?;
     let bar = progress_bar(files.len() as u64, "checking");
     let t0 = Instant::now();
     let results: Vec<FileResult> = pool.install(|| {

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 /// Generates the dataset of `design` with `jobs` threads (0 = all cores).
 pub fn generate(design: &Design, jobs: usize) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(super::threads::worker_threads(jobs)).build()?;
     let bar = progress_bar(design.runs as u64, "simulating");
     let rows = pool.install(|| dataset::generate(design, || bar.inc(1)));
     bar.finish_and_clear();

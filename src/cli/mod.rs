@@ -26,6 +26,7 @@ mod record;
 mod reproduce;
 mod run;
 mod stop;
+mod threads;
 pub mod trace;
 mod tui;
 mod validate;
@@ -300,6 +301,10 @@ impl From<TieArg> for crate::health::knn::TieRule {
 
 /// Runs the command line; the binary's `main`.
 pub fn main() -> ExitCode {
+    if let Err(e) = threads::check_env() {
+        say!("error: {e}");
+        return ExitCode::from(2);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         None => tui::cmd_tui(None, None, false, false, false, None, &RecordArgs::none()),
