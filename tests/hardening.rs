@@ -454,3 +454,35 @@ fn a_thread_count_from_the_environment_is_bounded_like_jobs() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn traces_datasets_and_stdout_failures_say_what_is_wrong_and_where() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let os = std::ffi::OsStr::new;
+    let cases = [
+        (
+            "semi.csv",
+            "time_s;iq_a;speed_rpm\n0;0;0\n",
+            "the header \"time_s;iq_a;speed_rpm\" is separated by ';'",
+        ),
+        (
+            "tabs.csv",
+            "time_s\tiq_a\tspeed_rpm\n0\t0\t0\n",
+            "is separated by tabs; traces are comma-separated",
+        ),
+        ("note.csv", "# rig 3\ntime_s,iq_a,speed_rpm\n0,0,0\n", "the first line, \"# rig 3\", is a comment"),
+        ("other.csv", "foo,bar\n1,2\n", "missing column time_s (the header has foo, bar)"),
+    ];
+    for (file, text, says) in cases {
+        std::fs::write(d.join(file), text).unwrap();
+        refused(&run(&[os("analyse"), os(file)], d), &format!("{file}: missing column time_s"));
+        refused(&run(&[os("analyse"), os(file)], d), says);
+    }
+    let header = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/dataset.csv")).unwrap();
+    std::fs::write(d.join("empty.csv"), format!("{}\n", header.lines().next().unwrap())).unwrap();
+    refused(&run(&[os("classify"), os("--data"), os("empty.csv")], d), "empty.csv: the dataset has no rows");
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let out = bin().arg("reproduce").current_dir(d).stdout(full).stderr(Stdio::piped()).output().unwrap();
+    refused(&out, "cannot write to standard output: No space left on device");
+}

@@ -74,6 +74,19 @@ const CATALOGUE: &[(&str, Option<usize>, &[&str])] = &[
     ),
     ("clear_without_family.toml", Some(5), &["actions[0].fault", "missing; the fault family to clear"]),
     (
+        "fault_unknown_kind.toml",
+        Some(5),
+        &["field `faults[0].kind`: \"jamm\" is not allowed here, expected one of `contact_angle`"],
+    ),
+    ("contact_unknown.toml", Some(8), &["field `faults[0].contact`: \"middle\" is not allowed here"]),
+    ("action_unknown.toml", Some(6), &["field `actions[0].action`: \"jamm\" is not allowed here"]),
+    ("speed_huge.toml", Some(3), &["field `profile.speed_rpm`: 1e308 is outside the allowed range"]),
+    (
+        "params_not_a_table.toml",
+        Some(5),
+        &["field `params.motor`: invalid type: integer `5`, expected a table of values"],
+    ),
+    (
         "clear_all_with_a_value.toml",
         Some(8),
         &["actions[0].severity", "does not apply to action = \"clear_all\" (it takes no value)"],

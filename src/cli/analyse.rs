@@ -51,7 +51,7 @@ pub fn cmd_analyse(path: &Path, scenario: Option<&Path>, nominal: Option<&Path>,
         let model = UnitModel::load(n)?;
         let a = feed(path, None, |h| UnitAnalyser::new(h, model), UnitAnalyser::push)?;
         let analysis = a.finish().map_err(|e| format!("{shown}: {e}"))?;
-        let mut out = std::io::stdout().lock();
+        let mut out = super::out::stdout();
         if json {
             let mut v = serde_json::to_value(&analysis)?;
             v["trace"] = serde_json::Value::String(path.display().to_string());
@@ -75,7 +75,7 @@ pub fn cmd_analyse(path: &Path, scenario: Option<&Path>, nominal: Option<&Path>,
         let why = no_match(&format!(
             "the drive gives no torque current ({DRIVE_CURRENT}), and the paper actuator's model is in Kt Iq; friction and efficiency not identified: the drive gives no torque current"
         ));
-        let mut out = std::io::stdout().lock();
+        let mut out = super::out::stdout();
         if json {
             let v =
                 serde_json::json!({ "trace": path.display().to_string(), "verdict": null, "mismatch": why });
@@ -89,7 +89,7 @@ pub fn cmd_analyse(path: &Path, scenario: Option<&Path>, nominal: Option<&Path>,
     let training = crate::health::dataset::envelope_dataset();
     let a = feed(path, Some(file), |h| TraceAnalyser::new(h, params, &training), TraceAnalyser::push)?;
     let analysis = a.finish().map_err(|e| format!("{shown}: {e}"))?;
-    let mut out = std::io::stdout().lock();
+    let mut out = super::out::stdout();
     if json {
         let mut v = serde_json::to_value(&analysis)?;
         v["trace"] = serde_json::Value::String(path.display().to_string());

@@ -41,7 +41,7 @@ pub(super) fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
     let sps = steps as f64 / best;
     let sps_m = steps as f64 / best_m;
     let rtf = sim_s / best;
-    let mut out = std::io::stdout().lock();
+    let mut out = super::out::stdout();
     if json {
         let v = serde_json::json!({
             "case": "paper cycle, 3000 rpm, 20 s, 10 kHz control",

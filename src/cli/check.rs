@@ -134,7 +134,7 @@ pub fn cmd_check(paths: &[PathBuf], junit: Option<&Path>, jobs: usize, verbose: 
         return Ok(stop.exit_code());
     }
     let wall = t0.elapsed().as_secs_f64();
-    let mut out = std::io::stdout().lock();
+    let mut out = super::out::stdout();
     print_table(&mut out, &results, verbose)?;
     let ran = results.iter().filter(|r| matches!(r.verdict, Verdict::Ran { .. })).count();
     let failed = results.iter().filter(|r| r.failed()).count();

@@ -42,12 +42,13 @@ fn load(data: &Option<PathBuf>) -> Result<Vec<Row>, Box<dyn std::error::Error>> 
         None => dataset::default_dataset(),
         Some(p) => {
             let f = std::fs::File::open(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-            dataset::read_csv(f).map_err(|e| format!("{}: {e}", p.display()))?
+            let rows = dataset::read_csv(f).map_err(|e| format!("{}: {e}", p.display()))?;
+            if rows.is_empty() {
+                return Err(format!("{}: the dataset has no rows (a header alone)", p.display()).into());
+            }
+            rows
         }
     };
-    if rows.is_empty() {
-        return Err("the dataset has no rows".into());
-    }
     Ok(rows)
 }
 
@@ -60,7 +61,7 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
         super::atomic::check_outputs(&inputs, &outputs)?;
     }
     let rows = load(&a.data)?;
-    let mut out = std::io::stdout().lock();
+    let mut out = super::out::stdout();
     if a.queries {
         let q = queries::compare(&rows, a.tie).ok_or("no row of the dataset has a steady-state peak Iq")?;
         if a.json {

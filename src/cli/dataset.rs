@@ -32,7 +32,7 @@ pub fn cmd_dataset(out: &Path, design: &Design, jobs: usize) -> CmdResult {
         Measurement::Ideal => "ideal measurement",
     };
     writeln!(
-        std::io::stdout(),
+        super::out::stdout(),
         "{} runs (Healthy {}, Degrading {}, Faulty {}), seed {}, {how}, units +-{} %, in {secs:.2} s -> {}",
         rows.len(),
         count(HealthClass::Healthy),

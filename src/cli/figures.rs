@@ -33,6 +33,6 @@ pub(super) fn cmd_figures(dir: &Path) -> CmdResult {
     super::plots::confusion(&mut files, &dir.join("fig22_confusion.svg"), &paper)?;
     files.commit()?;
     bar.finish_and_clear();
-    writeln!(std::io::stdout(), "7 figures in {:.1} s -> {}", t0.elapsed().as_secs_f64(), dir.display())?;
+    writeln!(super::out::stdout(), "7 figures in {:.1} s -> {}", t0.elapsed().as_secs_f64(), dir.display())?;
     Ok(std::process::ExitCode::SUCCESS)
 }

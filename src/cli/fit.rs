@@ -59,7 +59,7 @@ pub fn cmd_fit(traces: &[PathBuf], out: &Path, json: bool) -> CmdResult {
     let set = FileTraces::open(traces)?;
     let model = fit(&set).map_err(|e| format!("cannot fit a unit model: {e}"))?;
     write_atomically(out, |f| f.write_all(model.to_toml().as_bytes()))?;
-    let mut o = std::io::stdout().lock();
+    let mut o = super::out::stdout();
     if json {
         let mut v = serde_json::to_value(&model)?;
         v["out"] = out.display().to_string().into();

@@ -57,7 +57,7 @@ pub fn cmd_import_cranfield(dir: &Path, out: &Path) -> CmdResult {
     }
     bar.finish_and_clear();
     writeln!(
-        std::io::stdout().lock(),
+        super::out::stdout(),
         "{} cycles from {} into {} (index.csv lists them)",
         cycles.len(),
         dir.display(),

@@ -20,6 +20,7 @@ mod figures;
 mod fit;
 mod import;
 mod monitor;
+mod out;
 mod plots;
 mod progress;
 mod record;

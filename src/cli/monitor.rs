@@ -43,7 +43,7 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
             .collect()
     };
     bar.finish_and_clear();
-    let mut out = std::io::stdout().lock();
+    let mut out = super::out::stdout();
     if json {
         let v = serde_json::json!({ "healthy": healthy, "faults": faults });
         writeln!(out, "{v}")?;

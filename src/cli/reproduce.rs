@@ -16,7 +16,7 @@ pub(super) fn cmd_reproduce(json: bool) -> CmdResult {
             }
         }
     });
-    let mut out = std::io::stdout().lock();
+    let mut out = super::out::stdout();
     if json {
         writeln!(out, "{}", serde_json::to_string(&r)?)?;
     } else {

@@ -88,7 +88,7 @@ pub(super) fn cmd_run(
     }
     commit_recording(closed)?;
     let id = features.finish().identification(reference_viscous_nm_s_per_rad());
-    let mut out = std::io::stdout().lock();
+    let mut out = super::out::stdout();
     if json {
         let mut v = serde_json::to_value(&summary)?;
         v["scenario"] = serde_json::Value::String(scenario.name.clone());

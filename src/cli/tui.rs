@@ -91,7 +91,7 @@ pub(super) fn cmd_tui(
     }
     if bench_frames.is_some() {
         writeln!(
-            std::io::stdout(),
+            super::out::stdout(),
             "{} frames in {:.2} s: {:.1} fps, {:.1}x real time, loop busy {:.1} % of one core",
             report.frames,
             report.wall_s,

@@ -55,7 +55,7 @@ pub fn cmd_validate_cranfield(dir: &Path, json: bool) -> CmdResult {
     })?;
     bar.finish_and_clear();
     let misses = targets(&b);
-    let mut o = std::io::stdout().lock();
+    let mut o = super::out::stdout();
     if json {
         let mut v = serde_json::to_value(&b)?;
         v["data"] = dir.display().to_string().into();

@@ -147,7 +147,7 @@ pub struct Layout {
 impl Layout {
     /// The layout of a trace with `header`, or what is missing.
     pub fn read(header: &[String]) -> Result<Self, TraceError> {
-        let time = find(header, TIME).ok_or_else(|| TraceError::whole(format!("missing column {TIME}")))?;
+        let time = find(header, TIME).ok_or_else(|| TraceError::whole(missing_time(header)))?;
         let position = find(header, POSITION.name);
         let motion = match find(header, SPEED_MEAS.name).or_else(|| find(header, SPEED.name)) {
             Some(i) => Motion::Speed(i),
@@ -252,6 +252,38 @@ impl std::fmt::Display for TraceError {
             None => f.write_str(&self.message),
         }
     }
+}
+
+/// Why a header without [`TIME`] has none: another separator, a comment line first, or simply
+/// not there (with the columns it does have).
+fn missing_time(header: &[String]) -> String {
+    let first = header.first().map_or("", |h| h.trim());
+    // Control characters from the file are shown escaped, never sent to the terminal.
+    let shown = |s: &str| -> String {
+        s.chars()
+            .take(60)
+            .flat_map(|c| if c.is_control() { c.escape_unicode().collect() } else { vec![c] })
+            .collect()
+    };
+    if first.starts_with('#') {
+        return format!(
+            "missing column {TIME}: the first line, \"{}\", is a comment; the header row must be the first line",
+            shown(first)
+        );
+    }
+    if header.len() == 1
+        && let Some(sep) = [';', '\t', '|'].into_iter().find(|&c| first.contains(c))
+        && first.split(sep).any(|h| h.trim() == TIME)
+    {
+        let name = if sep == '\t' { "tabs".to_string() } else { format!("'{sep}'") };
+        return format!(
+            "missing column {TIME}: the header \"{}\" is separated by {name}; traces are comma-separated",
+            shown(first)
+        );
+    }
+    let names: Vec<String> = header.iter().take(8).map(|h| shown(h.trim())).collect();
+    let more = if header.len() > 8 { ", ..." } else { "" };
+    format!("missing column {TIME} (the header has {}{more})", names.join(", "))
 }
 
 fn find(header: &[String], name: &str) -> Option<usize> {

@@ -64,6 +64,17 @@ fn plain_types(m: &str) -> String {
         let end = m[i + 14..].find(|c: char| !c.is_alphanumeric()).map_or(m.len(), |e| i + 14 + e);
         m.replace_range(i..end, "the accepted forms");
     }
+    // "expected struct MotorParams": a table of values is what the field takes.
+    if let Some(i) = m.find("expected struct ") {
+        let end = m[i + 16..].find(|c: char| !c.is_alphanumeric()).map_or(m.len(), |e| i + 16 + e);
+        m.replace_range(i..end, "expected a table of values ([section] or { key = value })");
+    }
+    // "unknown variant `jamm`, expected one of ...": a value that is not one of the names.
+    if let Some(rest) = m.strip_prefix("unknown variant `")
+        && let Some((value, tail)) = rest.split_once('`')
+    {
+        m = format!("\"{value}\" is not allowed here{tail}");
+    }
     m
 }
 

@@ -212,7 +212,8 @@ impl Scenario {
             }
             // A value of the wrong type, or a table missing a field, is pointed at but not
             // named: name it from its line.
-            let named = message.starts_with("invalid") || message.starts_with("missing field");
+            let named =
+                ["invalid", "missing field", "unknown variant"].iter().any(|p| message.starts_with(p));
             let field = if named { at.and_then(|a| error::field_at(src, a)) } else { None };
             ScenarioError { file: file.to_path_buf(), field, line, message }
         })?;

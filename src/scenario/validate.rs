@@ -11,8 +11,23 @@ pub fn range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> R {
         Ok(())
     } else {
         let (lo, hi) = short_range(lo, hi);
-        Err((field.to_string(), format!("{} is outside the allowed range {lo} to {hi} {unit}", tidy(v))))
+        Err((field.to_string(), format!("{} is outside the allowed range {lo} to {hi} {unit}", shown(v))))
     }
+}
+
+/// `v` as a message shows it: [`tidy`], and in exponent form when it is huge or tiny (1e308, not
+/// 309 digits).
+pub fn shown(v: f64) -> String {
+    let t = tidy(v);
+    if t == 0.0 || !t.is_finite() || (1e-6..1e9).contains(&t.abs()) {
+        return format!("{t}");
+    }
+    // Ten significant digits, trailing zeros of the mantissa dropped.
+    let e = format!("{v:.9e}");
+    let (mantissa, exp) = e.split_once('e').unwrap_or((&e, "0"));
+    let mantissa =
+        if mantissa.contains('.') { mantissa.trim_end_matches('0').trim_end_matches('.') } else { mantissa };
+    format!("{mantissa}e{exp}")
 }
 
 /// `v` rounded to 10 significant digits, so that a bound computed from other fields (5 x 1e-6)
@@ -280,6 +295,15 @@ pub fn noise(current_a: &f64, speed_rpm: &f64) -> R {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn huge_and_tiny_values_print_in_exponent_form() {
+        assert_eq!(shown(1e308), "1e308");
+        assert_eq!(shown(-1.0000000000000006e308), "-1e308");
+        assert_eq!(shown(1.5e-9), "1.5e-9");
+        assert_eq!(shown(1500.0), "1500");
+        assert_eq!(shown(0.000005), "0.000005");
+    }
 
     #[test]
     fn ranges_print_short_and_inside_the_true_range() {

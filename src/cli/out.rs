@@ -1,0 +1,27 @@
+//! Standard output for the commands' reports: a write that fails says it was standard output
+//! that failed (a full disk behind `> file`, a closed pipe), keeping the error's kind so that a
+//! reader closing the pipe early still ends the command quietly.
+
+use std::io::{self, Write};
+
+/// The locked standard output, its errors named.
+pub(super) struct Stdout(io::StdoutLock<'static>);
+
+/// Standard output, locked for the caller.
+pub(super) fn stdout() -> Stdout {
+    Stdout(io::stdout().lock())
+}
+
+fn named(e: io::Error) -> io::Error {
+    io::Error::new(e.kind(), format!("cannot write to standard output: {e}"))
+}
+
+impl Write for Stdout {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.0.write(buf).map_err(named)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.0.flush().map_err(named)
+    }
+}
