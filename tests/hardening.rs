@@ -486,3 +486,47 @@ fn traces_datasets_and_stdout_failures_say_what_is_wrong_and_where() {
     let out = bin().arg("reproduce").current_dir(d).stdout(full).stderr(Stdio::piped()).output().unwrap();
     refused(&out, "cannot write to standard output: No space left on device");
 }
+
+#[test]
+fn ambiguous_columns_flags_and_absurd_features_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let os = std::ffi::OsStr::new;
+    let cases = [
+        (
+            "twice.csv",
+            "time_s,iq_a,speed_rpm,iq_a\n0,0,0,1\n0.001,0,0,1\n",
+            "column iq_a appears 2 times (columns 2, 4)",
+        ),
+        (
+            "times.csv",
+            "time_s,iq_a,time_s,speed_rpm\n0,0,0,0\n",
+            "column time_s appears 2 times (columns 1, 3)",
+        ),
+        (
+            "half.csv",
+            "time_s,iq_a,speed_rpm,current_limited\n0,0,0,0\n0.001,0,0,0.5\n",
+            "line 3: field current_limited: 0.5 is neither 0 nor 1",
+        ),
+        (
+            "angles.csv",
+            "time_s,ia_a,ib_a,theta_e_rad,theta_e_deg,speed_rpm\n0,0,0,0,0,0\n",
+            "both theta_e_rad and theta_e_deg",
+        ),
+    ];
+    for (file, text, says) in cases {
+        std::fs::write(d.join(file), text).unwrap();
+        refused(&run(&[os("analyse"), os(file)], d), says);
+    }
+    let data = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/dataset.csv")).unwrap();
+    let mut lines: Vec<String> = data.lines().take(30).map(str::to_string).collect();
+    let col = lines[0].split(',').position(|c| c == "peak_iq_steady_a").unwrap();
+    let mut cells: Vec<String> = lines[5].split(',').map(str::to_string).collect();
+    cells[col] = "-1e308".to_string();
+    lines[5] = cells.join(",");
+    std::fs::write(d.join("huge.csv"), lines.join("\n") + "\n").unwrap();
+    refused(
+        &run(&[os("classify"), os("--data"), os("huge.csv")], d),
+        "huge.csv: line 6, column peak_iq_steady_a: -1e308 is beyond +-1e9",
+    );
+}

@@ -147,6 +147,40 @@ pub struct Layout {
 impl Layout {
     /// The layout of a trace with `header`, or what is missing.
     pub fn read(header: &[String]) -> Result<Self, TraceError> {
+        // A column the reader knows, given twice, is ambiguous: which one is meant cannot be told.
+        let known = [
+            TIME,
+            SPEED_MEAS.name,
+            SPEED.name,
+            SPEED_DEMAND.name,
+            POSITION.name,
+            POSITION_DEMAND,
+            IQ.name,
+            DRIVE_CURRENT,
+            PHASES[0].name,
+            PHASES[1].name,
+            PHASES[2].name,
+            THETA_RAD,
+            THETA_DEG,
+            AXIAL_LOAD,
+            LIMITED,
+        ];
+        for name in known {
+            let at: Vec<usize> =
+                (0..header.len()).filter(|&i| header[i].trim() == name).map(|i| i + 1).collect();
+            if at.len() > 1 {
+                return Err(TraceError::whole(format!(
+                    "column {name} appears {} times (columns {}): which one is meant is ambiguous",
+                    at.len(),
+                    at.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+                )));
+            }
+        }
+        if find(header, THETA_RAD).is_some() && find(header, THETA_DEG).is_some() {
+            return Err(TraceError::whole(format!(
+                "both {THETA_RAD} and {THETA_DEG}: give the rotor angle once, in radians or in degrees"
+            )));
+        }
         let time = find(header, TIME).ok_or_else(|| TraceError::whole(missing_time(header)))?;
         let position = find(header, POSITION.name);
         let motion = match find(header, SPEED_MEAS.name).or_else(|| find(header, SPEED.name)) {
@@ -642,6 +676,17 @@ impl StandReader {
                 Motion::Position(i) => num(i, -MAX_M, MAX_M, "m"),
             }
         };
+        // A flag is 0 or 1: 0.5 would be read as raised, whatever the file meant.
+        let flag = |i: usize, v: f64| {
+            if v == 0.0 || v == 1.0 {
+                Ok(v == 1.0)
+            } else {
+                Err(TraceError {
+                    line: Some(line),
+                    message: format!("field {}: {v} is neither 0 nor 1", names[i]),
+                })
+            }
+        };
         let measured = motion(c.motion, SPEED)?;
         let demand = c.demand.map(|m| motion(m, SPEED_DEMAND)).transpose()?;
         let current_a = match c.current {
@@ -664,7 +709,7 @@ impl StandReader {
             position_demand_m: c.position_demand.map(|i| num(i, -MAX_M, MAX_M, "m")).transpose()?,
             load_n: c.load.map(|i| num(i, -MAX_N, MAX_N, "N")).transpose()?.unwrap_or(0.0),
             current_a,
-            limited: c.limited.map(|i| num(i, 0.0, 1.0, "(0 or 1)")).transpose()?.map(|v| v != 0.0),
+            limited: c.limited.map(|i| flag(i, num(i, 0.0, 1.0, "(0 or 1)")?)).transpose()?,
             ..StandSample::default()
         };
         Ok(Raw { sample, motion: measured, demand })

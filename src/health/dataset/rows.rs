@@ -111,6 +111,10 @@ pub fn write_csv<W: std::io::Write>(rows: &[Row], out: W) -> Result<(), csv::Err
     Ok(())
 }
 
+/// Largest magnitude a dataset value may have: far beyond any speed (rpm), current (A) or
+/// friction of the design, far below what would swamp a distance.
+const MAX_VALUE: f64 = 1e9;
+
 /// Reads rows written by [`write_csv`].
 pub fn read_csv<R: std::io::Read>(input: R) -> Result<Vec<Row>, String> {
     let mut reader = csv::Reader::from_reader(input);
@@ -120,12 +124,19 @@ pub fn read_csv<R: std::io::Read>(input: R) -> Result<Vec<Row>, String> {
         let record = record.map_err(|e| e.to_string())?;
         // Rows are 1-based after the header line, as an editor shows them.
         let line = record.position().map_or(i as u64 + 2, |p| p.line());
-        // A NaN or infinite feature would poison every distance and loop the plots' bounds.
+        // A NaN or infinite feature would poison every distance and loop the plots' bounds; a
+        // finite one beyond any actuator's (1e308 A) would swamp every other feature unseen.
         for (cell, name) in record.iter().zip(header.iter()) {
-            if let Ok(v) = cell.trim().parse::<f64>()
-                && !v.is_finite()
-            {
-                return Err(format!("line {line}, column {name}: {cell} is not a finite number"));
+            match cell.trim().parse::<f64>() {
+                Ok(v) if !v.is_finite() => {
+                    return Err(format!("line {line}, column {name}: {cell} is not a finite number"));
+                }
+                Ok(v) if v.abs() > MAX_VALUE => {
+                    return Err(format!(
+                        "line {line}, column {name}: {v:e} is beyond +-{MAX_VALUE:e}, where no value of an actuator's run lies"
+                    ));
+                }
+                _ => {}
             }
         }
         rows.push(record.deserialize(Some(&header)).map_err(|e| format!("line {line}: {e}"))?);
