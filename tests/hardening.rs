@@ -530,3 +530,23 @@ fn ambiguous_columns_flags_and_absurd_features_are_refused() {
         "huge.csv: line 6, column peak_iq_steady_a: -1e308 is beyond +-1e9",
     );
 }
+
+#[test]
+fn inputs_without_line_breaks_devices_and_fifos_are_refused_before_they_fill_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let os = std::ffi::OsStr::new;
+    // 3 MB of NUL bytes: one "line" that a CSV reader would hold whole.
+    std::fs::write(d.join("nul.csv"), vec![0u8; 3 << 20]).unwrap();
+    std::fs::write(d.join("long.csv"), format!("time_s,iq_a,speed_rpm\n{}\n", "1".repeat(3 << 20))).unwrap();
+    refused(
+        &run(&[os("analyse"), os("nul.csv")], d),
+        "nul.csv: cannot read the header: line 1 is longer than 1 MiB",
+    );
+    refused(&run(&[os("analyse"), os("long.csv")], d), "line 2 is longer than 1 MiB");
+    refused(&run(&[os("classify"), os("--data"), os("nul.csv")], d), "nul.csv: line 1 is longer than 1 MiB");
+    refused(&run(&[os("classify"), os("--data"), os("/dev/zero")], d), "/dev/zero: not a regular file");
+    assert!(Command::new("mkfifo").arg(d.join("fifo")).status().unwrap().success());
+    // Without a writer, opening the FIFO would block for ever: it is refused before that.
+    refused(&run(&[os("classify"), os("--data"), os("fifo")], d), "fifo: not a regular file");
+}

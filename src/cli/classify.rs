@@ -41,7 +41,7 @@ fn load(data: &Option<PathBuf>) -> Result<Vec<Row>, Box<dyn std::error::Error>> 
     let rows = match data {
         None => dataset::default_dataset(),
         Some(p) => {
-            let f = std::fs::File::open(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+            let f = super::input::open_regular(p, "a dataset CSV")?;
             let rows = dataset::read_csv(f).map_err(|e| format!("{}: {e}", p.display()))?;
             if rows.is_empty() {
                 return Err(format!("{}: the dataset has no rows (a header alone)", p.display()).into());

@@ -19,6 +19,7 @@ mod exit;
 mod figures;
 mod fit;
 mod import;
+mod input;
 mod monitor;
 mod out;
 mod plots;

@@ -2,6 +2,7 @@
 //! signal table, in its order and file units), and trace files opened for `analyse` and `fit`.
 
 use super::atomic::{AtomicFile, with_path};
+use super::input::{LineLimit, open_regular};
 use crate::health::trace::TraceError;
 use crate::twin::Sample;
 use crate::twin::alarms::AlarmFlags;
@@ -71,7 +72,7 @@ impl<C: ?Sized> Observer<C> for TraceCsv {
 
 /// A trace CSV opened for reading: its reader and trimmed header.
 pub struct TraceFile {
-    reader: csv::Reader<std::io::BufReader<std::fs::File>>,
+    reader: csv::Reader<std::io::BufReader<LineLimit<std::fs::File>>>,
     /// Column names.
     pub header: Vec<String>,
 }
@@ -80,16 +81,7 @@ impl TraceFile {
     /// Opens `path`, refusing anything but a regular file.
     pub fn open(path: &Path) -> Result<Self, String> {
         let shown = path.display();
-        // A device or a pipe could stream forever (/dev/zero is one endless row) or block at
-        // open (a FIFO without a writer): only regular files are read, checked before opening.
-        let meta = std::fs::metadata(path).map_err(|e| format!("{shown}: {e}"))?;
-        if meta.is_dir() {
-            return Err(format!("{shown}: is a folder, not a trace CSV"));
-        }
-        if !meta.is_file() {
-            return Err(format!("{shown}: not a regular file (a device or a pipe); give a trace CSV file"));
-        }
-        let file = std::fs::File::open(path).map_err(|e| format!("{shown}: {e}"))?;
+        let file = open_regular(path, "a trace CSV")?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .flexible(true)
