@@ -107,9 +107,10 @@ pub fn blueprint() -> Blueprint {
         row(VIEW_ROWS[0]),
         row(VIEW_ROWS[1]),
         Horizontal::new([
-            TimeSeriesView::new("Health votes and residual z")
-                .with_contents([VOTES.path, RESIDUAL_Z.path])
-                .into(),
+            // Apart: the vote shares run 0 to 1, z up to 8 and more; on one axis the votes
+            // would read as a sliver.
+            TimeSeriesView::new("k-NN vote shares (0-1)").with_contents([VOTES.path]).into(),
+            TimeSeriesView::new("Residual z (spreads)").with_contents([RESIDUAL_Z.path]).into(),
             TextLogView::new("Events").with_contents(TEXT_LOGS).into(),
         ])
         .into(),
