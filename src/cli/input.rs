@@ -12,14 +12,14 @@ pub(super) const MAX_LINE_BYTES: u64 = 1 << 20;
 /// `path` opened for reading, if it is a regular file; `what` names what it should be.
 pub(super) fn open_regular(path: &Path, what: &str) -> Result<LineLimit<std::fs::File>, String> {
     let shown = path.display();
-    let meta = std::fs::metadata(path).map_err(|e| format!("{shown}: {e}"))?;
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
     if meta.is_dir() {
         return Err(format!("{shown}: is a folder, not {what}"));
     }
     if !meta.is_file() {
         return Err(format!("{shown}: not a regular file (a device or a pipe); give {what} file"));
     }
-    let file = std::fs::File::open(path).map_err(|e| format!("{shown}: {e}"))?;
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
     Ok(LineLimit { inner: file, run: 0, line: 1 })
 }
 
