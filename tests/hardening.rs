@@ -398,6 +398,69 @@ fn a_recording_that_cannot_be_written_says_why_and_leaves_nothing() {
     }
 }
 
+/// The highest resident size of process `pid` so far, kB.
+#[cfg(feature = "recording")]
+fn peak_rss_kb(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+#[cfg(feature = "recording")]
+#[test]
+fn a_recording_whose_writer_lags_holds_a_bounded_backlog() {
+    use std::os::unix::process::CommandExt;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // 60 s at the full 10 kHz with noisy sensors: 600 000 rows, about 80 MB to compress.
+    let scenario = "[profile]\nkind = \"trapezoid\"\nspeed_rpm = 1500\nstart_s = 1\ndecel_start_s = 59\n\
+        duration_s = 60\n\n[sensors]\nmodel = \"realistic\"\n";
+    std::fs::write(d.join("s.toml"), scenario).unwrap();
+    let mut cmd = bin();
+    cmd.args(["run", "s.toml", "--record", "t.rrd", "--record-every", "1"]).current_dir(d);
+    cmd.stdout(Stdio::null()).stderr(Stdio::piped());
+    // One core for the twin and the SDK's writer, and the writer (reniced below) gets a sliver
+    // of it: a writer far slower than the twin, as a slow disk makes it, on any machine.
+    // SAFETY: sched_setaffinity is async-signal-safe.
+    unsafe {
+        cmd.pre_exec(|| {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            libc::CPU_SET(0, &mut set);
+            if libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let mut child = cmd.spawn().unwrap();
+    let pid = child.id();
+    let started = std::time::Instant::now();
+    let mut reniced = false;
+    let mut peak = 0;
+    while child.try_wait().unwrap().is_none() {
+        if !reniced && let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) {
+            for t in tasks.flatten() {
+                let comm = std::fs::read_to_string(t.path().join("comm")).unwrap_or_default();
+                if comm.trim() == "file_writer"
+                    && let Ok(tid) = t.file_name().to_string_lossy().parse::<libc::id_t>()
+                {
+                    // SAFETY: a plain system call on a thread of our child.
+                    reniced = unsafe { libc::setpriority(libc::PRIO_PROCESS, tid, 19) } == 0;
+                }
+            }
+        }
+        peak = peak.max(peak_rss_kb(pid).unwrap_or(0));
+        assert!(started.elapsed().as_secs() < 300, "the run did not end");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(reniced, "the SDK's writer thread was not found by its name");
+    assert!(d.join("t.rrd").metadata().unwrap().len() > 40_000_000);
+    // The twin alone peaks near 20 MB; an unbounded queue holds most of the 80 MB.
+    assert!(peak < 50_000, "peak resident size {peak} kB");
+}
+
 #[test]
 fn a_full_stderr_never_panics_a_command_or_changes_its_status() {
     let dir = tempfile::tempdir().unwrap();

@@ -286,6 +286,59 @@ fn a_missing_viewer_is_a_clear_error_not_a_hang() {
     assert!(text.contains("127.0.0.1:1") && text.contains("no Rerun viewer is listening"), "{text}");
 }
 
+#[test]
+fn a_flickering_alarm_is_recorded_once_per_episode_as_the_dashboard_holds_it() {
+    use ema_twin::twin::alarm_hold::HOLD_S;
+    use ema_twin::twin::alarms::AlarmKind;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("a.rrd");
+    // Start-up and a growing jam hold the drive at its current limit, which the speed loop
+    // enters and leaves period by period.
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fault_jam_current_limited.toml");
+    let sc = Scenario::load(&file).unwrap();
+    let opts = RecordOptions { file: Some(path.clone()), every: 10, ..Default::default() };
+    let mut rec = Recorder::start(&opts, "rec", &[], &[]).unwrap();
+    let mut twin = Twin::new(sc.config.clone());
+    let mut monitor = AlarmMonitor::new(twin.sample_time_s());
+    // Raw rises and falls of each alarm, and when it fired.
+    let mut raw_edges = [0usize; ema_twin::twin::alarms::ALARMS];
+    let mut fired: Vec<Vec<f64>> = vec![Vec::new(); ema_twin::twin::alarms::ALARMS];
+    let mut before = [false; ema_twin::twin::alarms::ALARMS];
+    for _ in 0..200_000u64 {
+        let s = twin.step();
+        let flags = monitor.push(&s);
+        for k in 0..flags.len() {
+            raw_edges[k] += usize::from(flags[k] != before[k]);
+            if flags[k] {
+                fired[k].push(s.t_s);
+            }
+        }
+        before = flags;
+        rec.sample(s.t_s, &s, &flags, None);
+    }
+    rec.finish().unwrap().commit().unwrap();
+    let log = texts(&read(&path), "alarms");
+    let k = AlarmKind::CurrentLimit;
+    let label = k.label();
+    let mine: Vec<&(f64, String)> = log.iter().filter(|(_, m)| m.starts_with(label)).collect();
+    assert!(raw_edges[k.index()] > 6, "the flag flickers: {} edges", raw_edges[k.index()]);
+    assert!(mine.len() >= 2 && mine.len() < raw_edges[k.index()], "{mine:?}");
+    // Raise, clear, raise, ...: each raise when the flag first fired after a quiet hold, each
+    // clear more than the hold after it last fired, with no firing in between.
+    let times = &fired[k.index()];
+    for (n, (t, m)) in mine.iter().enumerate() {
+        if n % 2 == 0 {
+            assert!(m.ends_with("raised"), "{m}");
+            let i = times.iter().position(|f| (f - t).abs() < 1e-9).expect("raised when it fired");
+            assert!(i == 0 || t - times[i - 1] > HOLD_S, "{t}: it fired {} s before", t - times[i - 1]);
+        } else {
+            assert!(m.contains("cleared (up "), "{m}");
+            let last = times.iter().rev().find(|f| *f < t).unwrap();
+            assert!(t - last > HOLD_S && t - last < HOLD_S + 2e-4, "{t} after {last}");
+        }
+    }
+}
+
 /// Records `SCENARIO` for `periods` control periods at every 10th to `path`, starting at
 /// `start_time_s` (s since the epoch).
 fn record(path: &Path, periods: u64, start_time_s: Option<i64>) -> Vec<ema_twin::twin::Sample> {
@@ -594,4 +647,83 @@ fn sigterm_ends_a_run_streaming_to_a_stalled_viewer_with_its_file_committed() {
     assert!(!rows(&read(&path), layout::SIGNALS_ENTITY).is_empty());
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 2, "temporary files left: {names:?}");
+}
+
+/// A Python with `rerun-sdk` 0.36.3: `EMA_TWIN_PYTHON`, else `python3` if it has it.
+fn python_with_rerun() -> Option<std::ffi::OsString> {
+    let python = std::env::var_os("EMA_TWIN_PYTHON").unwrap_or_else(|| "python3".into());
+    let probe = std::process::Command::new(&python)
+        .args(["-c", "import rerun, pyarrow; print(rerun.__version__)"])
+        .output()
+        .ok()?;
+    let version = String::from_utf8_lossy(&probe.stdout).trim().to_string();
+    if std::env::var_os("EMA_TWIN_PYTHON").is_some() {
+        assert!(probe.status.success(), "EMA_TWIN_PYTHON cannot import rerun and pyarrow");
+        assert_eq!(version, "0.36.3", "EMA_TWIN_PYTHON has another rerun-sdk");
+    }
+    (probe.status.success() && version == "0.36.3").then_some(python)
+}
+
+#[test]
+fn the_python_example_reads_a_recording_back_as_the_csv_has_it() {
+    let Some(python) = python_with_rerun() else {
+        eprintln!(
+            "SKIPPED: no Python with rerun-sdk==0.36.3 (set EMA_TWIN_PYTHON to one), \
+             so docs/read_recording.py was not run"
+        );
+        return;
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scenario = root.join("scenarios/fault_jam_current_limited.toml");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_ema-twin"))
+        .arg("run")
+        .arg(&scenario)
+        .args(["--record", "r.rrd", "--csv", "r.csv"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let out = std::process::Command::new(&python)
+        .arg(root.join("docs/read_recording.py"))
+        .args(["r.rrd", "py.csv"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    // The events, with the values injected and the alarms as held.
+    assert!(text.contains("2.0000 s  /faults") && text.contains("inject gust: load factor x1.2"), "{text}");
+    let raised = text.lines().filter(|l| l.contains("/alarms") && l.contains("current limit raised")).count();
+    assert_eq!(raised, 2, "{text}");
+    // Two alarms of one instant both come back (a dataframe query keeps one row per time).
+    let at = |t: &str, what: &str| text.lines().any(|l| l.trim_start().starts_with(t) && l.ends_with(what));
+    assert!(at("9.0585 s", "speed tracking raised") && at("9.0585 s", "jam detected raised"), "{text}");
+    // The signals: every recorded column of the run's CSV, row for row, to the CSV's rounding.
+    let table = |name: &str| -> (Vec<String>, Vec<Vec<f64>>) {
+        let body = std::fs::read_to_string(d.join(name)).unwrap();
+        let mut lines = body.lines();
+        let head = lines.next().unwrap().split(',').map(|h| h.trim_matches('"').to_string()).collect();
+        let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+        (head, rows)
+    };
+    let (csv_head, csv_rows) = table("r.csv");
+    let (py_head, py_rows) = table("py.csv");
+    assert_eq!(py_rows.len(), csv_rows.len());
+    assert_eq!(py_head[0], "time_s");
+    let fields: Vec<String> = layout::fields().map(|f| f.name.to_string()).collect();
+    assert_eq!(py_head[1..], fields[..], "the CSV's names, in the recording's order");
+    for (k, name) in py_head.iter().enumerate() {
+        let c = csv_head.iter().position(|h| h == name).unwrap_or_else(|| panic!("{name} not in the CSV"));
+        for (py, csv) in py_rows.iter().zip(&csv_rows) {
+            // The CSV rounds to at most 7 decimals of the file unit.
+            assert!(
+                (py[k] - csv[c]).abs() <= 0.5e-4 + 1e-9 * csv[c].abs(),
+                "{name}: {} vs {}",
+                py[k],
+                csv[c]
+            );
+        }
+    }
 }

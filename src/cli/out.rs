@@ -12,6 +12,13 @@ pub(super) fn stdout() -> Stdout {
     Stdout(io::stdout().lock())
 }
 
+/// `x` in short form: to three decimals, trailing zeros dropped (20, 0.614), for seconds and
+/// rates in messages.
+pub(super) fn short(x: f64) -> String {
+    let s = format!("{x:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 fn named(e: io::Error) -> io::Error {
     io::Error::new(e.kind(), format!("cannot write to standard output: {e}"))
 }

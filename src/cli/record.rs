@@ -5,6 +5,13 @@ use crate::recording::{DEFAULT_EVERY, RecordOptions, Recorder};
 use crate::scenario::Scenario;
 use std::path::PathBuf;
 
+/// A recording's file is at most this many bytes per recorded value (every bit noisy; the
+/// row's id, time and offset shared by its values), as measured on the paper cycle.
+const WORST_BYTES_PER_VALUE: f64 = 8.8;
+/// Above this many bytes a recording's size is pointed out: a file of about 500 MB did not open
+/// in the web viewer within 12 minutes.
+const LARGE_FILE_BYTES: f64 = 200e6;
+
 /// `--record` / `--connect` / `--record-every`, shared by `run` and `tui`.
 #[derive(Debug, Clone, clap::Args)]
 pub(super) struct RecordArgs {
@@ -40,6 +47,35 @@ impl RecordArgs {
         let opts = RecordOptions { start_time_s: source_date_epoch()?, ..opts };
         Ok(Some(Recorder::start(&opts, &sc.name, &sc.config.faults, &sc.config.actions)?))
     }
+
+    /// A note for a file recording of `duration_s` (s) at control period `ts` (s) that may be
+    /// large, with the rate that would keep it small; `None` when it is not.
+    pub(super) fn size_note(&self, duration_s: f64, ts: f64) -> Option<String> {
+        let path = self.record.as_deref()?;
+        let rows = duration_s / (ts * self.record_every as f64);
+        let bytes = rows * crate::twin::signals::recorded().count() as f64 * WORST_BYTES_PER_VALUE;
+        if bytes <= LARGE_FILE_BYTES {
+            return None;
+        }
+        // The smallest power of ten that keeps the file under the limit.
+        let mut every = self.record_every;
+        while every < crate::scenario::MAX_EVERY
+            && bytes * self.record_every as f64 / every as f64 > LARGE_FILE_BYTES
+        {
+            every *= 10;
+        }
+        let every = every.min(crate::scenario::MAX_EVERY);
+        Some(format!(
+            "note: {} will hold {:.0} s of signals at {} Hz, up to {:.0} MB (a third of that with \
+             noise-free sensors), which viewers open slowly; --record-every {every} records them at {} Hz \
+             (the health and event logs are unchanged)",
+            path.display(),
+            duration_s,
+            super::out::short(1.0 / (ts * self.record_every as f64)),
+            bytes / 1e6,
+            super::out::short(1.0 / (ts * every as f64)),
+        ))
+    }
 }
 
 /// `SOURCE_DATE_EPOCH` (whole seconds since the Unix epoch), the reproducible-builds
@@ -54,5 +90,29 @@ fn source_date_epoch() -> Result<Option<i64>, String> {
              the end of year 9999)",
             crate::scenario::error::printable(&text)
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(every: u64) -> RecordArgs {
+        RecordArgs { record: Some("r.rrd".into()), connect: None, record_every: every }
+    }
+
+    #[test]
+    fn a_long_recording_is_pointed_out_with_the_rate_that_keeps_it_small() {
+        // An hour at 1 kHz: 3.6e6 rows of 19 values at up to 8.8 bytes, 602 MB.
+        let note = args(10).size_note(3600.0, 1e-4).expect("a note");
+        assert!(note.contains("3600 s of signals at 1000 Hz, up to 602 MB"), "{note}");
+        assert!(note.contains("--record-every 100 records them at 100 Hz"), "{note}");
+        // 20 minutes at 1 kHz is 201 MB, 19 minutes 191 MB.
+        assert!(args(10).size_note(1200.0, 1e-4).is_some());
+        assert!(args(10).size_note(1140.0, 1e-4).is_none());
+        // The paper's 20 s cycle at the full 10 kHz, and nothing recorded to a file.
+        assert!(args(1).size_note(20.0, 1e-4).is_none());
+        let viewer_only = RecordArgs { record: None, ..args(1) };
+        assert!(viewer_only.size_note(36_000.0, 1e-4).is_none());
     }
 }

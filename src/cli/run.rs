@@ -45,6 +45,9 @@ pub(super) fn cmd_run(
     let ts = twin.sample_time_s();
     let writer = csv_path.as_deref().map(|p| TraceCsv::create(p, every, ts)).transpose()?;
     let recorder = rec.start(&scenario)?;
+    if let Some(note) = rec.size_note(scenario.duration_s, ts) {
+        say!("{note}");
+    }
     // The health pipeline of the dashboard (k-NN and monitor against the scenario's nominal
     // parameters); the recording carries it and the alarms, as the dashboard shows them.
     let health = HealthPipeline::new(twin.params(), ts, &envelope_dataset());
@@ -70,7 +73,7 @@ pub(super) fn cmd_run(
     let viewer_error = closed.as_ref().and_then(|c| c.viewer_error.clone());
     let commit_recording = |closed: Option<Closed>| -> Result<(), Box<dyn std::error::Error>> {
         if let Some(p) = closed.map(Closed::commit).transpose()?.flatten() {
-            say!("recorded {} s to {}", short_secs(summary.duration_s), p.display());
+            say!("recorded {} s to {}", super::out::short(summary.duration_s), p.display());
         }
         if let Some(e) = &viewer_error {
             say!("ema-twin: {e}");
@@ -103,12 +106,6 @@ pub(super) fn cmd_run(
     // The viewer's failure was reported with the recording; the status says a requested output
     // was not delivered.
     Ok(if viewer_error.is_some() { ExitCode::FAILURE } else { ExitCode::SUCCESS })
-}
-
-/// Seconds `t` in short form: to the millisecond, trailing zeros dropped (20, 0.614).
-pub(super) fn short_secs(t: f64) -> String {
-    let s = format!("{t:.3}");
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 fn print_monitor(out: &mut impl Write, r: &MonitorReport, v: &Verdict) -> std::io::Result<()> {

@@ -86,7 +86,7 @@ pub(super) fn cmd_tui(
         let _ = writeln!(std::io::stderr(), "ema-twin: {e}");
     }
     if let Some(p) = committed?.flatten() {
-        let t = super::run::short_secs(app.sim_time_s());
+        let t = super::out::short(app.sim_time_s());
         let _ = writeln!(std::io::stderr(), "recorded {t} s to {}", p.display());
     }
     if bench_frames.is_some() {

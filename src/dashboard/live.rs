@@ -2,7 +2,7 @@
 //! the alarms as shown, the class history and session trend, the event log and the recording.
 //! It is the dashboard's output of its session.
 
-use super::alarms::{AlarmBoard, Change};
+use super::alarms::AlarmBoard;
 use super::history::{History, Ring, SessionTrend};
 use super::log::EventLog;
 use crate::health::unit_monitor::UnitLive;
@@ -10,6 +10,7 @@ use crate::health::verdict::ClassSet;
 use crate::recording::Recorder;
 use crate::session::Context;
 use crate::twin::Sample;
+use crate::twin::alarm_hold::Change;
 use crate::twin::alarms::AlarmFlags;
 use crate::twin::run::Observer;
 

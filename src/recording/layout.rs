@@ -76,20 +76,38 @@ pub const TEXT_LOGS: [&str; 5] = ["faults", "alarms", "health/class", "health/ve
 /// from the field of the signals struct (the entity has no `Scalars` of its own, so nothing
 /// else is drawn).
 fn signal_view(view: View) -> ContainerLike {
-    let lines = signals::recorded().filter(|(_, p)| p.view == view).map(|(s, p)| {
-        SeriesLines::new().with_names([p.label]).with_colors([p.colour]).visualizer().with_mappings(vec![
-            VisualizerComponentMapping::new_source_component_with_selector(
-                Scalars::descriptor_scalars().component.as_str(),
-                SIGNALS_COMPONENT,
-                format!(".{}", s.name),
-            )
-            .into(),
-        ])
+    let lines = view_lines(view).map(|(s, p)| {
+        SeriesLines::new()
+            .with_names([p.label])
+            .with_colors([p.colour])
+            .with_widths([if p.demand { DEMAND_WIDTH } else { MEASURED_WIDTH }])
+            .visualizer()
+            .with_mappings(vec![
+                VisualizerComponentMapping::new_source_component_with_selector(
+                    Scalars::descriptor_scalars().component.as_str(),
+                    SIGNALS_COMPONENT,
+                    format!(".{}", s.name),
+                )
+                .into(),
+            ])
     });
     TimeSeriesView::new(view.title())
         .with_contents([SIGNALS_ENTITY])
         .with_overrides(SIGNALS_ENTITY, lines)
         .into()
+}
+
+/// Line widths (UI points): a measured line wider than its demand, so that where the two
+/// coincide the measured one still shows, even in a viewer that drew the demand on top.
+const MEASURED_WIDTH: f32 = 1.5;
+const DEMAND_WIDTH: f32 = 0.75;
+
+/// The lines of `view` in drawing order: demands first, so that the measured lines are drawn
+/// over them (a later line hides an earlier one where they coincide).
+fn view_lines(view: View) -> impl Iterator<Item = (&'static Signal, signals::Plot)> {
+    let of =
+        move |demand: bool| signals::recorded().filter(move |(_, p)| p.view == view && p.demand == demand);
+    of(true).chain(of(false))
 }
 
 /// The signal views' rows in the blueprint, top to bottom.
@@ -143,6 +161,17 @@ mod tests {
         let placed: Vec<View> = VIEW_ROWS.iter().flat_map(|r| r.iter().copied()).collect();
         assert_eq!(placed.len(), View::ALL.len());
         assert!(View::ALL.iter().all(|v| placed.contains(v)));
+    }
+
+    #[test]
+    fn demands_are_drawn_beneath_the_measured_lines_of_their_view() {
+        let currents: Vec<&str> = view_lines(View::Currents).map(|(_, p)| p.label).collect();
+        assert_eq!(currents, ["iq*", "id", "iq"]);
+        for view in View::ALL {
+            let order: Vec<bool> = view_lines(view).map(|(_, p)| p.demand).collect();
+            assert!(order.windows(2).all(|w| w[0] || !w[1]), "{view:?}: {order:?}");
+            assert_eq!(order.len(), signals::recorded().filter(|(_, p)| p.view == view).count());
+        }
     }
 
     #[test]

@@ -19,7 +19,8 @@ use crate::health::verdict::{ClassSet, Verdict};
 use crate::session::Context;
 use crate::twin::Sample;
 use crate::twin::actions::{Action, TimedAction};
-use crate::twin::alarms::{ALARMS, AlarmFlags, AlarmKind};
+use crate::twin::alarm_hold::{AlarmHold, Change};
+use crate::twin::alarms::AlarmFlags;
 use crate::twin::faults::Fault;
 use crate::twin::run::Observer;
 use re_sdk::{RecordingStream, RecordingStreamBuilder};
@@ -41,10 +42,17 @@ const VIEWER_FLUSH_NS: i64 = 1_000_000_000;
 /// Otherwise, and in any case, when this many signal rows are held (larger chunks carry less
 /// per-chunk schema on disk).
 pub const MAX_ROWS: usize = 4096;
+/// The file's stream is flushed after every this many signal chunks. The SDK's writer thread
+/// queues up to 1024 messages, which at full rate (`--record-every 1`, noisy sensors, a writer
+/// slower than the twin) grew the process by about 100 MB per simulated quarter hour; waiting
+/// for it here holds the backlog to about this many chunks of 0.6 MB.
+const FILE_BACKLOG: u32 = 16;
 /// A file recording: its stream and where its file is written.
 struct FileSink {
     rec: RecordingStream,
     part: Part,
+    /// Signal chunks sent since the last flush.
+    unflushed: u32,
 }
 
 /// An open recording.
@@ -55,7 +63,8 @@ pub struct Recorder {
     every: u64,
     count: u64,
     class: Option<Option<HealthClass>>,
-    alarms: AlarmFlags,
+    /// The alarms as held, for their log.
+    alarms: AlarmHold,
     verdict: Option<ClassSet>,
     detectors: [bool; DETECTORS],
     monitor_count: u64,
@@ -136,7 +145,7 @@ impl Recorder {
                 let rec = builder()
                     .save(part.file())
                     .map_err(|e| start_err(&target, &part.why_unwritten(&e.to_string())))?;
-                Some(FileSink { rec, part })
+                Some(FileSink { rec, part, unflushed: 0 })
             }
             None => None,
         };
@@ -147,7 +156,7 @@ impl Recorder {
             every: opts.every.max(1),
             count: 0,
             class: None,
-            alarms: [false; ALARMS],
+            alarms: AlarmHold::default(),
             verdict: None,
             detectors: [false; DETECTORS],
             monitor_count: 0,
@@ -208,16 +217,15 @@ impl Recorder {
         let n = self.count;
         self.count += 1;
         let t_ns = nanos(t_s);
-        // Events exactly when they happen.
-        for (k, &up) in alarms.iter().enumerate() {
-            if up != self.alarms[k] {
-                let (text, level) =
-                    if up { ("raised", TextLogLevel::ERROR) } else { ("cleared", TextLogLevel::INFO) };
-                let msg = format!("{} {text}", AlarmKind::ALL[k].label());
-                self.texts[ALARM_LOG].push(t_ns, msg, level);
+        // Held as on the dashboard: a flag flickering at the edge of the current limit is one
+        // raise, when it first fired, and one clear, once it has been quiet for the hold.
+        let log = &mut self.texts[ALARM_LOG];
+        self.alarms.update(t_s, alarms, |c| match c {
+            Change::Raised(k) => log.push(t_ns, format!("{} raised", k.label()), TextLogLevel::ERROR),
+            Change::Cleared(k, lasted) => {
+                log.push(t_ns, format!("{} cleared (up {lasted:.2} s)", k.label()), TextLogLevel::INFO)
             }
-        }
-        self.alarms = *alarms;
+        });
         if let Some(h) = health {
             let class = h.class();
             if self.class != Some(class) {
@@ -296,6 +304,7 @@ impl Recorder {
                 chunks.push((path, rows.take(TIMELINE)));
             }
         }
+        let signal_chunk = chunks.first().is_some_and(|(p, _)| *p == SIGNALS_ENTITY);
         for (path, (time, cols)) in chunks {
             // Fails only for malformed columns, which the buffers cannot build.
             if let Some(v) = &mut self.viewer {
@@ -306,6 +315,17 @@ impl Recorder {
             }
             if let Some(f) = &self.file {
                 let _ = f.rec.send_columns(path, [time], cols);
+            }
+        }
+        if let Some(f) = &mut self.file
+            && signal_chunk
+        {
+            f.unflushed += 1;
+            if f.unflushed >= FILE_BACKLOG {
+                f.unflushed = 0;
+                // A writer that has stopped (a full disk) fails at once and is reported at
+                // the close; a slow one holds the run here for at most the timeout.
+                let _ = f.rec.flush_with_timeout(FLUSH_TIMEOUT);
             }
         }
     }
@@ -321,7 +341,7 @@ impl Recorder {
         // Bounded: an unreachable viewer must not hang the end of a run. The viewer's failure
         // is reported, but it does not cost the file.
         let viewer_error = self.viewer.take().and_then(|v| v.close(FLUSH_TIMEOUT));
-        let Some(FileSink { rec, part }) = self.file.take() else {
+        let Some(FileSink { rec, part, .. }) = self.file.take() else {
             return Ok(Closed { pending: None, viewer_error });
         };
         let flushed = rec.flush_with_timeout(FLUSH_TIMEOUT);

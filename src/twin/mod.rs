@@ -2,6 +2,7 @@
 //! with faults applied to the screw's condition as the run goes.
 
 pub mod actions;
+pub mod alarm_hold;
 pub mod alarms;
 pub mod faults;
 pub mod paper;

@@ -111,6 +111,9 @@ pub struct Plot {
     pub label: &'static str,
     /// Its colour (RGB).
     pub colour: [u8; 3],
+    /// Whether it is a demand or reference (grey), drawn beneath its view's measured lines so
+    /// that a measured signal tracking it stays visible.
+    pub demand: bool,
 }
 
 const BLUE: [u8; 3] = [31, 119, 180];
@@ -119,7 +122,11 @@ const GREEN: [u8; 3] = [44, 160, 44];
 const GREY: [u8; 3] = [128, 128, 128];
 
 const fn plot(view: View, label: &'static str, colour: [u8; 3]) -> Option<Plot> {
-    Some(Plot { view, label, colour })
+    Some(Plot { view, label, colour, demand: false })
+}
+
+const fn demand(view: View, label: &'static str) -> Option<Plot> {
+    Some(Plot { view, label, colour: GREY, demand: true })
 }
 
 /// A signal in SI units (scale 1), in the CSV with `decimals` and recorded as `plot`.
@@ -142,7 +149,7 @@ pub static SIGNALS: &[Signal] = &[
         scale: RPM_PER_RAD_S,
         value: |s| s.speed_ref_rad_s,
         csv_decimals: Some(4),
-        plot: plot(View::Speed, "demand", GREY),
+        plot: demand(View::Speed, "demand"),
     },
     Signal {
         name: "speed_rpm",
@@ -169,7 +176,7 @@ pub static SIGNALS: &[Signal] = &[
     si("load_torque_nm", "N m", |s| s.load_torque_nm, 5, plot(View::ScrewTorques, "load", RED)),
     si("position_m", "m", |s| s.position_m, 7, plot(View::Position, "position", GREEN)),
     // A speed profile's demand is its position, so the column is the error's other half.
-    si("position_demand_m", "m", |s| s.position_demand_m, 7, plot(View::Position, "demand", GREY)),
+    si("position_demand_m", "m", |s| s.position_demand_m, 7, demand(View::Position, "demand")),
     Signal {
         name: "position_error_mm",
         unit: "mm",
@@ -182,7 +189,7 @@ pub static SIGNALS: &[Signal] = &[
     si("end_stop_force_n", "N", |s| s.end_stop_force_n, 3, None),
     si("vd_v", "V", |s| s.v_dq.x, 4, plot(View::Voltages, "vd", BLUE)),
     si("vq_v", "V", |s| s.v_dq.y, 4, plot(View::Voltages, "vq", RED)),
-    si("iq_ref_a", "A", |s| s.iq_ref_a, 5, plot(View::Currents, "iq*", GREY)),
+    si("iq_ref_a", "A", |s| s.iq_ref_a, 5, demand(View::Currents, "iq*")),
     si("torque_nm", "N m", |s| s.torque_nm, 5, plot(View::MotorTorques, "electromagnetic", BLUE)),
     si("motor_viscous_nm", "N m", |s| s.motor_viscous_nm, 5, plot(View::MotorTorques, "motor viscous", RED)),
     si("input_power_w", "W", |s| s.input_power_w, 4, plot(View::Power, "input", BLUE)),
