@@ -20,6 +20,7 @@ mod figures;
 mod fit;
 mod import;
 mod input;
+mod merge;
 mod monitor;
 mod out;
 mod plots;
@@ -110,11 +111,20 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Generate the health-state dataset of the paper's Table 3 (parallel, deterministic).
+    /// Generate the health-state dataset of the paper's Table 3 (parallel, deterministic), or
+    /// one shard of it; `dataset merge` joins shards.
+    #[command(args_conflicts_with_subcommands = true)]
     Dataset {
+        #[command(subcommand)]
+        action: Option<DatasetAction>,
         /// Output CSV (written atomically).
         #[arg(long, default_value = "dataset.csv")]
         out: PathBuf,
+        /// Write only shard K of M (0-based: 0/4 is the first of four): its contiguous range of
+        /// the rows, the same bytes as in the whole file, and a manifest beside it
+        /// (OUT.manifest.json) for `dataset merge`.
+        #[arg(long, value_name = "K/M", value_parser = parse_shard)]
+        shard: Option<crate::health::dataset::Shard>,
         /// Number of runs.
         #[arg(long, default_value_t = crate::health::dataset::DEFAULT_RUNS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_000_000))]
         runs: usize,
@@ -254,6 +264,26 @@ enum ImportFormat {
     Cranfield,
 }
 
+/// What `dataset` does besides generating.
+#[derive(Debug, Subcommand)]
+enum DatasetAction {
+    /// Join shards written by `dataset --shard` into the whole dataset, after checking that
+    /// their manifests agree and cover every run once.
+    Merge {
+        /// The shards' CSV files, each with its manifest beside it, in any order.
+        #[arg(required = true, num_args = 1..)]
+        parts: Vec<PathBuf>,
+        /// Output CSV (written atomically, with its manifest).
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// `--shard` of `dataset`.
+fn parse_shard(text: &str) -> Result<crate::health::dataset::Shard, String> {
+    crate::health::dataset::Shard::parse(text)
+}
+
 /// `--speeds` of `dataset`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum SpeedsArg {
@@ -333,11 +363,24 @@ pub fn main() -> ExitCode {
         }
         Some(Command::Monitor { runs, seed, json }) => watched(|| monitor::cmd_monitor(runs, seed, json)),
         Some(Command::Figures { dir }) => watched(|| figures::cmd_figures(&dir)),
-        Some(Command::Dataset { out, runs, seed, jobs, speeds, ideal, unit_spread_pct }) => watched(|| {
+        Some(Command::Dataset { action: Some(DatasetAction::Merge { parts, out }), .. }) => {
+            watched(|| merge::cmd_merge(&parts, &out))
+        }
+        Some(Command::Dataset {
+            action: None,
+            out,
+            shard,
+            runs,
+            seed,
+            jobs,
+            speeds,
+            ideal,
+            unit_spread_pct,
+        }) => watched(|| {
             let measurement = if ideal { Measurement::Ideal } else { Measurement::Realistic };
             let unit_spread = pct_to_fraction(unit_spread_pct);
             let design = Design { runs, seed, speeds: speeds.into(), measurement, unit_spread };
-            dataset::cmd_dataset(&out, &design, usize::from(jobs))
+            dataset::cmd_dataset(&out, &design, usize::from(jobs), shard)
         }),
         Some(Command::Classify {
             data,

@@ -222,11 +222,14 @@ fn cell_order(runs: usize, seed: u64) -> Vec<usize> {
 
 /// The conditions of a dataset drawn from `design`.
 pub fn conditions(design: &Design) -> Vec<Condition> {
-    cell_order(design.runs, design.seed)
-        .into_iter()
-        .enumerate()
-        .map(|(i, cell)| condition_of(i, cell, design))
-        .collect()
+    conditions_of_runs(design, 0..design.runs)
+}
+
+/// The conditions of runs `runs` of a dataset drawn from `design`: each as in the whole
+/// dataset (the cells are dealt over all its runs).
+pub fn conditions_of_runs(design: &Design, runs: std::ops::Range<usize>) -> Vec<Condition> {
+    let order = cell_order(design.runs, design.seed);
+    runs.map(|i| condition_of(i, order[i], design)).collect()
 }
 
 /// The condition of run `i` of the shipped design with `runs` runs seeded with `seed`.

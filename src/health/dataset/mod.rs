@@ -10,11 +10,12 @@
 //! on the number of threads.
 //!
 //! The design and the draws are in `design.rs`, the rows and their CSV in `rows.rs`, the runs
-//! in `run.rs`.
+//! in `run.rs`, a dataset split over machines in `shard.rs`.
 
 mod design;
 mod rows;
 mod run;
+mod shard;
 
 pub use design::{
     Condition, DEFAULT_RUNS, DEFAULT_SEED, Design, ENVELOPE_RPM, JAM_SEVERITY, JamSite, MAX_UNIT_SPREAD,
@@ -24,4 +25,8 @@ pub use rows::{
     DEFAULT_DATASET_CSV, ENVELOPE_DATASET_CSV, ENVELOPE_RUNS, Row, default_dataset, envelope_dataset,
     read_csv, write_csv,
 };
-pub use run::{generate, setup, simulate};
+pub use run::{generate, generate_runs, setup, simulate};
+pub use shard::{
+    DesignRecord, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, RowsHash, Shard, build_name, coverage,
+    sha256_hex,
+};

@@ -1,7 +1,7 @@
 //! Running a dataset: each condition set up on the paper's cycle and simulated, its features
 //! taken from what the drive measures, in parallel and in run order.
 
-use super::design::{Condition, Design, JamSite, Measurement, conditions};
+use super::design::{Condition, Design, JamSite, Measurement, conditions_of_runs};
 use super::rows::Row;
 use crate::health::features::{FeatureExtractor, Features};
 use crate::health::identify::{NotIdentified, reference_viscous_nm_s_per_rad};
@@ -138,7 +138,13 @@ fn row_from(c: &Condition, f: &Features, alarm_count: usize, reference: f64) -> 
 /// Generates the rows of `design` in parallel on the current rayon pool; `progress` is called
 /// once per finished run (from any thread). Row order is run order.
 pub fn generate(design: &Design, progress: impl Fn() + Sync) -> Vec<Row> {
-    conditions(design)
+    generate_runs(design, 0..design.runs, progress)
+}
+
+/// Generates the rows of runs `runs` of `design` (a shard of it), as [`generate`] does: the
+/// same rows as those runs of the whole dataset.
+pub fn generate_runs(design: &Design, runs: std::ops::Range<usize>, progress: impl Fn() + Sync) -> Vec<Row> {
+    conditions_of_runs(design, runs)
         .into_par_iter()
         .map(|c| {
             let row = simulate(&c);

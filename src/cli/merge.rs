@@ -1,0 +1,132 @@
+//! `ema-twin dataset merge`: dataset shards checked against their manifests and joined into
+//! the whole dataset, the same bytes as the file one machine writes, with its own manifest.
+
+use super::atomic::OutputSet;
+use super::dataset::{after_header, manifest_path};
+use super::exit::CmdResult;
+use crate::health::dataset::{MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, RowsHash, coverage};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// Largest manifest read, bytes: one is under 1 kB.
+const MAX_MANIFEST_BYTES: u64 = 64 * 1024;
+
+/// The manifest beside the shard `part`, checked on its own.
+fn read_manifest(part: &Path) -> Result<Manifest, String> {
+    let path = manifest_path(part);
+    let shown = path.display();
+    let mut text = String::new();
+    super::input::open_regular(&path, "a shard manifest")
+        .map_err(|e| format!("{e} (every part needs the manifest `dataset --shard` writes beside it)"))?
+        .take(MAX_MANIFEST_BYTES)
+        .read_to_string(&mut text)
+        .map_err(|e| format!("cannot read {shown}: {e}"))?;
+    let m: Manifest =
+        serde_json::from_str(&text).map_err(|e| format!("{shown}: not a shard manifest: {e}"))?;
+    m.check().map_err(|e| format!("{shown}: {e}"))?;
+    Ok(m)
+}
+
+/// `ema-twin dataset merge PARTS... --out FILE`.
+pub fn cmd_merge(parts: &[PathBuf], out: &Path) -> CmdResult {
+    let out_manifest = manifest_path(out);
+    let inputs: Vec<&Path> = parts.iter().map(PathBuf::as_path).collect();
+    super::atomic::check_outputs(&inputs, &[("--out", out), ("the manifest", &out_manifest)])?;
+    let manifests = parts.iter().map(|p| read_manifest(p)).collect::<Result<Vec<_>, _>>()?;
+    let (first, first_part) = (&manifests[0], parts[0].display());
+    for (p, m) in parts.iter().zip(&manifests).skip(1) {
+        if m.design != first.design {
+            return Err(format!(
+                "{} is a shard of another design than {first_part}: {:?} against {:?}",
+                p.display(),
+                m.design,
+                first.design
+            )
+            .into());
+        }
+        if m.build != first.build {
+            return Err(format!(
+                "{} was written by {} and {first_part} by {}: builds may differ in their numbers, so \
+                 regenerate the shards with one",
+                p.display(),
+                m.build,
+                first.build
+            )
+            .into());
+        }
+    }
+    let runs = first.design.runs;
+    let ranges: Vec<_> = parts
+        .iter()
+        .zip(&manifests)
+        .map(|(p, m)| (p.display().to_string(), m.first_run..m.end_run))
+        .collect();
+    let order = coverage(runs, &ranges)
+        .map_err(|e| format!("the parts do not cover the design's {runs} runs exactly once: {e}"))?;
+
+    let mut set = OutputSet::default();
+    let mut all = RowsHash::default();
+    set.write(out, |f| {
+        let mut header: Option<Vec<u8>> = None;
+        for &i in &order {
+            let (part, m) = (&parts[i], &manifests[i]);
+            let fail = |why: String| std::io::Error::other(format!("{}: {why}", part.display()));
+            let mut bytes = Vec::new();
+            super::input::open_regular(part, "a dataset shard CSV")
+                .map_err(std::io::Error::other)?
+                .read_to_end(&mut bytes)
+                .map_err(|e| fail(e.to_string()))?;
+            let rows = after_header(&bytes);
+            let head = &bytes[..bytes.len() - rows.len()];
+            if crate::health::dataset::sha256_hex(rows) != m.rows_sha256 {
+                return Err(fail(
+                    "its rows do not match the SHA-256 in its manifest (changed or cut since it was written)"
+                        .into(),
+                ));
+            }
+            let lines = rows.iter().filter(|&&b| b == b'\n').count();
+            if lines != m.end_run - m.first_run {
+                return Err(fail(format!(
+                    "{lines} rows where its manifest says {}",
+                    m.end_run - m.first_run
+                )));
+            }
+            match &header {
+                None => {
+                    f.write_all(head)?;
+                    header = Some(head.to_vec());
+                }
+                Some(h) if h != head => return Err(fail("its header differs from the other parts'".into())),
+                Some(_) => {}
+            }
+            f.write_all(rows)?;
+            all.update(rows);
+        }
+        Ok(())
+    })?;
+    let merged = Manifest {
+        format: MANIFEST_FORMAT.into(),
+        version: MANIFEST_VERSION,
+        // The rows are the shards' own, from their build.
+        build: first.build.clone(),
+        design: first.design.clone(),
+        shard_index: 0,
+        shard_count: 1,
+        first_run: 0,
+        end_run: runs,
+        rows_sha256: all.hex(),
+    };
+    set.write(&out_manifest, |f| {
+        writeln!(f, "{}", serde_json::to_string_pretty(&merged).map_err(std::io::Error::other)?)
+    })?;
+    set.commit()?;
+    writeln!(
+        super::out::stdout(),
+        "merged {} parts: runs 0..{runs} of seed {}, {} -> {}",
+        parts.len(),
+        first.design.seed,
+        merged.rows_sha256,
+        out.display()
+    )?;
+    Ok(std::process::ExitCode::SUCCESS)
+}

@@ -1,0 +1,102 @@
+//! A dataset split over machines: shards written by `dataset --shard K/M`, joined by `dataset
+//! merge`, are the single-machine dataset byte for byte; a merge refuses parts that do not
+//! cover the design once, or that were changed.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn ema(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ema-twin")).args(args).current_dir(dir).output().unwrap()
+}
+
+fn ok(out: &Output) -> String {
+    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{text}");
+    text
+}
+
+fn refused(out: &Output, says: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(says), "expected {says:?} in: {err}");
+}
+
+#[test]
+fn merged_shards_are_the_single_machine_dataset_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for n in [40, 41] {
+        let runs = n.to_string();
+        let whole = format!("whole-{n}.csv");
+        ok(&ema(d, &["dataset", "--runs", &runs, "--out", &whole]));
+        let expected = std::fs::read(d.join(&whole)).unwrap();
+        for m in [1, 3, 4, 7] {
+            let parts: Vec<String> = (0..m).map(|k| format!("n{n}-m{m}-{k}.csv")).collect();
+            // Shards run in any order, on any machine.
+            for k in (0..m).rev() {
+                let spec = format!("{k}/{m}");
+                let said = ok(&ema(d, &["dataset", "--runs", &runs, "--shard", &spec, "--out", &parts[k]]));
+                assert!(said.starts_with(&format!("shard {spec} (runs ")), "{said}");
+            }
+            let merged = format!("merged-{n}-{m}.csv");
+            let mut args = vec!["dataset", "merge"];
+            args.extend(parts.iter().rev().map(String::as_str));
+            args.extend(["--out", &merged]);
+            ok(&ema(d, &args));
+            assert!(std::fs::read(d.join(&merged)).unwrap() == expected, "N {n}, M {m}: not the same bytes");
+            // Each shard holds its rows as the whole file does, under the same header.
+            let rows: usize = parts
+                .iter()
+                .map(|p| std::fs::read_to_string(d.join(p)).unwrap().lines().count() - 1)
+                .sum();
+            assert_eq!(rows, n);
+        }
+    }
+}
+
+#[test]
+fn a_merge_refuses_gaps_overlaps_other_designs_and_changed_parts() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for k in 0..4 {
+        let spec = format!("{k}/4");
+        ok(&ema(d, &["dataset", "--runs", "12", "--ideal", "--shard", &spec, "--out", &format!("p{k}.csv")]));
+    }
+    // Shard 1 of 4 is runs 3..6.
+    refused(&ema(d, &["dataset", "merge", "p0.csv", "p2.csv", "p3.csv", "--out", "m.csv"]), "runs 3..6 are in no part");
+    refused(
+        &ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "p1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]),
+        "runs 3..6 are in p1.csv and p1.csv",
+    );
+    // Another split of the same design overlaps: runs 0..4 of 3 shards against 0..3 and 3..6.
+    ok(&ema(d, &["dataset", "--runs", "12", "--ideal", "--shard", "0/3", "--out", "q0.csv"]));
+    refused(
+        &ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "q0.csv", "p2.csv", "p3.csv", "--out", "m.csv"]),
+        "are in",
+    );
+    // Another design: the realistic measurement, or another seed.
+    ok(&ema(d, &["dataset", "--runs", "12", "--shard", "1/4", "--out", "r1.csv"]));
+    refused(&ema(d, &["dataset", "merge", "p0.csv", "r1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]), "another design");
+    // A changed row: one digit of the last row.
+    let changed = std::fs::read_to_string(d.join("p2.csv")).unwrap();
+    let at = changed.trim_end().rfind(|c: char| c.is_ascii_digit()).unwrap();
+    let digit = changed.as_bytes()[at];
+    let mut bytes = changed.clone().into_bytes();
+    bytes[at] = if digit == b'9' { b'8' } else { digit + 1 };
+    std::fs::write(d.join("p2.csv"), &bytes).unwrap();
+    refused(&ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]), "SHA-256");
+    std::fs::write(d.join("p2.csv"), changed).unwrap();
+    // A part without its manifest.
+    std::fs::rename(d.join("p3.csv.manifest.json"), d.join("elsewhere.json")).unwrap();
+    refused(&ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]), "p3.csv.manifest.json");
+    std::fs::rename(d.join("elsewhere.json"), d.join("p3.csv.manifest.json")).unwrap();
+    assert!(!d.join("m.csv").exists() && !d.join("m.csv.manifest.json").exists(), "a refused merge wrote");
+    // Whole again: the merge's manifest covers every run as one shard.
+    ok(&ema(d, &["dataset", "merge", "p3.csv", "p2.csv", "p1.csv", "p0.csv", "--out", "m.csv"]));
+    let manifest = std::fs::read_to_string(d.join("m.csv.manifest.json")).unwrap();
+    assert!(manifest.contains("\"first_run\": 0") && manifest.contains("\"end_run\": 12"), "{manifest}");
+    // Shard specs and counts are checked before anything runs.
+    refused(&ema(d, &["dataset", "--runs", "3", "--shard", "0/4", "--out", "x.csv"]), "at most one shard per run");
+    refused(&ema(d, &["dataset", "--shard", "4/4", "--out", "x.csv"]), "0 to 3");
+    assert!(!d.join("x.csv").exists());
+}
