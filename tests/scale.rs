@@ -1,6 +1,6 @@
 //! A dataset split over machines: shards written by `dataset --shard K/M`, joined by `dataset
-//! merge`, are the single-machine dataset byte for byte; a merge refuses parts that do not
-//! cover the design once, or that were changed.
+//! merge`, are the single-machine dataset byte for byte (CSV) and value for value (Parquet); a
+//! merge refuses parts that do not cover the design once, or that were changed.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -44,11 +44,34 @@ fn merged_shards_are_the_single_machine_dataset_byte_for_byte() {
             args.extend(["--out", &merged]);
             ok(&ema(d, &args));
             assert!(std::fs::read(d.join(&merged)).unwrap() == expected, "N {n}, M {m}: not the same bytes");
+            #[cfg(feature = "parquet")]
+            {
+                // The same shards as Parquet, merged to Parquet: the whole dataset value for value,
+                // and the same bytes as the whole dataset written as Parquet at once.
+                let pq: Vec<String> = (0..m).map(|k| format!("n{n}-m{m}-{k}.parquet")).collect();
+                for (k, part) in pq.iter().enumerate() {
+                    ok(&ema(d, &["dataset", "--runs", &runs, "--shard", &format!("{k}/{m}"), "--out", part]));
+                }
+                let merged_pq = format!("merged-{n}-{m}.parquet");
+                let mut args = vec!["dataset", "merge"];
+                args.extend(pq.iter().map(String::as_str));
+                args.extend(["--out", &merged_pq]);
+                ok(&ema(d, &args));
+                let file = std::fs::File::open(d.join(&merged_pq)).unwrap();
+                let (values, meta) = ema_twin::health::dataset::read_parquet(file).unwrap();
+                assert_eq!(
+                    values,
+                    ema_twin::health::dataset::read_csv(expected.as_slice()).unwrap(),
+                    "N {n}, M {m}"
+                );
+                assert!(
+                    meta.iter().any(|(k, v)| k == "ema-twin.runs" && *v == format!("0..{n}")),
+                    "{meta:?}"
+                );
+            }
             // Each shard holds its rows as the whole file does, under the same header.
-            let rows: usize = parts
-                .iter()
-                .map(|p| std::fs::read_to_string(d.join(p)).unwrap().lines().count() - 1)
-                .sum();
+            let rows: usize =
+                parts.iter().map(|p| std::fs::read_to_string(d.join(p)).unwrap().lines().count() - 1).sum();
             assert_eq!(rows, n);
         }
     }
@@ -63,7 +86,10 @@ fn a_merge_refuses_gaps_overlaps_other_designs_and_changed_parts() {
         ok(&ema(d, &["dataset", "--runs", "12", "--ideal", "--shard", &spec, "--out", &format!("p{k}.csv")]));
     }
     // Shard 1 of 4 is runs 3..6.
-    refused(&ema(d, &["dataset", "merge", "p0.csv", "p2.csv", "p3.csv", "--out", "m.csv"]), "runs 3..6 are in no part");
+    refused(
+        &ema(d, &["dataset", "merge", "p0.csv", "p2.csv", "p3.csv", "--out", "m.csv"]),
+        "runs 3..6 are in no part",
+    );
     refused(
         &ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "p1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]),
         "runs 3..6 are in p1.csv and p1.csv",
@@ -76,7 +102,10 @@ fn a_merge_refuses_gaps_overlaps_other_designs_and_changed_parts() {
     );
     // Another design: the realistic measurement, or another seed.
     ok(&ema(d, &["dataset", "--runs", "12", "--shard", "1/4", "--out", "r1.csv"]));
-    refused(&ema(d, &["dataset", "merge", "p0.csv", "r1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]), "another design");
+    refused(
+        &ema(d, &["dataset", "merge", "p0.csv", "r1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]),
+        "another design",
+    );
     // A changed row: one digit of the last row.
     let changed = std::fs::read_to_string(d.join("p2.csv")).unwrap();
     let at = changed.trim_end().rfind(|c: char| c.is_ascii_digit()).unwrap();
@@ -84,11 +113,17 @@ fn a_merge_refuses_gaps_overlaps_other_designs_and_changed_parts() {
     let mut bytes = changed.clone().into_bytes();
     bytes[at] = if digit == b'9' { b'8' } else { digit + 1 };
     std::fs::write(d.join("p2.csv"), &bytes).unwrap();
-    refused(&ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]), "SHA-256");
+    refused(
+        &ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]),
+        "SHA-256",
+    );
     std::fs::write(d.join("p2.csv"), changed).unwrap();
     // A part without its manifest.
     std::fs::rename(d.join("p3.csv.manifest.json"), d.join("elsewhere.json")).unwrap();
-    refused(&ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]), "p3.csv.manifest.json");
+    refused(
+        &ema(d, &["dataset", "merge", "p0.csv", "p1.csv", "p2.csv", "p3.csv", "--out", "m.csv"]),
+        "p3.csv.manifest.json",
+    );
     std::fs::rename(d.join("elsewhere.json"), d.join("p3.csv.manifest.json")).unwrap();
     assert!(!d.join("m.csv").exists() && !d.join("m.csv.manifest.json").exists(), "a refused merge wrote");
     // Whole again: the merge's manifest covers every run as one shard.
@@ -96,7 +131,10 @@ fn a_merge_refuses_gaps_overlaps_other_designs_and_changed_parts() {
     let manifest = std::fs::read_to_string(d.join("m.csv.manifest.json")).unwrap();
     assert!(manifest.contains("\"first_run\": 0") && manifest.contains("\"end_run\": 12"), "{manifest}");
     // Shard specs and counts are checked before anything runs.
-    refused(&ema(d, &["dataset", "--runs", "3", "--shard", "0/4", "--out", "x.csv"]), "at most one shard per run");
+    refused(
+        &ema(d, &["dataset", "--runs", "3", "--shard", "0/4", "--out", "x.csv"]),
+        "at most one shard per run",
+    );
     refused(&ema(d, &["dataset", "--shard", "4/4", "--out", "x.csv"]), "0 to 3");
     assert!(!d.join("x.csv").exists());
 }

@@ -41,8 +41,7 @@ fn load(data: &Option<PathBuf>) -> Result<Vec<Row>, Box<dyn std::error::Error>> 
     let rows = match data {
         None => dataset::default_dataset(),
         Some(p) => {
-            let f = super::input::open_regular(p, "a dataset CSV")?;
-            let rows = dataset::read_csv(f).map_err(|e| format!("{}: {e}", p.display()))?;
+            let rows = super::dataset_file::read_rows(p)?;
             if rows.is_empty() {
                 return Err(format!("{}: the dataset has no rows (a header alone)", p.display()).into());
             }

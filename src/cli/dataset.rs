@@ -1,39 +1,24 @@
 //! `ema-twin dataset`: the paper's Table 3 health-state dataset, generated in parallel, whole
 //! or one shard of it with its manifest.
 
-use super::atomic::{OutputSet, write_atomically};
+use super::atomic::OutputSet;
+use super::dataset_file::{Format, csv_rows, manifest_path, write_rows};
 use super::exit::CmdResult;
 use super::progress::progress_bar;
 use crate::health::class::HealthClass;
-use crate::health::dataset::{self, Design, Manifest, Measurement, Row, Shard};
+use crate::health::dataset::{self, Design, DesignRecord, Manifest, Measurement, Row, Shard};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 /// Generates `shard` of the dataset of `design` with `jobs` threads (0 = all cores).
-fn generate(
-    design: &Design,
-    shard: Shard,
-    jobs: usize,
-) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
+fn generate(design: &Design, shard: Shard, jobs: usize) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(super::threads::worker_threads(jobs)).build()?;
     let runs = shard.rows(design.runs);
     let bar = progress_bar(runs.len() as u64, "simulating");
     let rows = pool.install(|| dataset::generate_runs(design, runs, || bar.inc(1)));
     bar.finish_and_clear();
     Ok(rows)
-}
-
-/// Where the manifest of the dataset file `data` is: beside it, `data` + `.manifest.json`.
-pub(super) fn manifest_path(data: &Path) -> PathBuf {
-    let mut name = data.as_os_str().to_os_string();
-    name.push(".manifest.json");
-    PathBuf::from(name)
-}
-
-/// The bytes after a CSV's header line.
-pub(super) fn after_header(csv: &[u8]) -> &[u8] {
-    csv.iter().position(|&b| b == b'\n').map_or(&[], |i| &csv[i + 1..])
 }
 
 /// `ema-twin dataset`: the whole dataset, or with `shard` that shard of it and its manifest.
@@ -49,20 +34,18 @@ pub fn cmd_dataset(out: &Path, design: &Design, jobs: usize, shard: Option<Shard
     let t0 = Instant::now();
     let rows = generate(design, shard.unwrap_or(Shard::WHOLE), jobs)?;
     let secs = t0.elapsed().as_secs_f64();
-    match (shard, manifest) {
-        (Some(s), Some(m)) => {
-            let mut csv = Vec::new();
-            dataset::write_csv(&rows, &mut csv)?;
-            let record = Manifest::new(design, s, dataset::sha256_hex(after_header(&csv)));
-            let mut set = OutputSet::default();
-            set.write(out, |f| f.write_all(&csv))?;
-            set.write(&m, |f| {
-                writeln!(f, "{}", serde_json::to_string_pretty(&record).map_err(std::io::Error::other)?)
-            })?;
-            set.commit()?;
-        }
-        _ => write_atomically(out, |f| dataset::write_csv(&rows, f).map_err(std::io::Error::other))?,
+    let format = Format::of_output(out);
+    let range = shard.unwrap_or(Shard::WHOLE).rows(design.runs);
+    let record = DesignRecord::from(design);
+    let mut set = OutputSet::default();
+    set.write(out, |f| write_rows(&rows, format, &record, range, f))?;
+    if let (Some(s), Some(m)) = (shard, manifest) {
+        let manifest = Manifest::new(design, s, dataset::sha256_hex(&csv_rows(&rows)?));
+        set.write(&m, |f| {
+            writeln!(f, "{}", serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?)
+        })?;
     }
+    set.commit()?;
     let count = |c: HealthClass| rows.iter().filter(|r| r.class == c).count();
     let how = match design.measurement {
         Measurement::Realistic => "realistic measurement",

@@ -2,9 +2,9 @@
 //! the whole dataset, the same bytes as the file one machine writes, with its own manifest.
 
 use super::atomic::OutputSet;
-use super::dataset::{after_header, manifest_path};
+use super::dataset_file::{Format, after_header, manifest_path, write_rows};
 use super::exit::CmdResult;
-use crate::health::dataset::{MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, RowsHash, coverage};
+use crate::health::dataset::{MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, coverage};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -25,6 +25,27 @@ fn read_manifest(part: &Path) -> Result<Manifest, String> {
         serde_json::from_str(&text).map_err(|e| format!("{shown}: not a shard manifest: {e}"))?;
     m.check().map_err(|e| format!("{shown}: {e}"))?;
     Ok(m)
+}
+
+/// A part's header and rows in their CSV form: a CSV's own bytes, a Parquet's rows written as
+/// CSV (what its manifest hashes).
+fn part_rows(part: &Path) -> Result<(Vec<u8>, Vec<u8>), String> {
+    let shown = part.display();
+    let mut bytes = Vec::new();
+    super::input::open_regular(part, "a dataset shard")?
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {shown}: {e}"))?;
+    if !bytes.starts_with(b"PAR1") {
+        let rows = after_header(&bytes).to_vec();
+        bytes.truncate(bytes.len() - rows.len());
+        return Ok((bytes, rows));
+    }
+    let rows = super::dataset_file::read_rows(part)?;
+    let mut text = Vec::new();
+    crate::health::dataset::write_csv(&rows, &mut text).map_err(|e| e.to_string())?;
+    let rows = after_header(&text).to_vec();
+    text.truncate(text.len() - rows.len());
+    Ok((text, rows))
 }
 
 /// `ema-twin dataset merge PARTS... --out FILE`.
@@ -64,46 +85,44 @@ pub fn cmd_merge(parts: &[PathBuf], out: &Path) -> CmdResult {
     let order = coverage(runs, &ranges)
         .map_err(|e| format!("the parts do not cover the design's {runs} runs exactly once: {e}"))?;
 
-    let mut set = OutputSet::default();
-    let mut all = RowsHash::default();
-    set.write(out, |f| {
-        let mut header: Option<Vec<u8>> = None;
-        for &i in &order {
-            let (part, m) = (&parts[i], &manifests[i]);
-            let fail = |why: String| std::io::Error::other(format!("{}: {why}", part.display()));
-            let mut bytes = Vec::new();
-            super::input::open_regular(part, "a dataset shard CSV")
-                .map_err(std::io::Error::other)?
-                .read_to_end(&mut bytes)
-                .map_err(|e| fail(e.to_string()))?;
-            let rows = after_header(&bytes);
-            let head = &bytes[..bytes.len() - rows.len()];
-            if crate::health::dataset::sha256_hex(rows) != m.rows_sha256 {
-                return Err(fail(
-                    "its rows do not match the SHA-256 in its manifest (changed or cut since it was written)"
-                        .into(),
-                ));
-            }
-            let lines = rows.iter().filter(|&&b| b == b'\n').count();
-            if lines != m.end_run - m.first_run {
-                return Err(fail(format!(
-                    "{lines} rows where its manifest says {}",
-                    m.end_run - m.first_run
-                )));
-            }
-            match &header {
-                None => {
-                    f.write_all(head)?;
-                    header = Some(head.to_vec());
-                }
-                Some(h) if h != head => return Err(fail("its header differs from the other parts'".into())),
-                Some(_) => {}
-            }
-            f.write_all(rows)?;
-            all.update(rows);
+    let mut header: Option<Vec<u8>> = None;
+    let mut all_rows = Vec::new();
+    for &i in &order {
+        let (part, m) = (&parts[i], &manifests[i]);
+        let fail = |why: String| format!("{}: {why}", part.display());
+        let (head, rows) = part_rows(part)?;
+        if crate::health::dataset::sha256_hex(&rows) != m.rows_sha256 {
+            return Err(fail(
+                "its rows do not match the SHA-256 in its manifest (changed or cut since it was written)"
+                    .into(),
+            )
+            .into());
         }
-        Ok(())
-    })?;
+        let lines = rows.iter().filter(|&&b| b == b'\n').count();
+        if lines != m.end_run - m.first_run {
+            return Err(
+                fail(format!("{lines} rows where its manifest says {}", m.end_run - m.first_run)).into()
+            );
+        }
+        match &header {
+            None => header = Some(head),
+            Some(h) if *h != head => {
+                return Err(fail("its header differs from the other parts'".into()).into());
+            }
+            Some(_) => {}
+        }
+        all_rows.extend_from_slice(&rows);
+    }
+    let mut text = header.unwrap_or_default();
+    text.extend_from_slice(&all_rows);
+    let mut set = OutputSet::default();
+    match Format::of_output(out) {
+        Format::Csv => set.write(out, |f| f.write_all(&text))?,
+        format => {
+            let rows = crate::health::dataset::read_csv(text.as_slice())?;
+            set.write(out, |f| write_rows(&rows, format, &first.design, 0..runs, f))?;
+        }
+    }
     let merged = Manifest {
         format: MANIFEST_FORMAT.into(),
         version: MANIFEST_VERSION,
@@ -114,7 +133,7 @@ pub fn cmd_merge(parts: &[PathBuf], out: &Path) -> CmdResult {
         shard_count: 1,
         first_run: 0,
         end_run: runs,
-        rows_sha256: all.hex(),
+        rows_sha256: crate::health::dataset::sha256_hex(&all_rows),
     };
     set.write(&out_manifest, |f| {
         writeln!(f, "{}", serde_json::to_string_pretty(&merged).map_err(std::io::Error::other)?)

@@ -15,6 +15,7 @@ mod bench;
 mod check;
 mod classify;
 mod dataset;
+mod dataset_file;
 mod exit;
 mod figures;
 mod fit;

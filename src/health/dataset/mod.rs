@@ -10,13 +10,17 @@
 //! on the number of threads.
 //!
 //! The design and the draws are in `design.rs`, the rows and their CSV in `rows.rs`, the runs
-//! in `run.rs`, a dataset split over machines in `shard.rs`.
+//! in `run.rs`, a dataset split over machines in `shard.rs`, Parquet in `columnar.rs`.
 
+#[cfg(feature = "parquet")]
+mod columnar;
 mod design;
 mod rows;
 mod run;
 mod shard;
 
+#[cfg(feature = "parquet")]
+pub use columnar::{Metadata, read_parquet, write_parquet};
 pub use design::{
     Condition, DEFAULT_RUNS, DEFAULT_SEED, Design, ENVELOPE_RPM, JAM_SEVERITY, JamSite, MAX_UNIT_SPREAD,
     Measurement, PAPER_SPEEDS_RPM, Speeds, Subtype, UNIT_SPREAD, UnitFriction, condition, conditions,
