@@ -138,3 +138,61 @@ fn a_merge_refuses_gaps_overlaps_other_designs_and_changed_parts() {
     refused(&ema(d, &["dataset", "--shard", "4/4", "--out", "x.csv"]), "0 to 3");
     assert!(!d.join("x.csv").exists());
 }
+
+#[test]
+fn a_batch_of_traces_is_one_row_each_as_analyse_judges_it_and_a_bad_trace_is_a_row_with_its_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (name, scenario) in
+        [("healthy.csv", "paper_1500rpm.toml"), ("jammed.csv", "fault_jam_current_limited.toml")]
+    {
+        let s = root.join("scenarios").join(scenario);
+        ok(&ema(d, &["run", s.to_str().unwrap(), "--csv", name]));
+    }
+    std::fs::write(d.join("garbage.csv"), "not,a,trace\n1,2,3\n").unwrap();
+    let traces = ["healthy.csv", "garbage.csv", "jammed.csv", "missing.csv"];
+    let batch = |jobs: &str, out: &str| {
+        let mut args = vec!["analyse", "--batch"];
+        args.extend(traces);
+        args.extend(["--jobs", jobs, "--out", out]);
+        ok(&ema(d, &args))
+    };
+    let said = batch("2", "r2.csv");
+    assert!(said.contains("4 traces: Healthy 1, Faulty 1; 2 not read"), "{said}");
+    batch("1", "r1.csv");
+    let table = std::fs::read_to_string(d.join("r2.csv")).unwrap();
+    assert_eq!(table, std::fs::read_to_string(d.join("r1.csv")).unwrap(), "the rows depend on the threads");
+    let mut reader = csv::Reader::from_reader(table.as_bytes());
+    let head = reader.headers().unwrap().clone();
+    let col = |name: &str| head.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.iter().map(|r| r[col("file")].to_string()).collect::<Vec<_>>(), traces, "input order");
+    // Each good trace's row says what `analyse --json` says of it alone.
+    for (row, trace) in rows.iter().zip(traces) {
+        if !row[col("error")].is_empty() {
+            continue;
+        }
+        let alone: serde_json::Value =
+            serde_json::from_str(&ok(&ema(d, &["analyse", trace, "--json"]))).unwrap();
+        let h = &alone["health"];
+        assert_eq!(row[col("verdict")], *h["verdict"].as_str().unwrap(), "{trace}");
+        assert_eq!(row[col("reason")], *h["reason"].as_str().unwrap(), "{trace}");
+        let first = h["detectors"]["jam"]["first_s"].as_f64().map_or(String::new(), |t| t.to_string());
+        assert_eq!(row[col("detector_jam_first_s")], first, "{trace}");
+        let mean: f64 = row[col("residual_mean_a")].parse().unwrap();
+        assert_eq!(mean, alone["residual_mean_a"].as_f64().unwrap(), "{trace}");
+    }
+    assert_eq!(&rows[0][col("verdict")], "Healthy");
+    assert_eq!(&rows[2][col("verdict")], "Faulty");
+    assert!(rows[2][col("detector_seizure_first_s")].parse::<f64>().is_ok());
+    assert!(rows[1][col("error")].contains("garbage.csv") && rows[1][col("verdict")].is_empty());
+    assert!(rows[3][col("error")].contains("cannot read missing.csv"));
+    #[cfg(feature = "parquet")]
+    {
+        batch("2", "r.parquet");
+        assert!(std::fs::read(d.join("r.parquet")).unwrap().starts_with(b"PAR1"));
+    }
+    // One trace without --batch, several with it.
+    refused(&ema(d, &["analyse", "healthy.csv", "jammed.csv"]), "analyse takes one, or many with --batch");
+}

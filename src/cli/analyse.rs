@@ -68,45 +68,71 @@ pub fn cmd_analyse(path: &Path, scenario: Option<&Path>, nominal: Option<&Path>,
         Some(s) => crate::scenario::Scenario::load(s)?.config.params,
         None => crate::model::params::Params::default(),
     };
+    let training = crate::health::dataset::envelope_dataset();
+    let outcome = analyse_file(path, params, &training)?;
+    let mut out = super::out::stdout();
+    if json {
+        writeln!(out, "{}", outcome_json(path, &outcome)?)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    match &outcome {
+        Outcome::NoTorque(why) => {
+            writeln!(out, "trace               {}", path.display())?;
+            writeln!(out, "verdict             none: {why}")?;
+        }
+        Outcome::Done(analysis) => print(&mut out, path, analysis)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What analysing one trace against the paper actuator's model gives.
+pub(super) enum Outcome {
+    /// The drive gives no torque current, so the model says nothing (why, as shown).
+    NoTorque(String),
+    /// The analysis.
+    Done(Box<Analysis>),
+}
+
+/// Analyses the trace at `path` against `params`, the live classifier trained on `training`.
+pub(super) fn analyse_file(
+    path: &Path,
+    params: crate::model::params::Params,
+    training: &[crate::health::dataset::Row],
+) -> Result<Outcome, String> {
+    let shown = path.display();
     let file = TraceFile::open(path)?;
     let layout = Layout::read(&file.header).map_err(|e| format!("{shown}: {e}"))?;
     if layout.drive() == DriveKind::Current {
         // The paper actuator's model is in torque; a drive current says nothing about it.
-        let why = no_match(&format!(
+        return Ok(Outcome::NoTorque(no_match(&format!(
             "the drive gives no torque current ({DRIVE_CURRENT}), and the paper actuator's model is in Kt Iq; friction and efficiency not identified: the drive gives no torque current"
-        ));
-        let mut out = super::out::stdout();
-        if json {
-            let v =
-                serde_json::json!({ "trace": path.display().to_string(), "verdict": null, "mismatch": why });
-            writeln!(out, "{v}")?;
-        } else {
-            writeln!(out, "trace               {}", path.display())?;
-            writeln!(out, "verdict             none: {why}")?;
-        }
-        return Ok(ExitCode::SUCCESS);
+        ))));
     }
-    let training = crate::health::dataset::envelope_dataset();
-    let a = feed(path, Some(file), |h| TraceAnalyser::new(h, params, &training), TraceAnalyser::push)?;
-    let analysis = a.finish().map_err(|e| format!("{shown}: {e}"))?;
-    let mut out = super::out::stdout();
-    if json {
-        let mut v = serde_json::to_value(&analysis)?;
-        v["trace"] = serde_json::Value::String(path.display().to_string());
-        v["health"] = analysis.report.to_json(&analysis.verdict);
-        if let Some(why) = &analysis.mismatch {
-            let h = &mut v["health"];
-            h["verdict"] = "none".into();
-            h["classes"] = serde_json::json!([]);
-            h["reason"] = "mismatch".into();
-            h["reason_text"] = no_match(why).into();
-            v["mismatch"] = no_match(why).into();
+    let a = feed(path, Some(file), |h| TraceAnalyser::new(h, params, training), TraceAnalyser::push)?;
+    Ok(Outcome::Done(Box::new(a.finish().map_err(|e| format!("{shown}: {e}"))?)))
+}
+
+/// The JSON of `analyse --json` for the trace at `path`.
+pub(super) fn outcome_json(path: &Path, outcome: &Outcome) -> Result<serde_json::Value, serde_json::Error> {
+    let trace = path.display().to_string();
+    let analysis = match outcome {
+        Outcome::NoTorque(why) => {
+            return Ok(serde_json::json!({ "trace": trace, "verdict": null, "mismatch": why }));
         }
-        writeln!(out, "{v}")?;
-    } else {
-        print(&mut out, path, &analysis)?;
+        Outcome::Done(a) => a,
+    };
+    let mut v = serde_json::to_value(analysis)?;
+    v["trace"] = serde_json::Value::String(trace);
+    v["health"] = analysis.report.to_json(&analysis.verdict);
+    if let Some(why) = &analysis.mismatch {
+        let h = &mut v["health"];
+        h["verdict"] = "none".into();
+        h["classes"] = serde_json::json!([]);
+        h["reason"] = "mismatch".into();
+        h["reason_text"] = no_match(why).into();
+        v["mismatch"] = no_match(why).into();
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(v)
 }
 
 /// The first line of `analyse`: the trace, its rows, sample period (s) and end (s).

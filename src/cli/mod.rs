@@ -11,6 +11,7 @@ macro_rules! say {
 
 mod analyse;
 mod atomic;
+mod batch;
 mod bench;
 mod check;
 mod classify;
@@ -189,8 +190,18 @@ enum Command {
     },
     /// Analyse a recorded or measured trace CSV (e.g. `run --csv` output) with the health pipeline: verdict over time, detectors, residuals, identified friction.
     Analyse {
-        /// Trace CSV: time_s; iq_a (or ia_a, ib_a with theta_e_rad) or current_a; speed_meas_rpm or speed_rpm, or position_m; optionally speed_demand_rpm or position_demand_m, axial_load_n, current_limited (docs/traces.md).
-        trace: PathBuf,
+        /// Trace CSV: time_s; iq_a (or ia_a, ib_a with theta_e_rad) or current_a; speed_meas_rpm or speed_rpm, or position_m; optionally speed_demand_rpm or position_demand_m, axial_load_n, current_limited (docs/traces.md). Several with --batch.
+        #[arg(required = true, num_args = 1..)]
+        traces: Vec<PathBuf>,
+        /// Analyse every trace given, in parallel, one result row each, to --out (CSV, or Parquet for a .parquet name).
+        #[arg(long, requires = "out", conflicts_with_all = ["nominal", "json"])]
+        batch: bool,
+        /// The results of --batch.
+        #[arg(long, value_name = "FILE", requires = "batch")]
+        out: Option<PathBuf>,
+        /// Worker threads of --batch (0 = one per core; at most 256).
+        #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
+        jobs: u16,
         /// Take the nominal parameters from this scenario file (default: the built-in ones).
         #[arg(long, value_name = "FILE", conflicts_with = "nominal")]
         scenario: Option<PathBuf>,
@@ -352,8 +363,18 @@ pub fn main() -> ExitCode {
         }
         Some(Command::Reproduce { json }) => watched(|| reproduce::cmd_reproduce(json)),
         Some(Command::Bench { repeat, json }) => watched(|| bench::cmd_bench(repeat, json)),
-        Some(Command::Analyse { trace, scenario, nominal, json }) => {
-            watched(|| analyse::cmd_analyse(&trace, scenario.as_deref(), nominal.as_deref(), json))
+        Some(Command::Analyse { traces, batch, out, jobs, scenario, nominal, json }) => {
+            watched(|| match (batch, out) {
+                (true, Some(out)) => batch::cmd_batch(&traces, scenario.as_deref(), &out, usize::from(jobs)),
+                _ => match traces.as_slice() {
+                    [trace] => analyse::cmd_analyse(trace, scenario.as_deref(), nominal.as_deref(), json),
+                    _ => Err(format!(
+                        "{} traces given: analyse takes one, or many with --batch --out FILE",
+                        traces.len()
+                    )
+                    .into()),
+                },
+            })
         }
         Some(Command::Fit { traces, out, json }) => watched(|| fit::cmd_fit(&traces, &out, json)),
         Some(Command::Import { format: ImportFormat::Cranfield, dir, out }) => {
