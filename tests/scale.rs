@@ -196,3 +196,29 @@ fn a_batch_of_traces_is_one_row_each_as_analyse_judges_it_and_a_bad_trace_is_a_r
     // One trace without --batch, several with it.
     refused(&ema(d, &["analyse", "healthy.csv", "jammed.csv"]), "analyse takes one, or many with --batch");
 }
+
+#[test]
+fn the_shipped_datasets_are_what_this_build_generates_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (asset, extra) in
+        [("dataset.csv", &[][..]), ("envelope.csv", &["--runs", "1200", "--speeds", "envelope"][..])]
+    {
+        let mut args = vec!["dataset", "--out", asset];
+        args.extend(extra);
+        ok(&ema(d, &args));
+        let shipped = std::fs::read_to_string(root.join("assets").join(asset)).unwrap();
+        let made = std::fs::read_to_string(d.join(asset)).unwrap();
+        let stale: Vec<&str> = made
+            .lines()
+            .zip(shipped.lines())
+            .filter(|(a, b)| a != b)
+            .map(|(a, _)| a.split(',').next().unwrap_or(""))
+            .collect();
+        assert!(
+            stale.is_empty() && made.lines().count() == shipped.lines().count(),
+            "assets/{asset} is not what this build generates (runs {stale:?} differ): regenerate it"
+        );
+    }
+}

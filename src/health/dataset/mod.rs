@@ -31,6 +31,6 @@ pub use rows::{
 };
 pub use run::{generate, generate_runs, setup, simulate};
 pub use shard::{
-    DesignRecord, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, RowsHash, Shard, build_name, coverage,
+    DesignRecord, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, Shard, build_name, coverage,
     sha256_hex,
 };

@@ -168,25 +168,8 @@ impl Manifest {
 
 /// Lower-case hex SHA-256 of `bytes`.
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    let mut h = RowsHash::default();
-    h.update(bytes);
-    h.hex()
-}
-
-/// A SHA-256 of rows fed in pieces (the parts of a merge, one after the other).
-#[derive(Default)]
-pub struct RowsHash(sha2::Sha256);
-
-impl RowsHash {
-    /// Adds `bytes`.
-    pub fn update(&mut self, bytes: &[u8]) {
-        sha2::Digest::update(&mut self.0, bytes);
-    }
-
-    /// The hash so far, lower-case hex.
-    pub fn hex(self) -> String {
-        sha2::Digest::finalize(self.0).iter().map(|b| format!("{b:02x}")).collect()
-    }
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Checks that the row ranges `parts` (name, first, end) cover 0..`runs` exactly once; says
