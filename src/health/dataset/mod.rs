@@ -31,6 +31,5 @@ pub use rows::{
 };
 pub use run::{generate, generate_runs, setup, simulate};
 pub use shard::{
-    DesignRecord, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, Shard, build_name, coverage,
-    sha256_hex,
+    DesignRecord, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, Shard, build_name, coverage, sha256_hex,
 };
