@@ -65,7 +65,7 @@ impl<O> Session<O> {
 }
 
 impl<O: Observer<Context>> Observer for Session<O> {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, twin: &Twin) {
         self.ctx.t_s = self.ctx.offset_s + s.t_s;
         self.ctx.now_s = self.ctx.offset_s + twin.time_s();
@@ -77,7 +77,7 @@ impl<O: Observer<Context>> Observer for Session<O> {
 }
 
 impl Observer<Context> for MonitorReport {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, _: &Sample, _: &AlarmFlags, ctx: &Context) {
         if let Some(h) = &ctx.health {
             self.push(ctx.t_s, h.monitor(), &h.verdict());

@@ -3,6 +3,8 @@
 //! be the largest noise spike (+0.6 A at 1500 rpm with the realistic sensors); a 20 ms mean
 //! removes it, and with ideal sensors agrees with the raw maximum to the steady-state ripple.
 
+use crate::model::elementary::running_max;
+
 /// Averaging block of the steady-state peak, s.
 pub const STEADY_BLOCK_S: f64 = 0.02;
 /// Averaging block of the start-up peak, s.
@@ -38,7 +40,7 @@ impl BlockPeak {
         self.sum += x;
         self.count += 1;
         if self.count == self.len {
-            self.peak = self.peak.max(self.sum / f64::from(self.len));
+            self.peak = running_max(self.peak, self.sum / f64::from(self.len));
             self.count = 0;
             self.sum = 0.0;
         }

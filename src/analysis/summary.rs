@@ -2,6 +2,7 @@
 //! phase current, the final speed, and the alarms raised.
 
 use super::peak::{BlockPeak, START_BLOCK_S, STEADY_BLOCK_S};
+use crate::model::elementary::running_max;
 use crate::model::profile::Windows;
 use crate::twin::Sample;
 use crate::twin::alarms::{ALARMS, AlarmFlags, AlarmKind};
@@ -53,7 +54,8 @@ pub struct SummaryBuilder {
     ts: f64,
     peak_steady: BlockPeak,
     peak_start: BlockPeak,
-    peak_phase: f64,
+    /// Largest |i_dq|^2 so far, A^2.
+    peak_phase_sq: f64,
     max_track: f64,
     /// Largest |position demand - position|, m: 0 exactly under a speed profile, whose demand
     /// is its position.
@@ -73,7 +75,7 @@ impl SummaryBuilder {
             ts,
             peak_steady: BlockPeak::new(windows.steady_s.0, windows.steady_s.1, STEADY_BLOCK_S, ts),
             peak_start: BlockPeak::new(windows.start_s.0, windows.start_s.1, START_BLOCK_S, ts),
-            peak_phase: 0.0,
+            peak_phase_sq: 0.0,
             max_track: 0.0,
             max_position_error: 0.0,
             last_speed_rad_s: 0.0,
@@ -91,21 +93,26 @@ impl SummaryBuilder {
     }
 
     /// Takes in one sample with the alarms up at it.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, s: &Sample, alarms: &AlarmFlags) {
         let t = s.t_s;
         let iq = s.i_dq_meas.y;
         let (a, b) = self.windows.steady_s;
         if t >= a && t <= b {
-            self.max_track = self.max_track.max((s.speed_ref_rad_s - s.speed_rad_s).abs());
+            self.max_track = running_max(self.max_track, (s.speed_ref_rad_s - s.speed_rad_s).abs());
         }
         self.peak_steady.push(t, iq);
         self.peak_start.push(t, iq);
-        self.peak_phase = self.peak_phase.max(s.i_dq.norm());
-        self.max_position_error = self.max_position_error.max((s.position_demand_m - s.position_m).abs());
-        for (kind, &up) in alarms.iter().enumerate() {
-            if up {
-                self.raise(kind, t);
+        // Squared: the square root of the largest is the largest root, taken once at the end.
+        self.peak_phase_sq = running_max(self.peak_phase_sq, s.i_dq.norm_squared());
+        self.max_position_error =
+            running_max(self.max_position_error, (s.position_demand_m - s.position_m).abs());
+        // Nearly every sample has no alarm up: one test for all of them.
+        if alarms.iter().fold(false, |any, &up| any | up) {
+            for (kind, &up) in alarms.iter().enumerate() {
+                if up {
+                    self.raise(kind, t);
+                }
             }
         }
         self.last_speed_rad_s = s.speed_rad_s;
@@ -124,7 +131,7 @@ impl SummaryBuilder {
         Summary {
             peak_iq_steady_a: self.peak_steady.peak().unwrap_or(0.0),
             peak_iq_start_a: self.peak_start.peak().unwrap_or(0.0),
-            peak_phase_current_a: self.peak_phase,
+            peak_phase_current_a: self.peak_phase_sq.sqrt(),
             final_speed_rpm: rad_s_to_rpm(self.last_speed_rad_s),
             max_tracking_error_rpm: rad_s_to_rpm(self.max_track),
             // A speed profile reports its position as its own demand.
@@ -138,7 +145,7 @@ impl SummaryBuilder {
 }
 
 impl<C: ?Sized> Observer<C> for SummaryBuilder {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, _: &C) {
         self.push(s, alarms);
     }

@@ -28,14 +28,21 @@ pub struct FieldWeakening {
     deepest_a: f64,
     /// d-current reference, A (<= 0; the loop's integrator).
     pub id_ref_a: f64,
+    /// (0.98 x the set point)^2, V^2: a rotational voltage under its root cannot start the loop.
+    quiet_v2: f64,
 }
+
+/// Fraction of the set point under which a loop at id* = 0 is known to stay there.
+const QUIET_FRACTION: f64 = 0.98;
 
 impl FieldWeakening {
     /// The loop of a drive with parameters `drive` on `motor`.
     pub fn new(drive: &DriveParams, motor: &Pmsm) -> Self {
+        let voltage_v = drive.voltage_margin * drive.voltage_limit_v();
         Self {
             enabled: drive.field_weakening,
-            voltage_v: drive.voltage_margin * drive.voltage_limit_v(),
+            voltage_v,
+            quiet_v2: (QUIET_FRACTION * voltage_v).powi(2),
             bandwidth_rad_s: BANDWIDTH_RATIO * drive.current_bandwidth_rad_s,
             deepest_a: (motor.flux_wb / motor.ld_h).min(drive.effective_current_limit_a()),
             id_ref_a: 0.0,
@@ -54,12 +61,18 @@ impl FieldWeakening {
     ///
     /// Returns whether the loop is exhausted: it asks for more than its deepest current, so
     /// the voltage limits the motor even though the command stays inside the circle.
-    #[inline]
+    #[inline(always)]
     pub fn update(&mut self, m: &Pmsm, i_dq: &Vector2<f64>, omega_e: f64, ts: f64) -> bool {
         if !self.enabled {
             return false;
         }
         let flux = Vector2::new(m.ld_h * i_dq.x + m.flux_wb, m.lq_h * i_dq.y);
+        // Below base speed (nearly every period of most runs) the loop rests at id* = 0 with a
+        // positive step that the clamp undoes: known from the squares, with margin for their
+        // rounding, without the square root and the division.
+        if self.id_ref_a == 0.0 && omega_e * omega_e * flux.norm_squared() < self.quiet_v2 {
+            return false;
+        }
         let rotational = omega_e.abs() * flux.norm();
         // d|v|/d id is about we Ld at speed: this gain gives the loop its bandwidth.
         let gain = self.bandwidth_rad_s / (omega_e.abs().max(MIN_SPEED_RAD_S) * m.ld_h);

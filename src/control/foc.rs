@@ -37,6 +37,11 @@ pub struct Foc {
     voltage_limit_v: f64,
     /// The d-current reference's loop.
     pub field_weakening: FieldWeakening,
+    /// The q-current limit the current circle leaves, A, and the d-current reference (A) it
+    /// was taken at: a square root only when field weakening moves.
+    q_limit: (f64, f64),
+    /// That limit is under [`FIELD_WEAKENING_BINDS`] of the current limit.
+    q_limit_narrowed: bool,
 }
 
 /// Fraction of the current limit the measured current must reach for the limit to count.
@@ -69,6 +74,8 @@ impl Foc {
             ts: drive.sample_time_s(),
             current_limit_a: drive.effective_current_limit_a(),
             voltage_limit_v: drive.voltage_limit_v(),
+            q_limit: (q_room(drive.effective_current_limit_a(), 0.0), 0.0),
+            q_limit_narrowed: false,
         }
     }
 
@@ -79,10 +86,14 @@ impl Foc {
     /// negative, and the q-current limit shrinks to what the current circle leaves.
     /// Anti-windup runs through the cascade: the current PIs hold while the voltage saturates,
     /// and so does the speed PI, which would otherwise wind up against a voltage it cannot get.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self, speed_ref: f64, speed: f64, i_dq: &Vector2<f64>, omega_e: f64) -> Command {
         let id_ref = self.field_weakening.id_ref_a;
-        let lim = (self.current_limit_a * self.current_limit_a - id_ref * id_ref).max(0.0).sqrt();
+        if id_ref != self.q_limit.1 {
+            self.q_limit = (q_room(self.current_limit_a, id_ref), id_ref);
+            self.q_limit_narrowed = self.q_limit.0 < FIELD_WEAKENING_BINDS * self.current_limit_a;
+        }
+        let lim = self.q_limit.0;
         let (iq_raw, speed_int) = self.speed.propose_weighted(speed_ref, speed, self.ts);
         let iq_ref = iq_raw.clamp(-lim, lim);
         // The limit is reached when the loop asks for more and the current is there: under a
@@ -141,10 +152,15 @@ impl Foc {
         // motor at 4761 rpm with id -24.3 A and iq 15.2 A on the current circle: a speed limit
         // of the supply, not a jam.)
         let exhausted = self.field_weakening.update(m, i_dq, omega_e, self.ts);
-        let weakened_out = iq_raw.abs() > lim && lim < FIELD_WEAKENING_BINDS * self.current_limit_a;
+        let weakened_out = self.q_limit_narrowed && iq_raw.abs() > lim;
         let voltage_saturated = voltage_saturated || exhausted || weakened_out;
         Command { v_dq, iq_ref_a: iq_ref, current_limited, voltage_saturated }
     }
+}
+
+/// The q current the circle of radius `limit_a` (A) leaves beside a d current `id_a` (A), A.
+fn q_room(limit_a: f64, id_a: f64) -> f64 {
+    (limit_a * limit_a - id_a * id_a).max(0.0).sqrt()
 }
 
 #[cfg(test)]

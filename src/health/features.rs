@@ -91,7 +91,7 @@ impl FeatureExtractor {
     }
 
     /// Takes one sample: time (s), speed demand (rad/s), measured speed (rad/s), measured Iq (A).
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, t_s: f64, speed_ref: f64, speed: f64, iq: f64) {
         // Retracting, the drive pushes the other way: the feature is the current against motion.
         let against = if speed_ref < 0.0 { -iq } else { iq };
@@ -111,7 +111,7 @@ impl FeatureExtractor {
 }
 
 impl<C: ?Sized> Observer<C> for FeatureExtractor {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample, _: &AlarmFlags, _: &C) {
         self.push(s.t_s, s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y);
     }

@@ -11,6 +11,7 @@
 //! coefficients on the accumulated normal equations. What the data cannot determine is reported
 //! as [`NotIdentified`] with its reason, never as a number.
 
+use crate::model::elementary::exp_neg;
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 use std::fmt;
@@ -194,8 +195,12 @@ pub struct FrictionIdentifier {
     /// The last three blocks' (mean speed, mean Iq), oldest first.
     blocks: [(f64, f64); 3],
     filled: usize,
-    xtx: [Matrix3<f64>; 6],
-    xty: [Vector3<f64>; 6],
+    /// The normal equations' sums over the blocks, for the regressors x = (1, w, e_k) with
+    /// e_k = exp(-w / w_k) and the target y: those without e_k, shared by every candidate
+    /// Stribeck speed w_k, as (sum w, sum w^2, sum y, sum w y) ...
+    common: [f64; 4],
+    /// ... and per candidate (sum e, sum w e, sum e^2, sum e y).
+    per_speed: [[f64; 4]; 6],
     yty: f64,
     n: u64,
     min_w: f64,
@@ -218,8 +223,8 @@ impl FrictionIdentifier {
             sum_iq: 0.0,
             blocks: [(0.0, 0.0); 3],
             filled: 0,
-            xtx: [Matrix3::zeros(); 6],
-            xty: [Vector3::zeros(); 6],
+            common: [0.0; 4],
+            per_speed: [[0.0; 4]; 6],
             yty: 0.0,
             n: 0,
             min_w: f64::INFINITY,
@@ -233,14 +238,20 @@ impl FrictionIdentifier {
     }
 
     /// Takes one sample: measured speed (rad/s) and measured Iq (A).
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, speed: f64, iq: f64) {
         self.sum_speed += speed;
         self.sum_iq += iq;
         self.in_block += 1;
-        if self.in_block < self.per_block {
-            return;
+        if self.in_block >= self.per_block {
+            self.end_block();
         }
+    }
+
+    /// Closes the block the last sample completed: once every `per_block` samples, so out of
+    /// the loop that sums them.
+    #[inline(never)]
+    fn end_block(&mut self) {
         let k = f64::from(self.per_block);
         let block = (self.sum_speed / k, self.sum_iq / k);
         (self.in_block, self.sum_speed, self.sum_iq) = (0, 0.0, 0.0);
@@ -265,12 +276,16 @@ impl FrictionIdentifier {
         if !y.is_finite() {
             return;
         }
-        for (k, ws) in STRIBECK_SPEEDS_RAD_S.iter().enumerate() {
+        for (sums, x) in self.common.iter_mut().zip([w, w * w, y, w * y]) {
+            *sums += x;
+        }
+        for (sums, ws) in self.per_speed.iter_mut().zip(STRIBECK_SPEEDS_RAD_S) {
             // Far above the Stribeck speed the term is below 1e-13: zero, without the call.
             let r = w / ws;
-            let x = Vector3::new(1.0, w, if r < 30.0 { (-r).exp() } else { 0.0 });
-            self.xtx[k] += x * x.transpose();
-            self.xty[k] += x * y;
+            let e = if r < 30.0 { exp_neg(r) } else { 0.0 };
+            for (sum, x) in sums.iter_mut().zip([e, w * e, e * e, e * y]) {
+                *sum += x;
+            }
         }
         self.yty += y * y;
         self.n += 1;
@@ -293,9 +308,13 @@ impl FrictionIdentifier {
             return Err(NotIdentified::NarrowSpeedRange { span_rad_s: span });
         }
         let mut best: Option<FrictionEstimate> = None;
-        for (k, &ws) in STRIBECK_SPEEDS_RAD_S.iter().enumerate() {
-            let (beta, rss) = nonnegative_fit(&self.xtx[k], &self.xty[k], self.yty);
-            let Some(inv) = self.xtx[k].try_inverse() else {
+        let [s_w, s_ww, s_y, s_wy] = self.common;
+        let n = self.n as f64;
+        for (&[s_e, s_we, s_ee, s_ey], &ws) in self.per_speed.iter().zip(STRIBECK_SPEEDS_RAD_S.iter()) {
+            let xtx = Matrix3::new(n, s_w, s_e, s_w, s_ww, s_we, s_e, s_we, s_ee);
+            let xty = Vector3::new(s_y, s_wy, s_ey);
+            let (beta, rss) = nonnegative_fit(&xtx, &xty, self.yty);
+            let Some(inv) = xtx.try_inverse() else {
                 continue;
             };
             let dof = (self.n as f64 - 3.0).max(1.0);

@@ -80,7 +80,7 @@ struct Trial {
 }
 
 impl Observer for Trial {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample, _: &AlarmFlags, _: &Twin) {
         self.m.push(s.speed_ref_rad_s, s.speed_meas_rad_s, s.i_dq_meas.y, s.current_limited);
         let st = self.m.state();

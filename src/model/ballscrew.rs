@@ -132,11 +132,13 @@ impl ContactLoad {
     /// Force magnitude (N) and its slope in motor speed (N s/rad). A jam drives the contact's
     /// relative velocity towards zero, where the Stribeck law gives its breakaway value: the
     /// force moves from its sliding value F towards Fc, F + s (Fc - F), and never below F.
-    #[inline]
+    #[inline(always)]
     fn force_and_slope(&self, omega_abs: f64) -> (f64, f64) {
         let (f, s) = self.law.force_and_slope(self.speed_per_omega * omega_abs);
-        let lift = self.law.breakaway_n - f;
-        let (f, s) = if lift > 0.0 { (f + self.jam * lift, (1.0 - self.jam) * s) } else { (f, s) };
+        let lift = self.law.breakaway_n() - f;
+        // A free contact (nearly every run) lifts by nothing: skipped.
+        let (f, s) =
+            if self.jam != 0.0 && lift > 0.0 { (f + self.jam * lift, (1.0 - self.jam) * s) } else { (f, s) };
         (self.gain * f, self.gain * s * self.speed_per_omega)
     }
 }
@@ -179,6 +181,13 @@ pub struct Ballscrew {
     efficiency: f64,
     load_factor: f64,
     external_force_n: f64,
+    /// Contact forces to motor torque, load factor x lead / eta, m/rad.
+    reflect_m_per_rad: f64,
+    /// The external force's torque at the motor blended through standstill, T_mean + T_span x
+    /// dir, N m: T (1/eta + eta) / 2 and |T| (1/eta - eta) / 2 for the torque T = load factor
+    /// x F x lead without the screw's efficiency.
+    external_mean_nm: f64,
+    external_span_nm: f64,
     regularisation_rad_s: f64,
     /// The direction factor saturates at the regularisation speed (the stick model) instead of
     /// approaching 1 smoothly.
@@ -238,6 +247,8 @@ impl Ballscrew {
     /// The screw described by `p` and `f` in condition `c`.
     pub fn new(p: &BallscrewParams, f: &FrictionParams, c: &Condition) -> Self {
         let (k_nut, k_screw) = sliding_speed_per_motor_speed(p, c);
+        let lead_per_rad = p.lead_m / (2.0 * PI);
+        let external_nm = c.load_factor * c.external_force_n * lead_per_rad;
         Self {
             nut: ContactLoad {
                 law: Stribeck::new(&f.nut, c.stribeck_factor, c.coulomb_factor),
@@ -252,10 +263,13 @@ impl Ballscrew {
                 jam: c.jam_screw,
             },
             preload_drag_n: p.preload_friction_coefficient * p.preload_n,
-            lead_per_rad: p.lead_m / (2.0 * PI),
+            lead_per_rad,
             efficiency: c.efficiency,
             load_factor: c.load_factor,
             external_force_n: c.external_force_n,
+            reflect_m_per_rad: c.load_factor * lead_per_rad / c.efficiency,
+            external_mean_nm: external_nm * 0.5 * (1.0 / c.efficiency + c.efficiency),
+            external_span_nm: external_nm.abs() * 0.5 * (1.0 / c.efficiency - c.efficiency),
             regularisation_rad_s: f.regularisation_speed_rad_s,
             saturating: f.standstill == Standstill::Stick,
             lock_nm: c.seized * SEIZED_TORQUE_NM,
@@ -275,27 +289,27 @@ impl Ballscrew {
         self.lead_per_rad
     }
 
-    /// The end stops' hold on the nut at screw angle `theta_m_rad` (rad); all zero without
-    /// stops or off them. The stop force is K x + C v on the nut, L / 2 pi times that at the
-    /// motor (a stop carries the nut directly, with no screw efficiency in between).
+    /// The end stops' hold on the nut at screw angle `theta_m_rad` (rad); None without stops
+    /// or off them. The stop force is K x + C v on the nut, L / 2 pi times that at the motor (a
+    /// stop carries the nut directly, with no screw efficiency in between).
     #[inline]
-    pub fn end_stop(&self, theta_m_rad: f64) -> EndStopLoad {
-        let Some((lo, hi)) = self.stops_m else { return EndStopLoad::default() };
+    pub fn end_stop(&self, theta_m_rad: f64) -> Option<EndStopLoad> {
+        let (lo, hi) = self.stops_m?;
         let x = self.position_m(theta_m_rad);
         let penetration_m = if x > hi {
             x - hi
         } else if x < lo {
             x - lo
         } else {
-            return EndStopLoad::default();
+            return None;
         };
         let l2 = self.lead_per_rad * self.lead_per_rad;
         let depth = penetration_m.abs() / END_STOP_DAMPING_DEPTH_M;
-        EndStopLoad {
+        Some(EndStopLoad {
             penetration_m,
             stiffness_nm_per_rad: END_STOP_STIFFNESS_N_PER_M * l2,
             damping_nm_s_per_rad: END_STOP_DAMPING_N_S_PER_M * l2 * depth,
-        }
+        })
     }
 
     /// The torque it takes to start the screw from rest, N m at the motor: the friction's
@@ -322,10 +336,10 @@ impl Ballscrew {
     /// This is what friction identification from motor current estimates.
     pub fn motor_friction_law(&self) -> MotorFrictionLaw {
         let reflect = self.load_factor * self.lead_per_rad / self.efficiency;
-        let c = |x: &ContactLoad| x.gain * (x.law.breakaway_n - x.law.stribeck_n);
-        let v = |x: &ContactLoad| x.gain * x.law.viscous_n_s_per_m * x.speed_per_omega;
-        let s = |x: &ContactLoad| x.gain * x.law.stribeck_n;
-        let ws = |x: &ContactLoad| x.law.stribeck_velocity_m_s / x.speed_per_omega;
+        let c = |x: &ContactLoad| x.gain * (x.law.breakaway_n() - x.law.stribeck_n());
+        let v = |x: &ContactLoad| x.gain * x.law.viscous_n_s_per_m() * x.speed_per_omega;
+        let s = |x: &ContactLoad| x.gain * x.law.stribeck_n();
+        let ws = |x: &ContactLoad| x.law.stribeck_velocity_m_s() / x.speed_per_omega;
         MotorFrictionLaw {
             coulomb_nm: reflect * (self.preload_drag_n + c(&self.nut) + c(&self.screw)),
             viscous_nm_s_per_rad: reflect * (v(&self.nut) + v(&self.screw)),
@@ -348,12 +362,12 @@ impl Ballscrew {
     }
 
     /// Load torques at motor speed `omega_m`, rad/s.
-    #[inline]
+    #[inline(always)]
     pub fn torque(&self, omega_m: f64) -> LoadTorque {
         let w = omega_m.abs();
         let (f_nut, s_nut) = self.nut.force_and_slope(w);
         let (f_screw, s_screw) = self.screw.force_and_slope(w);
-        let reflect = self.load_factor * self.lead_per_rad / self.efficiency;
+        let reflect = self.reflect_m_per_rad;
         let (dir, ddir) = if self.saturating {
             saturating_sign(omega_m, self.regularisation_rad_s)
         } else {
@@ -364,16 +378,12 @@ impl Ballscrew {
         // d/dw (dir * m(|w|)) = ddir * m + |dir| * m'(|w|); the Stribeck fall makes m' negative.
         let slope = ddir * magnitude + dir.abs() * reflect * (s_nut + s_screw);
         // An external force is reflected through 1/eta when the motor drives against it and
-        // through eta when it back-drives the motor; blended smoothly through standstill.
-        let force = self.load_factor * self.external_force_n;
-        let motoring = 0.5 * (1.0 + dir * force.signum());
-        let eff = motoring / self.efficiency + (1.0 - motoring) * self.efficiency;
-        let external_slope =
-            0.5 * force.abs() * self.lead_per_rad * ddir * (1.0 / self.efficiency - self.efficiency);
+        // through eta when it back-drives the motor; blended smoothly through standstill with
+        // the friction's direction factor.
         LoadTorque {
             friction_nm,
-            external_nm: force * self.lead_per_rad * eff,
-            slope_nm_s_per_rad: slope + external_slope,
+            external_nm: self.external_mean_nm + self.external_span_nm * dir,
+            slope_nm_s_per_rad: slope + self.external_span_nm * ddir,
         }
     }
 }

@@ -1,5 +1,6 @@
 //! The Stribeck friction law (equation 1) and the smooth friction direction used at standstill.
 
+use super::elementary::exp_neg;
 use super::params::ContactFriction;
 
 /// Beyond this many Stribeck velocities the exponential is below 1e-13 (of a Stribeck fall of
@@ -10,13 +11,17 @@ const STRIBECK_CUTOFF: f64 = 30.0;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stribeck {
     /// Friction at zero sliding speed (breakaway), N.
-    pub breakaway_n: f64,
+    breakaway_n: f64,
     /// Fall from breakaway to the Coulomb level, N.
-    pub stribeck_n: f64,
+    stribeck_n: f64,
     /// Viscous coefficient, N s/m.
-    pub viscous_n_s_per_m: f64,
+    viscous_n_s_per_m: f64,
     /// Stribeck velocity v0, m/s.
-    pub stribeck_velocity_m_s: f64,
+    stribeck_velocity_m_s: f64,
+    /// 1 / v0, s/m, and the fall's slope at zero speed Fs / v0, N s/m: the step loop multiplies
+    /// where it would divide.
+    inv_velocity: f64,
+    fall_slope: f64,
 }
 
 impl Stribeck {
@@ -25,21 +30,44 @@ impl Stribeck {
     /// coefficient keeps the Coulomb level Fc - Fs, so it raises the breakaway spike alone; a
     /// raised Coulomb coefficient keeps Fs, so it raises the friction at every speed.
     pub fn new(c: &ContactFriction, stribeck: f64, coulomb: f64) -> Self {
+        let stribeck_n = stribeck * c.stribeck_n;
         Self {
             breakaway_n: coulomb * c.breakaway_n + (stribeck - 1.0) * c.stribeck_n,
-            stribeck_n: stribeck * c.stribeck_n,
+            stribeck_n,
             viscous_n_s_per_m: c.viscous_n_s_per_m,
             stribeck_velocity_m_s: c.stribeck_velocity_m_s,
+            inv_velocity: 1.0 / c.stribeck_velocity_m_s,
+            fall_slope: stribeck_n / c.stribeck_velocity_m_s,
         }
     }
 
+    /// Friction at zero sliding speed (breakaway), N.
+    pub fn breakaway_n(&self) -> f64 {
+        self.breakaway_n
+    }
+
+    /// Fall from breakaway to the Coulomb level, N.
+    pub fn stribeck_n(&self) -> f64 {
+        self.stribeck_n
+    }
+
+    /// Viscous coefficient, N s/m.
+    pub fn viscous_n_s_per_m(&self) -> f64 {
+        self.viscous_n_s_per_m
+    }
+
+    /// Stribeck velocity v0, m/s.
+    pub fn stribeck_velocity_m_s(&self) -> f64 {
+        self.stribeck_velocity_m_s
+    }
+
     /// Friction force magnitude at sliding speed `speed_m_s` >= 0, N, and its slope dF/dv, N s/m.
-    #[inline]
+    #[inline(always)]
     pub fn force_and_slope(&self, speed_m_s: f64) -> (f64, f64) {
-        let x = speed_m_s / self.stribeck_velocity_m_s;
-        let e = if x < STRIBECK_CUTOFF { (-x).exp() } else { 0.0 };
+        let x = speed_m_s * self.inv_velocity;
+        let e = if x < STRIBECK_CUTOFF { exp_neg(x) } else { 0.0 };
         let force = self.breakaway_n + self.stribeck_n * (e - 1.0) + self.viscous_n_s_per_m * speed_m_s;
-        let slope = self.viscous_n_s_per_m - self.stribeck_n / self.stribeck_velocity_m_s * e;
+        let slope = self.viscous_n_s_per_m - self.fall_slope * e;
         (force, slope)
     }
 }
@@ -70,12 +98,15 @@ mod tests {
     use super::*;
 
     fn law() -> Stribeck {
-        Stribeck {
+        let c = ContactFriction {
             breakaway_n: 100.0,
             stribeck_n: 60.0,
             viscous_n_s_per_m: 10.0,
             stribeck_velocity_m_s: 0.01,
-        }
+            design_angle_rad: 0.6,
+            conformity_per_rad: 0.0,
+        };
+        Stribeck::new(&c, 1.0, 1.0)
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! control is [`crate::control`].
 
 pub mod ballscrew;
+pub mod elementary;
 pub mod friction;
 pub mod mechanics;
 pub mod params;

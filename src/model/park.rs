@@ -23,16 +23,21 @@ fn shifted(s: f64, c: f64) -> ((f64, f64), (f64, f64)) {
     ((sb, cb), (sc, cc))
 }
 
-/// [`park`] of a balanced set, given sin and cos of the electrical angle: the sensors' hot path.
+/// [`park`]'s dq of a balanced set known by its phases a and b (c = -a - b), given sin and
+/// cos of the electrical angle: the Clarke transform of two phases, alpha = a and beta =
+/// (a + 2b) / sqrt 3, then the rotation. The sensors' hot path.
 #[inline]
-pub fn park_sc(abc: &Vector3<f64>, s: f64, c: f64) -> Vector3<f64> {
-    let ((sb, cb), (sc, cc)) = shifted(s, c);
-    let k = 2.0 / 3.0;
-    Vector3::new(
-        k * (c * abc.x + cb * abc.y + cc * abc.z),
-        -k * (s * abc.x + sb * abc.y + sc * abc.z),
-        k * 0.5 * (abc.x + abc.y + abc.z),
-    )
+pub fn park_ab_sc(a: f64, b: f64, s: f64, c: f64) -> Vector2<f64> {
+    const INV_SQRT3: f64 = 0.577_350_269_189_625_8;
+    let beta = (a + 2.0 * b) * INV_SQRT3;
+    Vector2::new(c * a + s * beta, c * beta - s * a)
+}
+
+/// Phases a and b of [`phase_currents_sc`]: what a drive measuring two phases reads.
+#[inline]
+pub fn phases_ab_sc(i_dq: &Vector2<f64>, s: f64, c: f64) -> (f64, f64) {
+    let ((sb, cb), _) = shifted(s, c);
+    (c * i_dq.x - s * i_dq.y, cb * i_dq.x - sb * i_dq.y)
 }
 
 /// [`phase_currents`] given sin and cos of the electrical angle.
@@ -78,9 +83,15 @@ mod tests {
             let theta = -4.0 + 0.29 * f64::from(k);
             let (s, c) = theta.sin_cos();
             let abc = Vector3::new(2.0, -0.5, 0.7 - 0.02 * f64::from(k));
-            assert!((park_sc(&abc, s, c) - park(&abc, theta)).norm() < 1e-12);
+            // Balanced: the third phase minus the sum of the first two.
+            let abc = Vector3::new(abc.x, abc.y, -abc.x - abc.y);
+            let full = park(&abc, theta);
+            assert!((park_ab_sc(abc.x, abc.y, s, c) - Vector2::new(full.x, full.y)).norm() < 1e-12);
             let dq = Vector2::new(1.0 - 0.03 * f64::from(k), 4.0);
-            assert!((phase_currents_sc(&dq, s, c) - phase_currents(&dq, theta)).norm() < 1e-12);
+            let phases = phase_currents(&dq, theta);
+            assert!((phase_currents_sc(&dq, s, c) - phases).norm() < 1e-12);
+            let (a, b) = phases_ab_sc(&dq, s, c);
+            assert!((a - phases.x).abs() < 1e-12 && (b - phases.y).abs() < 1e-12);
         }
     }
 

@@ -1,5 +1,6 @@
 //! PMSM voltage and torque equations in the rotor dq frame (equations 4-8).
 
+use super::elementary::{SERIES_LIMIT, cos_sinc_series};
 use super::params::MotorParams;
 use nalgebra::Vector2;
 
@@ -18,6 +19,12 @@ pub struct Pmsm {
     pub pole_pairs: f64,
     /// 1 / Ld and 1 / Lq, 1/H: the step divides by them every period.
     inv_l: (f64, f64),
+    /// The speed-free parts of the step's matrix A: its diagonal (-R/Ld, -R/Lq) in 1/s, and
+    /// the ratios Lq/Ld, Ld/Lq of its off-diagonal terms (dimensionless).
+    diagonal: (f64, f64),
+    ratios: (f64, f64),
+    /// Equation 8's coefficients: 1.5 p psi (N m/A) and 1.5 p (Ld - Lq) (N m/A^2).
+    torque_coefficients: (f64, f64),
 }
 
 impl Pmsm {
@@ -30,6 +37,12 @@ impl Pmsm {
             flux_wb: p.flux_linkage_wb,
             pole_pairs: f64::from(p.pole_pairs),
             inv_l: (1.0 / p.ld_h, 1.0 / p.lq_h),
+            diagonal: (-p.resistance_ohm / p.ld_h, -p.resistance_ohm / p.lq_h),
+            ratios: (p.lq_h / p.ld_h, p.ld_h / p.lq_h),
+            torque_coefficients: (
+                1.5 * f64::from(p.pole_pairs) * p.flux_linkage_wb,
+                1.5 * f64::from(p.pole_pairs) * (p.ld_h - p.lq_h),
+            ),
         }
     }
 
@@ -61,7 +74,7 @@ impl Pmsm {
     }
 
     /// [`Pmsm::step_currents`] given its [`Pmsm::decay`] for `h`.
-    #[inline]
+    #[inline(always)]
     pub fn step_currents_with(
         &self,
         i: &Vector2<f64>,
@@ -70,28 +83,31 @@ impl Pmsm {
         h: f64,
         decay: f64,
     ) -> Vector2<f64> {
-        let (ld, lq, r) = (self.ld_h, self.lq_h, self.rs_ohm);
         let (inv_ld, inv_lq) = self.inv_l;
-        let (a11, a12, a21, a22) = (-r * inv_ld, omega_e * lq * inv_ld, -omega_e * ld * inv_lq, -r * inv_lq);
+        let (a11, a22) = self.diagonal;
+        let (a12, a21) = (omega_e * self.ratios.0, -omega_e * self.ratios.1);
         let c = Vector2::new(v.x * inv_ld, (v.y - omega_e * self.flux_wb) * inv_lq);
         // Steady state i* = -A^-1 c; det A = R^2 / (Ld Lq) + omega_e^2 > 0 since R > 0.
         let inv_det = 1.0 / (a11 * a22 - a12 * a21);
         let star = Vector2::new(-(a22 * c.x - a12 * c.y) * inv_det, -(-a21 * c.x + a11 * c.y) * inv_det);
-        // exp(A h) = e^(s h) (C I + S N) with s = tr A / 2, N = A - s I, N^2 = delta I.
-        let s = 0.5 * (a11 + a22);
+        // exp(A h) = e^(s h) (C I + S N) with s = tr A / 2, N = A - s I, N^2 = delta I: C and S
+        // are cos(q h) and sin(q h) / q for delta = -q^2 < 0 (the rotating motor), cosh and
+        // sinh / q for delta = q^2 > 0, both power series in z = delta h^2.
         let half_diff = 0.5 * (a11 - a22);
         let delta = half_diff * half_diff + a12 * a21;
-        let q = delta.abs().sqrt();
-        let (ec, es) = if q * h < 1e-6 {
-            // Series: C = 1 + (q h)^2 / 2, S = h (1 + (q h)^2 / 6), to rounding.
-            (decay, decay * h)
+        let z = delta * h * h;
+        let (ec, es) = if z.abs() <= SERIES_LIMIT {
+            let (cz, sz) = cos_sinc_series(z);
+            (decay * cz, decay * h * sz)
         } else if delta < 0.0 {
-            let e = decay;
-            let (sin, cos) = small_sin_cos(q * h);
-            (e * cos, e * sin / q)
+            let q = (-delta).sqrt();
+            let (sin, cos) = (q * h).sin_cos();
+            (decay * cos, decay * sin / q)
         } else {
             // Real eigenvalues s +- q, both negative: combine exponentials so that neither
             // e^(s h) underflows nor cosh(q h) overflows on its own.
+            let s = 0.5 * (a11 + a22);
+            let q = delta.sqrt();
             let (ep, em) = (((s + q) * h).exp(), ((s - q) * h).exp());
             (0.5 * (ep + em), 0.5 * (ep - em) / q)
         };
@@ -103,7 +119,8 @@ impl Pmsm {
     /// Electromagnetic torque, N m (equation 8 with 3p/4 = 1.5 x pole pairs).
     #[inline]
     pub fn torque_nm(&self, i: &Vector2<f64>) -> f64 {
-        1.5 * self.pole_pairs * (self.flux_wb * i.y + (self.ld_h - self.lq_h) * i.x * i.y)
+        let (magnet, reluctance) = self.torque_coefficients;
+        (magnet + reluctance * i.x) * i.y
     }
 
     /// Electrical power into the windings at voltage `v` and currents `i`, W: 1.5 (vd id + vq iq)
@@ -135,41 +152,10 @@ impl Pmsm {
     }
 }
 
-/// sin and cos of `x`: by their Taylor series to rounding when |x| <= 0.25 rad (the rotation
-/// of one control period, |omega_e h| <= 0.1 rad in the paper's drive), which is several times
-/// cheaper than the library call that handles the rest.
-#[inline]
-pub fn small_sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() > 0.25 {
-        return x.sin_cos();
-    }
-    // Truncation errors x^11 / 11! and x^12 / 12! are below 1e-15 at 0.25 rad. Horner form
-    // with the reciprocals as constants: a division per term would cost more than the call.
-    const S: [f64; 5] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0, 1.0 / 110.0];
-    const C: [f64; 6] = [1.0 / 2.0, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0, 1.0 / 90.0, 1.0 / 132.0];
-    let x2 = x * x;
-    let sin =
-        x * (1.0 - x2 * S[0] * (1.0 - x2 * S[1] * (1.0 - x2 * S[2] * (1.0 - x2 * S[3] * (1.0 - x2 * S[4])))));
-    let cos = 1.0
-        - x2 * C[0]
-            * (1.0
-                - x2 * C[1] * (1.0 - x2 * C[2] * (1.0 - x2 * C[3] * (1.0 - x2 * C[4] * (1.0 - x2 * C[5])))));
-    (sin, cos)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn small_angle_sin_cos_is_the_library_s_to_rounding() {
-        for k in -3000..=3000 {
-            let x = f64::from(k) * 1e-4;
-            let (s, c) = small_sin_cos(x);
-            assert!((s - x.sin()).abs() < 3e-16 && (c - x.cos()).abs() < 3e-16, "{x}");
-        }
-        assert_eq!(small_sin_cos(1.0), 1f64.sin_cos());
-    }
     use crate::model::params::Params;
 
     /// Against the classical RK4 step it replaces, where RK4 is accurate (1 us steps), for a
@@ -192,13 +178,16 @@ mod tests {
         for lq in [p.lq_h, 3.0 * p.ld_h] {
             p.lq_h = lq;
             let m = Pmsm::new(&p);
-            for we in [0.0, 1e-9, 5.0, 942.0, -3000.0] {
+            // At the drive's 0.1 ms step the series serve up to 2500 rad/s; at 1 ms, to 250.
+            for (h, we) in [1e-3, 1e-4].into_iter().flat_map(|h| {
+                [0.0, 1e-9, 5.0, 942.0, 2499.0, 2501.0, -3000.0].into_iter().map(move |we| (h, we))
+            }) {
                 let (i0, v) = (Vector2::new(-2.0, 7.0), Vector2::new(40.0, -250.0));
-                let exact = m.step_currents(&i0, &v, we, 1e-3);
-                let reference = rk4(&m, i0, &v, we, 1e-3, 1000);
+                let exact = m.step_currents(&i0, &v, we, h);
+                let reference = rk4(&m, i0, &v, we, h, 1000);
                 assert!(
                     (exact - reference).norm() < 1e-9 * reference.norm().max(1.0),
-                    "{we}: {exact} {reference}"
+                    "{h} s, {we} rad/s: {exact} {reference}"
                 );
             }
         }

@@ -43,8 +43,39 @@ impl Windows {
 pub struct SpeedProfile {
     /// (time s, mechanical speed rad/s), strictly increasing in time.
     points: Vec<(f64, f64)>,
-    /// Segment the last look-up fell in: runs advance monotonically, so look-ups are O(1).
-    cursor: usize,
+    /// Segment the last look-up fell in: runs advance monotonically, so most look-ups only
+    /// test that they are still inside it.
+    segment: Segment,
+}
+
+/// One piece of a profile: the speed w0 + slope (t - t0) for times in [from, to).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment {
+    /// Where it holds, s (infinite before the first point and after the last).
+    from_s: f64,
+    to_s: f64,
+    /// Its line: time s, speed rad/s there, and slope rad/s^2 (0 where the profile holds).
+    t0_s: f64,
+    w0_rad_s: f64,
+    slope: f64,
+}
+
+impl Segment {
+    /// The piece of the profile through `points` that holds at `t_s` (s).
+    fn of(points: &[(f64, f64)], t_s: f64) -> Self {
+        let held =
+            |from_s, to_s, (t0_s, w0_rad_s): (f64, f64)| Self { from_s, to_s, t0_s, w0_rad_s, slope: 0.0 };
+        // Points at or before the time.
+        let k = points.partition_point(|p| p.0 <= t_s);
+        match k {
+            0 => held(f64::NEG_INFINITY, points[0].0, points[0]),
+            k if k == points.len() => held(points[k - 1].0, f64::INFINITY, points[k - 1]),
+            k => {
+                let ((t0, w0), (t1, w1)) = (points[k - 1], points[k]);
+                Self { from_s: t0, to_s: t1, t0_s: t0, w0_rad_s: w0, slope: (w1 - w0) / (t1 - t0) }
+            }
+        }
+    }
 }
 
 /// Why a list of points is not a profile.
@@ -75,7 +106,8 @@ impl SpeedProfile {
                 return Err(ProfileError::NotIncreasing { index: index + 1, time_s: w[1].0 });
             }
         }
-        Ok(Self { points, cursor: 0 })
+        let segment = Segment::of(&points, points[0].0);
+        Ok(Self { points, segment })
     }
 
     /// The paper's cycle: standstill until `start_s`, ramp at `accel_rad_s2` to `speed_rad_s`,
@@ -120,34 +152,22 @@ impl SpeedProfile {
 
     /// Slope of the segment at time `t_s` (per second; 0 before the first and after the
     /// last point): the demand's own rate, for feed-forward. Call after [`SpeedProfile::at`]
-    /// for the same time, which moves the cursor there.
+    /// for the same time, which finds the segment.
     #[inline]
     pub fn slope_at(&self, t_s: f64) -> f64 {
-        let p = &self.points;
-        let (t0, w0) = p[self.cursor];
-        if self.cursor + 1 == p.len() || t_s < t0 {
-            return 0.0;
-        }
-        let (t1, w1) = p[self.cursor + 1];
-        (w1 - w0) / (t1 - t0)
+        debug_assert!(!(t_s < self.segment.from_s || t_s >= self.segment.to_s), "slope_at before at");
+        self.segment.slope
     }
 
     /// Demand at time `t_s`, rad/s.
     #[inline]
     pub fn at(&mut self, t_s: f64) -> f64 {
-        let p = &self.points;
-        if t_s < p[self.cursor].0 {
-            self.cursor = 0;
+        let s = &self.segment;
+        if !(t_s >= s.from_s && t_s < s.to_s) {
+            self.segment = Segment::of(&self.points, t_s);
         }
-        while self.cursor + 1 < p.len() && t_s >= p[self.cursor + 1].0 {
-            self.cursor += 1;
-        }
-        let (t0, w0) = p[self.cursor];
-        if self.cursor + 1 == p.len() || t_s <= t0 {
-            return w0;
-        }
-        let (t1, w1) = p[self.cursor + 1];
-        w0 + (w1 - w0) * (t_s - t0) / (t1 - t0)
+        let s = &self.segment;
+        s.w0_rad_s + s.slope * (t_s - s.t0_s)
     }
 }
 
@@ -165,7 +185,7 @@ mod tests {
         assert!((p.at(19.25) - w / 2.0).abs() < 1e-3);
         assert_eq!(p.at(19.9), 0.0);
         assert_eq!(p.at(25.0), 0.0);
-        // Going back in time works too (cursor reset).
+        // Going back in time works too.
         assert!((p.at(1.25) - w / 2.0).abs() < 1e-3);
         assert_eq!(p.end_s(), 20.0);
     }

@@ -303,7 +303,7 @@ fn bounds_outcome(
 }
 
 impl Observer<Context> for Checker {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, ctx: &Context) {
         let h = ctx.health.as_ref();
         self.push(s, alarms, h.map(HealthPipeline::live), h.map(HealthPipeline::monitor));

@@ -5,6 +5,7 @@
 //! ([`super::run`]) evaluates them once per control period for every consumer.
 
 use super::Sample;
+use crate::model::elementary::running_max;
 use crate::model::params::DriveParams;
 use crate::units::rpm_to_rad_s;
 use serde::Serialize;
@@ -179,7 +180,7 @@ impl AlarmMonitor {
     }
 
     /// The alarms up at sample `s`.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, s: &Sample) -> AlarmFlags {
         // A 1DOF loop (the default) has no lag to allow for: the allowance stays 0.
         if self.lag_s > 0.0 {
@@ -201,10 +202,11 @@ impl AlarmMonitor {
         // A jam is the motor held back from its demand at the limit: short of the demand in
         // its direction, the voltage not the cause. A motor driven past its demand (a runaway
         // under an aiding load) is over-speed, one out of voltage is voltage saturation.
-        let behind = s.speed_meas_rad_s * s.speed_ref_rad_s.signum() < s.speed_ref_rad_s.abs();
+        // The demand's sign by copysign: signum's NaN test is not needed under a comparison.
+        let behind = s.speed_meas_rad_s * 1f64.copysign(s.speed_ref_rad_s) < s.speed_ref_rad_s.abs();
         let jam =
             (tracking && s.current_limited && behind && !s.voltage_saturated) || self.stall_s >= STALL_S;
-        self.max_demand_rad_s = self.max_demand_rad_s.max(s.speed_ref_rad_s.abs());
+        self.max_demand_rad_s = running_max(self.max_demand_rad_s, s.speed_ref_rad_s.abs());
         let overspeed =
             s.speed_meas_rad_s.abs() > OVERSPEED_FACTOR * self.max_demand_rad_s + OVERSPEED_FLOOR_RAD_S;
         let still = s.speed_ref_rad_s.abs() >= STALL_MIN_DEMAND_RAD_S

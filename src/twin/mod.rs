@@ -16,6 +16,7 @@ pub use sample::Sample;
 use crate::control::foc::Foc;
 use crate::control::position::PositionLoop;
 use crate::model::ballscrew::{Ballscrew, Condition, LoadTorque};
+use crate::model::elementary::running_max;
 use crate::model::mechanics::total_inertia_kg_m2;
 use crate::model::params::{Params, Standstill};
 use crate::model::pmsm::Pmsm;
@@ -83,8 +84,9 @@ pub struct Twin {
     track_rotor: bool,
     /// Integration step, s.
     h: f64,
-    /// The motor's current decay over one integration step ([`Pmsm::decay`]).
-    decay: f64,
+    /// The motor's current decay over one integration step ([`Pmsm::decay`]), and over its
+    /// halvings by refinement (index: halvings).
+    decays: [f64; MAX_REFINEMENTS as usize + 1],
     /// The drive's one-period computation delay is on.
     delay: bool,
     /// Torque the screw holds at rest under the stick model, N m; 0 without it.
@@ -164,7 +166,11 @@ impl Twin {
             rotor: (0.0, 1.0),
             track_rotor: cfg.sensors.needs_angle(),
             h: p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1)),
-            decay: motor.decay(p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1))),
+            decays: std::array::from_fn(|k| {
+                motor.decay(
+                    p.drive.sample_time_s() / f64::from(p.drive.substeps.max(1)) / f64::from(1u32 << k),
+                )
+            }),
             delay: p.drive.computation_delay,
             stick_nm: stick,
             held: false,
@@ -208,7 +214,7 @@ impl Twin {
 
     /// Simulated time, s.
     pub fn time_s(&self) -> f64 {
-        self.k as f64 * self.ts
+        self.k as i64 as f64 * self.ts
     }
 
     /// Control period, s.
@@ -272,8 +278,10 @@ impl Twin {
     // call writes out and the loop reads back every period (2 to 3 % of a run's instructions).
     #[inline(always)]
     pub fn step(&mut self) -> Sample {
-        // Time from the step count, so that long runs do not accumulate rounding.
-        let t = self.k as f64 * self.ts;
+        // Time from the step count, so that long runs do not accumulate rounding (through i64,
+        // which converts in one instruction where u64 takes several; 2^63 periods are never
+        // reached).
+        let t = self.k as i64 as f64 * self.ts;
         while self.next_action < self.actions.len() && t >= self.actions[self.next_action].at_s {
             let a = self.actions[self.next_action].action;
             self.apply(&a);
@@ -327,13 +335,13 @@ impl Twin {
             load_torque_nm: if self.held { self.held_external_nm } else { load0.external_nm },
             position_m,
             position_demand_m,
-            end_stop_force_n: stop.force_n(self.omega, self.screw.lead_per_rad()),
-            at_end_stop: stop.penetration_m != 0.0,
+            end_stop_force_n: stop.map_or(0.0, |s| s.force_n(self.omega, self.screw.lead_per_rad())),
+            at_end_stop: stop.is_some(),
             current_limited: cmd.current_limited,
             voltage_saturated: cmd.voltage_saturated,
         };
 
-        let (h, decay) = (self.h, self.decay);
+        let (h, decay) = (self.h, self.decays[0]);
         let mut load = load0;
         for n in 0..self.substeps {
             if n > 0 {
@@ -350,21 +358,35 @@ impl Twin {
     /// the step's own mean speed, and past a tolerance the step is done again as two halves,
     /// down to [`MAX_REFINEMENTS`] halvings. Smooth stretches of a run never refine, so the
     /// fixed step stays the rule, and the refinement allocates nothing.
-    #[inline]
+    // Inlined into the step, with the refinement out of line: the floats live across a call
+    // are spilled to memory around it (the System V ABI keeps no vector register across a
+    // call), which cost about a tenth of a period's instructions while this was a call.
+    #[inline(always)]
     fn advance_refined(&mut self, v: &Vector2<f64>, load: &LoadTorque, h: f64, decay: f64, depth: u32) {
         let start = self.integration_state();
         let used = self.advance(v, load, h, decay);
         let error_a = (used - 0.5 * (start.omega + self.omega)).abs() * self.emf_error_a_per_rad_s * h;
-        if depth < MAX_REFINEMENTS && error_a > REFINE_TOLERANCE * (self.i.norm() + self.refine_floor_a) {
-            self.restore(start);
-            // The extrapolation is per step: half a step changes the speed by half as much.
-            self.domega *= 0.5;
-            let (h2, decay2) = (0.5 * h, self.motor.decay(0.5 * h));
-            self.advance_refined(v, load, h2, decay2, depth + 1);
-            let load = self.screw.torque(self.omega);
-            self.advance_refined(v, &load, h2, decay2, depth + 1);
-            self.domega *= 2.0;
+        // The floor alone passes most steps, without the norm's square root.
+        if depth < MAX_REFINEMENTS
+            && error_a > REFINE_TOLERANCE * self.refine_floor_a
+            && error_a > REFINE_TOLERANCE * (self.i.norm() + self.refine_floor_a)
+        {
+            self.refine(start, v, load, h, depth);
         }
+    }
+
+    /// Does the step from `start` again as two halves of `h` (s) (see [`Twin::advance_refined`]).
+    #[cold]
+    #[inline(never)]
+    fn refine(&mut self, start: IntegrationState, v: &Vector2<f64>, load: &LoadTorque, h: f64, depth: u32) {
+        self.restore(start);
+        // The extrapolation is per step: half a step changes the speed by half as much.
+        self.domega *= 0.5;
+        let (h2, decay2) = (0.5 * h, self.decays[depth as usize + 1]);
+        self.advance_refined(v, load, h2, decay2, depth + 1);
+        let load = self.screw.torque(self.omega);
+        self.advance_refined(v, &load, h2, decay2, depth + 1);
+        self.domega *= 2.0;
     }
 
     /// What one integration step changes, to undo it.
@@ -390,25 +412,27 @@ impl Twin {
     /// implicit step for the speed (trapezoidal where that is stable without ringing, landing
     /// on the equilibrium where friction around standstill is steeper). Returns the speed the
     /// back-EMF was taken at, rad/s.
-    #[inline]
+    #[inline(always)]
     fn advance(&mut self, v: &Vector2<f64>, load: &LoadTorque, h: f64, decay: f64) -> f64 {
         let m = &self.motor;
         let b = self.viscous_nm_s_per_rad;
         // An end stop is a spring and damper on the nut, taken implicitly (the spring through
         // the angle the step is about to cover), so any stiffness is stable at any step.
-        let stop = self.screw.end_stop(self.theta);
-        let lead = self.screw.lead_per_rad();
-        let stop_nm = stop.torque_nm(self.omega, lead) + stop.stiffness_nm_per_rad * h * self.omega;
-        let resisting = load.friction_nm + load.external_nm + b * self.omega + stop_nm;
-        let stiff = (load.slope_nm_s_per_rad + b + stop.damping_nm_s_per_rad + h * stop.stiffness_nm_per_rad)
-            * self.inv_inertia;
+        let mut resisting = load.friction_nm + load.external_nm + b * self.omega;
+        let mut stiff = load.slope_nm_s_per_rad + b;
+        if let Some(stop) = self.screw.end_stop(self.theta) {
+            let lead = self.screw.lead_per_rad();
+            resisting += stop.torque_nm(self.omega, lead) + stop.stiffness_nm_per_rad * h * self.omega;
+            stiff += stop.damping_nm_s_per_rad + h * stop.stiffness_nm_per_rad;
+        }
+        let stiff = stiff * self.inv_inertia;
         // The theta method: weight 1/2 (the trapezoidal rule, second order) while h x stiff <= 2,
         // past that the weight that lands on the linearised equilibrium, so the speed never
         // rings. The Stribeck fall's negative slope is taken as well (second order through the
         // breakaway), but never so far that the denominator drops under 1/2.
         // `gain` is h / (J (1 + weight h stiff)).
         let x = h * stiff;
-        let gain = h * self.inv_inertia / if x <= 2.0 { 1.0 + 0.5 * x.max(-1.0) } else { x };
+        let gain = h * self.inv_inertia / if x <= 2.0 { 1.0 + 0.5 * running_max(-1.0, x) } else { x };
         let i0 = self.i;
         // The back-EMF at the mid-step speed, extrapolated from the last step's change: at the
         // step's start speed it would lag by h/2, an error of first order in h (1 % in the first
@@ -418,11 +442,12 @@ impl Twin {
         let mid = self.omega + 0.5 * self.domega;
         // The theta method weighs the step's end torque as it weighs its end speed: a stiff
         // step lands on the equilibrium under the torque at its end, not at its middle (a lag
-        // of h/2, first order, where friction around standstill follows a rising current).
-        let lean = if x <= 2.0 { 0.0 } else { 0.5 - 1.0 / x };
+        // of h/2, first order, where friction around standstill follows a rising current),
+        // leaning towards it by 1/2 - 1/x.
         let speed_step = |i1: &Vector2<f64>| {
             let te = m.torque_nm(&((i0 + i1) * 0.5));
-            let te_theta = te + lean * (m.torque_nm(i1) - m.torque_nm(&i0));
+            let te_theta =
+                if x <= 2.0 { te } else { te + (0.5 - 1.0 / x) * (m.torque_nm(i1) - m.torque_nm(&i0)) };
             (te, self.omega + gain * (te_theta - resisting))
         };
         let mut used = mid;
@@ -474,7 +499,7 @@ impl Twin {
         let dtheta = 0.5 * h * (self.omega + omega1);
         self.theta += dtheta;
         if self.track_rotor {
-            let (sd, cd) = crate::model::pmsm::small_sin_cos(m.pole_pairs * dtheta);
+            let (sd, cd) = crate::model::elementary::small_sin_cos(m.pole_pairs * dtheta);
             let (s, c) = self.rotor;
             self.rotor = (s * cd + c * sd, c * cd - s * sd);
         }

@@ -21,12 +21,12 @@ pub trait Observer<C: ?Sized = Twin> {
 }
 
 impl<C: ?Sized> Observer<C> for () {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, _: &Sample, _: &AlarmFlags, _: &C) {}
 }
 
 impl<C: ?Sized, O: Observer<C>> Observer<C> for Option<O> {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, ctx: &C) {
         if let Some(o) = self {
             o.observe(s, alarms, ctx);
@@ -35,7 +35,7 @@ impl<C: ?Sized, O: Observer<C>> Observer<C> for Option<O> {
 }
 
 impl<C: ?Sized, O: Observer<C> + ?Sized> Observer<C> for &mut O {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, ctx: &C) {
         (**self).observe(s, alarms, ctx);
     }
@@ -45,7 +45,7 @@ impl<C: ?Sized, O: Observer<C> + ?Sized> Observer<C> for &mut O {
 macro_rules! tuple_observer {
     ($($name:ident),+) => {
         impl<C: ?Sized, $($name: Observer<C>),+> Observer<C> for ($($name,)+) {
-            #[inline]
+            #[inline(always)]
             #[allow(non_snake_case)]
             fn observe(&mut self, s: &Sample, alarms: &AlarmFlags, ctx: &C) {
                 let ($($name,)+) = self;
@@ -64,7 +64,7 @@ tuple_observer!(A, B, D, E, F, G);
 pub struct EachSample<F>(pub F);
 
 impl<C: ?Sized, F: FnMut(&Sample)> Observer<C> for EachSample<F> {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, s: &Sample, _: &AlarmFlags, _: &C) {
         (self.0)(s);
     }

@@ -10,8 +10,11 @@
 //! converters such as Analog Devices' AD2S1210, which reaches 125 rev/s, 7500 rpm, at 16 bits);
 //! speed as the angle change over 1 ms.
 
-use crate::model::park::{park_sc, phase_currents_sc};
-use nalgebra::{Vector2, Vector3};
+use crate::model::elementary::{floor, round_nearest};
+#[cfg(test)]
+use crate::model::park::phase_currents_sc;
+use crate::model::park::{park_ab_sc, phases_ab_sc};
+use nalgebra::Vector2;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -129,8 +132,17 @@ pub struct Sensors {
     filled: u32,
     window: u32,
     ts: f64,
+    /// 1 / (window x ts), 1/s: the speed over a full window.
+    inv_window_s: f64,
     /// Nothing is measured with an error: the measurement is the truth.
     ideal: bool,
+    /// Whether the phase currents are read with noise, clipped, quantised, and whether that
+    /// or the resolver makes the dq reading depend on the rotor angle: the configuration's
+    /// tests, taken once.
+    noisy: bool,
+    clipped: bool,
+    quantised: bool,
+    needs_angle: bool,
 }
 
 impl Sensors {
@@ -149,7 +161,12 @@ impl Sensors {
             filled: 0,
             window,
             ts,
+            inv_window_s: 1.0 / (f64::from(window) * ts),
             ideal: cfg.is_ideal(),
+            noisy: cfg.current_noise_a > 0.0,
+            clipped: cfg.current_range_a > 0.0,
+            quantised: cfg.current_lsb_a > 0.0,
+            needs_angle: cfg.needs_angle(),
         }
     }
 
@@ -158,22 +175,23 @@ impl Sensors {
         &self.cfg
     }
 
+    #[inline(always)]
     fn gauss(&mut self, sigma: f64) -> f64 {
         let z: f64 = StandardNormal.sample(&mut self.rng);
         sigma * z
     }
 
     /// One phase current as the ADC reads it, A.
-    #[inline]
+    #[inline(always)]
     fn read_current(&mut self, i: f64) -> f64 {
         let mut x = i;
-        if self.cfg.current_noise_a > 0.0 {
+        if self.noisy {
             x += self.gauss(self.cfg.current_noise_a);
         }
-        if self.cfg.current_range_a > 0.0 {
+        if self.clipped {
             x = x.clamp(-self.cfg.current_range_a, self.cfg.current_range_a);
         }
-        if self.cfg.current_lsb_a > 0.0 {
+        if self.quantised {
             x = round_nearest(x * self.per_a) * self.cfg.current_lsb_a;
         }
         x
@@ -182,7 +200,7 @@ impl Sensors {
     /// Measures true dq currents `i_dq` (A) of a motor with `pole_pairs` at mechanical angle
     /// `theta_m` (rad), whose electrical angle has sine and cosine `rotor`, turning at
     /// `speed` (rad/s).
-    #[inline]
+    #[inline(always)]
     pub fn measure(
         &mut self,
         i_dq: &Vector2<f64>,
@@ -203,7 +221,9 @@ impl Sensors {
                 0.0
             } else {
                 let old = self.angles[(self.head + n - w) % n];
-                (q - old) / (w as f64 * self.ts)
+                let per_s =
+                    if w == self.window as usize { self.inv_window_s } else { 1.0 / (w as f64 * self.ts) };
+                (q - old) * per_s
             };
             self.angles[self.head] = q;
             self.head = (self.head + 1) % n;
@@ -218,13 +238,12 @@ impl Sensors {
         }
         // Without current errors and with the exact angle, abc -> dq is the identity: skipped.
         let mut dq = *i_dq;
-        if self.cfg.needs_angle() {
+        if self.needs_angle {
             let (s, c) = rotor;
-            let abc = phase_currents_sc(i_dq, s, c);
+            let (a, b) = phases_ab_sc(i_dq, s, c);
             // Two phases are measured, as in most drives; the third follows from the first two
             // (a star point carries no current).
-            let (a, b) = (self.read_current(abc.x), self.read_current(abc.y));
-            let read = Vector3::new(a, b, -a - b);
+            let (a, b) = (self.read_current(a), self.read_current(b));
             // The measured angle is within a count of the true one (d <= 1.5e-4 rad at 16 bits
             // and 3 pole pairs): rotate (s, c) by the difference, to second order in d.
             let (sm, cm) = if self.count_rad > 0.0 {
@@ -234,26 +253,10 @@ impl Sensors {
             } else {
                 (s, c)
             };
-            let m = park_sc(&read, sm, cm);
-            dq = Vector2::new(m.x, m.y);
+            dq = park_ab_sc(a, b, sm, cm);
         }
         Measurement { i_dq: dq, speed_rad_s: speed_meas }
     }
-}
-
-/// `v` rounded to the nearest integer (ties to even): adding and removing 1.5 2^52 leaves no
-/// fraction bits, without the library call `f64::round` is on baseline x86-64.
-#[inline]
-fn round_nearest(v: f64) -> f64 {
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    if v.abs() < 2_251_799_813_685_248.0 { (v + SHIFT) - SHIFT } else { v }
-}
-
-/// The largest integer <= `v`.
-#[inline]
-fn floor(v: f64) -> f64 {
-    let r = round_nearest(v);
-    if r > v { r - 1.0 } else { r }
 }
 
 #[cfg(test)]
@@ -282,17 +285,6 @@ mod tests {
         // whose squared weights average 4/3 over the angle, so the q noise is sigma sqrt(4/3).
         let var = a.iter().map(|m| (m.i_dq.y - 8.0).powi(2)).sum::<f64>() / a.len() as f64;
         assert!((var.sqrt() - 0.1 * (4.0f64 / 3.0).sqrt()).abs() < 0.01, "{}", var.sqrt());
-    }
-
-    #[test]
-    fn fast_rounding_matches_the_library() {
-        for k in -5000..5000 {
-            let v = f64::from(k) * 0.173 + 0.5 * f64::from(k % 3);
-            assert_eq!(floor(v), v.floor(), "{v}");
-            assert_eq!(round_nearest(v), v.round_ties_even(), "{v}");
-        }
-        assert_eq!(floor(-0.5), -1.0);
-        assert_eq!(floor(1e17 + 2.0), 1e17 + 2.0);
     }
 
     #[test]

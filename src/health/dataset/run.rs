@@ -68,7 +68,7 @@ pub fn setup(c: &Condition) -> (TwinConfig, Params, f64, Windows) {
 struct Raised([bool; ALARMS]);
 
 impl Observer for Raised {
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, _: &Sample, alarms: &AlarmFlags, _: &Twin) {
         for (r, up) in self.0.iter_mut().zip(alarms) {
             *r |= up;
