@@ -171,16 +171,9 @@ fn write_parquet(
         arrays.push(array);
     }
     let schema = Arc::new(Schema::new(fields));
-    let batch = RecordBatch::try_new(schema.clone(), arrays).map_err(std::io::Error::other)?;
-    let props = parquet::file::properties::WriterProperties::builder()
-        .set_compression(parquet::basic::Compression::SNAPPY)
-        .set_created_by(crate::health::dataset::build_name())
-        .build();
+    let batch = RecordBatch::try_new(schema, arrays).map_err(std::io::Error::other)?;
     let mut buf = Vec::new();
-    let mut w =
-        parquet::arrow::ArrowWriter::try_new(&mut buf, schema, Some(props)).map_err(std::io::Error::other)?;
-    w.write(&batch).map_err(std::io::Error::other)?;
-    w.close().map_err(std::io::Error::other)?;
+    crate::health::dataset::write_batch(&batch, &[], &mut buf).map_err(std::io::Error::other)?;
     out.write_all(&buf)
 }
 

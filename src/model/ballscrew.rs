@@ -315,7 +315,7 @@ impl Ballscrew {
     /// The torque it takes to start the screw from rest, N m at the motor: the friction's
     /// limit at zero speed (every contact at its breakaway force, and a seizure's lock).
     pub fn breakaway_nm(&self) -> f64 {
-        self.load_factor * self.lead_per_rad / self.efficiency * self.end_friction_n(0.0) + self.lock_nm
+        self.reflect_m_per_rad * self.end_friction_n(0.0) + self.lock_nm
     }
 
     /// Nut position after a screw rotation of `theta_m_rad` from the start, m.
@@ -335,7 +335,7 @@ impl Ballscrew {
     /// free contacts; w_s is the contacts' mean Stribeck speed (the calibrated ones are equal).
     /// This is what friction identification from motor current estimates.
     pub fn motor_friction_law(&self) -> MotorFrictionLaw {
-        let reflect = self.load_factor * self.lead_per_rad / self.efficiency;
+        let reflect = self.reflect_m_per_rad;
         let c = |x: &ContactLoad| x.gain * (x.law.breakaway_n() - x.law.stribeck_n());
         let v = |x: &ContactLoad| x.gain * x.law.viscous_n_s_per_m() * x.speed_per_omega;
         let s = |x: &ContactLoad| x.gain * x.law.stribeck_n();

@@ -115,17 +115,27 @@ pub fn write_parquet<W: std::io::Write + Send>(
         });
     }
     let schema = Arc::new(schema(metadata));
-    let batch = RecordBatch::try_new(schema.clone(), columns).map_err(|e| e.to_string())?;
+    let batch = RecordBatch::try_new(schema, columns).map_err(|e| e.to_string())?;
+    write_batch(&batch, metadata, out)
+}
+
+/// Writes `batch` as one Snappy-compressed Parquet file stamped with this build and carrying
+/// `metadata` as its key-value metadata: the writer of datasets and of batch results alike.
+pub fn write_batch<W: std::io::Write + Send>(
+    batch: &RecordBatch,
+    metadata: &[(String, String)],
+    out: W,
+) -> Result<(), String> {
     let kv: Vec<parquet::file::metadata::KeyValue> =
         metadata.iter().map(|(k, v)| parquet::file::metadata::KeyValue::new(k.clone(), v.clone())).collect();
     let props = parquet::file::properties::WriterProperties::builder()
         .set_compression(parquet::basic::Compression::SNAPPY)
-        .set_key_value_metadata(Some(kv))
+        .set_key_value_metadata((!kv.is_empty()).then_some(kv))
         .set_created_by(super::shard::build_name())
         .build();
     let mut writer =
-        parquet::arrow::ArrowWriter::try_new(out, schema, Some(props)).map_err(|e| e.to_string())?;
-    writer.write(&batch).map_err(|e| e.to_string())?;
+        parquet::arrow::ArrowWriter::try_new(out, batch.schema(), Some(props)).map_err(|e| e.to_string())?;
+    writer.write(batch).map_err(|e| e.to_string())?;
     writer.close().map_err(|e| e.to_string())?;
     Ok(())
 }

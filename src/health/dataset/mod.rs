@@ -20,7 +20,7 @@ mod run;
 mod shard;
 
 #[cfg(feature = "parquet")]
-pub use columnar::{Metadata, read_parquet, write_parquet};
+pub use columnar::{Metadata, read_parquet, write_batch, write_parquet};
 pub use design::{
     Condition, DEFAULT_RUNS, DEFAULT_SEED, Design, ENVELOPE_RPM, JAM_SEVERITY, JamSite, MAX_UNIT_SPREAD,
     Measurement, PAPER_SPEEDS_RPM, Speeds, Subtype, UNIT_SPREAD, UnitFriction, condition, conditions,
