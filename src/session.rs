@@ -4,8 +4,8 @@
 //! build one, so the drive's alarms and the pipeline are evaluated once per control period for
 //! all of their outputs, the same way in every front end.
 
-use crate::health::pipeline::HealthPipeline;
-use crate::health::report::MonitorReport;
+use crate::health::monitor::pipeline::HealthPipeline;
+use crate::health::monitor::report::MonitorReport;
 use crate::twin::alarms::AlarmFlags;
 use crate::twin::run::Observer;
 use crate::twin::{Sample, Twin};

@@ -3,17 +3,17 @@
 //! identification that is physically valid or says why not.
 
 use ema_twin::analysis::reproduce::cases;
-use ema_twin::health::class::HealthClass;
-use ema_twin::health::crossval::{KnnSpec, leave_one_out};
-use ema_twin::health::dataset::{
-    self, Condition, DEFAULT_RUNS, Design, JamSite, Measurement, Row, Speeds, Subtype, UNIT_SPREAD,
+use ema_twin::health::classify::crossval::{KnnSpec, leave_one_out};
+use ema_twin::health::classify::dataset::{
+    self, DEFAULT_RUNS, Design, JamSite, Measurement, Row, RunCondition, Speeds, Subtype, UNIT_SPREAD,
     UnitFriction, conditions, default_dataset, simulate,
 };
-use ema_twin::health::features::FeatureExtractor;
-use ema_twin::health::identify::NotIdentified;
-use ema_twin::health::knn::{FeatureMap, TieRule};
-use ema_twin::health::protocol::Protocol;
-use ema_twin::health::queries;
+use ema_twin::health::classify::knn::{FeatureMap, TieRule};
+use ema_twin::health::classify::protocol::Protocol;
+use ema_twin::health::classify::queries;
+use ema_twin::health::features::class::HealthClass;
+use ema_twin::health::features::extractor::FeatureExtractor;
+use ema_twin::health::features::identify::NotIdentified;
 use ema_twin::model::ballscrew::{Ballscrew, Condition as ScrewCondition};
 use ema_twin::model::mechanics::total_inertia_kg_m2;
 use ema_twin::model::params::Params;
@@ -29,7 +29,7 @@ const ONE_NN: KnnSpec = KnnSpec { k: 1, tie: TieRule::Nearest, map: FeatureMap::
 const PAPER: f64 = 0.736;
 const BAND: f64 = 0.03;
 
-fn shipped_conditions() -> Vec<Condition> {
+fn shipped_conditions() -> Vec<RunCondition> {
     conditions(&Design::SHIPPED)
 }
 
@@ -232,7 +232,7 @@ fn improved_protocol_beats_the_paper_on_the_same_folds() {
     assert_eq!(improved.healthy_faulty_confusions(), 0);
     // It comes within 2 points of the ceiling no current-based classifier can pass (a
     // classifier told each run's efficiency / load factor and jam exactly), and stays below it.
-    let ceiling = ema_twin::health::ceiling::bayes_accuracy(&rows).unwrap();
+    let ceiling = ema_twin::health::classify::ceiling::bayes_accuracy(&rows).unwrap();
     assert!((0.80..0.87).contains(&ceiling), "{ceiling}");
     for acc in [nested.accuracy, improved.accuracy] {
         assert!(acc < ceiling && acc > ceiling - 0.02, "{acc} vs {ceiling}");
@@ -293,7 +293,7 @@ fn a_design_draws_its_units_within_its_own_spread_and_nothing_else_changes() {
                 widest = widest.max((f - 1.0).abs());
             }
             // The same stream draws the same condition: only the unit's factors differ.
-            let same = Condition { unit: s.unit, ..*c };
+            let same = RunCondition { unit: s.unit, ..*c };
             assert_eq!(same, *s, "run {}", c.run);
         }
         // The spread is used, not just bounded: 4002 uniform draws reach its last 2 %.
@@ -374,7 +374,7 @@ fn identified_values_are_physical_or_say_why_not() {
 fn measured_run(
     rpm: f64,
     edit: impl FnOnce(&mut ema_twin::twin::TwinConfig),
-) -> ema_twin::health::features::Features {
+) -> ema_twin::health::features::extractor::Features {
     let (mut cfg, duration, windows) = paper_cycle(rpm);
     cfg.sensors = SensorConfig::realistic(cfg.params.drive.sample_time_s());
     edit(&mut cfg);
@@ -425,11 +425,13 @@ fn standstill_stalled_and_seized_runs_are_not_identified() {
     // is flat (all Coulomb), and no efficiency follows from a viscous part that is not there.
     let dragged = measured_run(1500.0, full_jam).friction.unwrap();
     assert!(dragged.coulomb_fraction() > 0.95, "{dragged:?}");
-    assert!(dragged.efficiency(ema_twin::health::identify::reference_viscous_nm_s_per_rad()).is_err());
+    assert!(
+        dragged.efficiency(ema_twin::health::features::identify::reference_viscous_nm_s_per_rad()).is_err()
+    );
     // And the healthy actuator is identified, with a valid efficiency.
     let healthy = measured_run(1500.0, |_| {});
     let f = healthy.friction.unwrap();
-    let eta = f.efficiency(ema_twin::health::identify::reference_viscous_nm_s_per_rad()).unwrap();
+    let eta = f.efficiency(ema_twin::health::features::identify::reference_viscous_nm_s_per_rad()).unwrap();
     assert!((eta.efficiency - 0.8).abs() < 0.03, "{eta:?}");
 }
 
@@ -437,10 +439,10 @@ fn standstill_stalled_and_seized_runs_are_not_identified() {
 fn friction_identification_recovers_the_true_law_from_measured_signals() {
     let p = Params::default();
     let conds = shipped_conditions();
-    let healthy: Vec<&Condition> =
+    let healthy: Vec<&RunCondition> =
         conds.iter().filter(|c| c.class == HealthClass::Healthy && c.rpm >= 1500.0).take(6).collect();
     for c in healthy {
-        let r = simulate(&Condition { unit: UnitFriction::NOMINAL, ..*c });
+        let r = simulate(&RunCondition { unit: UnitFriction::NOMINAL, ..*c });
         let truth = Ballscrew::new(
             &p.ballscrew,
             &p.friction,
@@ -470,8 +472,8 @@ fn a_jam_onset_shows_in_the_coulomb_fraction_whatever_the_efficiency() {
     // contact at severity 0.3: the jam adds friction that barely grows with speed.
     let conds = shipped_conditions();
     let base = *conds.iter().find(|c| c.subtype == Subtype::EfficiencyLoss && c.rpm == 1500.0).unwrap();
-    let free = Condition { efficiency_pct: 30.0, load_factor: 1.0, ..base };
-    let jam = Condition { subtype: Subtype::JamOnset, jam: JamSite::Nut, jam_severity: 0.3, ..free };
+    let free = RunCondition { efficiency_pct: 30.0, load_factor: 1.0, ..base };
+    let jam = RunCondition { subtype: Subtype::JamOnset, jam: JamSite::Nut, jam_severity: 0.3, ..free };
     let (a, b) = (simulate(&free), simulate(&jam));
     let (fa, fb) = (a.coulomb_fraction.unwrap(), b.coulomb_fraction.unwrap());
     assert!(fa < 0.05 && fb > 0.3, "{fa} {fb}");
@@ -500,7 +502,7 @@ fn envelope_set_covers_the_operating_range() {
 
 #[test]
 fn live_classifier_turns_faulty_when_jam_onset_is_injected() {
-    use ema_twin::health::stream::LiveClassifier;
+    use ema_twin::health::classify::stream::LiveClassifier;
     let (mut cfg, _, _) = paper_cycle(1500.0);
     cfg.sensors = SensorConfig::realistic(cfg.params.drive.sample_time_s());
     let mut twin = Twin::new(cfg);
@@ -511,7 +513,7 @@ fn live_classifier_turns_faulty_when_jam_onset_is_injected() {
         if k == 80_000 {
             before = live.state().class();
             // The healthy 80 % actuator's efficiency is identified within 3 points.
-            let eta = live.state().efficiency_est_pct.unwrap();
+            let eta = live.state().identification.efficiency_est_pct.unwrap();
             assert!((eta - 80.0).abs() < 3.0, "{eta}");
             assert!(live.state().steady && !live.state().outside_training, "{:?}", live.state());
             // Table 3's Faulty state: efficiency down to 30 % and a contact near seizure.
@@ -536,7 +538,7 @@ fn live_classifier_turns_faulty_when_jam_onset_is_injected() {
 
 #[test]
 fn live_classifier_flags_points_outside_the_training_data_and_ramps() {
-    use ema_twin::health::stream::LiveClassifier;
+    use ema_twin::health::classify::stream::LiveClassifier;
     let ts = 1e-4;
     let mut live = LiveClassifier::new(&dataset::envelope_dataset(), 3, TieRule::Smallest, ts, 1.6, 0.0138);
     let feed = |live: &mut LiveClassifier, rpm: f64, iq: f64, secs: f64| {
@@ -550,15 +552,18 @@ fn live_classifier_flags_points_outside_the_training_data_and_ramps() {
     feed(&mut live, 1500.0, 4.8, 1.5);
     assert!(live.state().steady && !live.state().outside_training);
     // A constant speed alone does not determine the friction law: not identified, with why.
-    assert!(live.state().friction.is_none());
-    assert!(matches!(live.state().friction_reason, Some(NotIdentified::NarrowSpeedRange { .. })));
+    assert!(live.state().identification.friction.is_none());
+    assert!(matches!(
+        live.state().identification.friction_reason,
+        Some(NotIdentified::NarrowSpeedRange { .. })
+    ));
     feed(&mut live, 6000.0, 5.0, 2.0);
     assert!(live.state().outside_training, "{:?}", live.state());
 }
 
 /// `c` measured ideally, so that two conditions can be compared to rounding.
-fn ideal(c: Condition) -> Row {
-    simulate(&Condition { measurement: Measurement::Ideal, ..c })
+fn ideal(c: RunCondition) -> Row {
+    simulate(&RunCondition { measurement: Measurement::Ideal, ..c })
 }
 
 #[test]
@@ -568,8 +573,8 @@ fn a_gust_on_a_healthy_actuator_is_indistinguishable_from_lower_efficiency() {
     // two draw the same current in every phase of the cycle and no current feature separates them.
     let base =
         *shipped_conditions().iter().find(|c| c.class == HealthClass::Healthy && c.rpm == 1500.0).unwrap();
-    let gust = Condition { efficiency_pct: 70.0, load_factor: 1.2, ..base };
-    let worn = Condition {
+    let gust = RunCondition { efficiency_pct: 70.0, load_factor: 1.2, ..base };
+    let worn = RunCondition {
         efficiency_pct: 70.0 / 1.2,
         load_factor: 1.0,
         class: HealthClass::Degrading,
@@ -591,7 +596,7 @@ fn an_angle_offset_hides_inside_the_unit_to_unit_spread() {
     // and a healthy unit whose friction coefficients lie that much below nominal (well inside
     // the +-15 % spread) draws the same steady and start-up currents at every speed.
     let base = *shipped_conditions().iter().find(|c| c.class == HealthClass::Healthy).unwrap();
-    let healthy = Condition {
+    let healthy = RunCondition {
         rpm: 1500.0,
         bn_deg: 39.0,
         bs_deg: 39.0,
@@ -600,7 +605,7 @@ fn an_angle_offset_hides_inside_the_unit_to_unit_spread() {
         unit: UnitFriction::NOMINAL,
         ..base
     };
-    let offset = Condition {
+    let offset = RunCondition {
         bn_deg: 36.0,
         bs_deg: 38.75,
         class: HealthClass::Degrading,
@@ -618,7 +623,8 @@ fn an_angle_offset_hides_inside_the_unit_to_unit_spread() {
         ..UnitFriction::NOMINAL
     };
     for rpm in [500.0, 1500.0, 3000.0] {
-        let (a, b) = (ideal(Condition { rpm, unit: low, ..healthy }), ideal(Condition { rpm, ..offset }));
+        let (a, b) =
+            (ideal(RunCondition { rpm, unit: low, ..healthy }), ideal(RunCondition { rpm, ..offset }));
         let close = |x: Option<f64>, y: Option<f64>| ((x.unwrap() - y.unwrap()) / y.unwrap()).abs() < 0.01;
         assert!(close(a.peak_iq_steady_a, b.peak_iq_steady_a), "{rpm} rpm: {a:?} vs {b:?}");
         assert!(close(a.peak_iq_start_a, b.peak_iq_start_a), "{rpm} rpm start");

@@ -37,7 +37,35 @@ fn run_json_says_why_nothing_was_identified() {
     assert!(id["friction"].is_null() && id["efficiency_est_pct"].is_null(), "{id}");
     assert_eq!(id["friction_reason"]["reason"], "too_few_samples");
     let text = bin().arg("run").arg(&sc).output().unwrap().stdout;
-    assert!(String::from_utf8_lossy(&text).contains("identified friction -  (shaft turning in only 0 ms"));
+    assert!(String::from_utf8_lossy(&text).contains("friction            - (shaft turning in only 0 ms"));
+}
+
+#[test]
+fn run_and_the_analysis_of_its_trace_print_the_same_identification() {
+    // One rule decides whether a friction term is identified and one renderer prints it: the
+    // run and the analysis of its CSV say the same, up to the digits (the analysis reads the
+    // CSV's rounded values, from the last start). On the paper's 1500 rpm cycle the Coulomb
+    // level is within its standard error of zero, and both say it is not identified.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("p.csv");
+    let run = bin().args(["run", "scenarios/paper_1500rpm.toml", "--csv"]).arg(&csv).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let analysed = bin().arg("analyse").arg(&csv).output().unwrap();
+    assert!(analysed.status.success(), "{}", String::from_utf8_lossy(&analysed.stderr));
+    let lines = |out: &[u8]| -> Vec<String> {
+        String::from_utf8_lossy(out)
+            .lines()
+            .filter(|l| l.starts_with("friction ") || l.starts_with("efficiency "))
+            .map(|l| l.chars().map(|c| if c.is_ascii_digit() { '#' } else { c }).collect())
+            .collect()
+    };
+    let (r, a) = (lines(&run.stdout), lines(&analysed.stdout));
+    assert_eq!(r.len(), 2, "{r:?}");
+    assert_eq!(r, a);
+    assert!(
+        r[0].contains("Coulomb not identified (standard error") && r[0].contains("viscous #.##### +- "),
+        "{r:?}"
+    );
 }
 
 #[test]

@@ -5,8 +5,8 @@
 use ema_twin::dashboard::app::{App, Pace, SPEEDS};
 use ema_twin::dashboard::command::{Command, ProfileChoice};
 use ema_twin::dashboard::{keys, view};
-use ema_twin::health::class::HealthClass;
-use ema_twin::health::dataset::envelope_dataset;
+use ema_twin::health::classify::dataset::envelope_dataset;
+use ema_twin::health::features::class::HealthClass;
 use ema_twin::scenario::Scenario;
 use ema_twin::twin::alarms::AlarmKind;
 use ratatui::Terminal;

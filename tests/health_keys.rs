@@ -4,10 +4,10 @@
 
 use ema_twin::dashboard::app::App;
 use ema_twin::dashboard::keys;
-use ema_twin::health::class::HealthClass::{self, *};
-use ema_twin::health::dataset::envelope_dataset;
-use ema_twin::health::monitor::{DETECTORS, Detector};
-use ema_twin::health::verdict::Verdict;
+use ema_twin::health::classify::dataset::envelope_dataset;
+use ema_twin::health::features::class::HealthClass::{self, *};
+use ema_twin::health::monitor::detectors::{DETECTORS, Detector};
+use ema_twin::health::monitor::verdict::Verdict;
 use ema_twin::scenario::Scenario;
 use ema_twin::twin::alarms::AlarmKind;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};

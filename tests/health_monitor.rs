@@ -3,10 +3,10 @@
 //! 1 s and classed by Table 3, every Stribeck rise at the next start, a seizure alarmed within 100 ms at any speed, and recorded
 //! traces analysed to the same verdict as the live run, whichever simulator made them.
 
-use ema_twin::health::class::HealthClass;
-use ema_twin::health::monitor::{Detector, HealthMonitor, JAM_FAULTY};
-use ema_twin::health::trace::TraceAnalyser;
-use ema_twin::health::trials;
+use ema_twin::health::features::class::HealthClass;
+use ema_twin::health::monitor::detectors::{Detector, HealthMonitor, JAM_FAULTY};
+use ema_twin::health::monitor::trials;
+use ema_twin::health::traces::analyser::TraceAnalyser;
 use ema_twin::twin::alarms::{AlarmKind, AlarmMonitor};
 use ema_twin::twin::faults::{Fault, FaultKind};
 use ema_twin::twin::paper::paper_cycle;
@@ -28,11 +28,11 @@ fn healthy_units_raise_no_detector() {
             .collect();
         assert!(raised.is_empty(), "{}: {raised:?}", o.case);
         // Within the thresholds with a margin, so the zero is not luck.
-        assert!(o.max_z < 0.8 * ema_twin::health::monitor::Z_EXCESS, "{}: z {}", o.case, o.max_z);
+        assert!(o.max_z < 0.8 * ema_twin::health::monitor::detectors::Z_EXCESS, "{}: z {}", o.case, o.max_z);
         // Each unit starts twice: the second start calibrates the breakaway detector.
         let ratio = o.breakaway_ratio.expect("two starts judged");
         assert!(
-            (0.95..1.0 + 0.8 * ema_twin::health::monitor::BREAKAWAY_RISE).contains(&ratio),
+            (0.95..1.0 + 0.8 * ema_twin::health::monitor::detectors::BREAKAWAY_RISE).contains(&ratio),
             "{}: breakaway ratio {ratio}",
             o.case
         );
@@ -181,17 +181,33 @@ fn phase_csv(samples: &[Sample], every: usize) -> String {
     s
 }
 
-fn analyse(csv: &str) -> Result<ema_twin::health::trace::Analysis, String> {
+/// A trace's analysis that the paper model's monitor judged: its rows, and what it made of
+/// them (`a.verdict`, `a.report`).
+#[derive(Debug)]
+struct Judged {
+    rows: u64,
+    monitored: ema_twin::health::traces::analyser::Monitored,
+}
+
+impl std::ops::Deref for Judged {
+    type Target = ema_twin::health::traces::analyser::Monitored;
+    fn deref(&self) -> &Self::Target {
+        &self.monitored
+    }
+}
+
+fn analyse(csv: &str) -> Result<Judged, String> {
     let mut r = csv::ReaderBuilder::new().flexible(true).from_reader(csv.as_bytes());
     let header: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
-    let rows = ema_twin::health::dataset::envelope_dataset();
+    let rows = ema_twin::health::classify::dataset::envelope_dataset();
     let mut a = TraceAnalyser::new(&header, ema_twin::model::params::Params::default(), &rows)
         .map_err(|e| e.to_string())?;
     for rec in r.records() {
         let rec = rec.unwrap();
         a.push(rec.position().unwrap().line(), &rec).map_err(|e| e.to_string())?;
     }
-    a.finish().map_err(|e| e.to_string())
+    let a = a.finish().map_err(|e| e.to_string())?;
+    Ok(Judged { rows: a.rows, monitored: a.monitored.expect("a torque current is judged") })
 }
 
 #[test]

@@ -20,6 +20,10 @@ const LAYERS: [&str; 11] = [
     "cli",
 ];
 
+/// The floors of `health`, inside out: a module of one may import only its own floor and the
+/// ones before it.
+const HEALTH_FLOORS: [&str; 6] = ["features", "classify", "monitor", "traces", "unit", "reports"];
+
 /// A module path (`["twin", "run"]`) and the file that holds it.
 type Modules = BTreeMap<Vec<String>, PathBuf>;
 
@@ -52,8 +56,32 @@ fn modules(src: &Path) -> Modules {
 fn code(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     let mut chars = text.chars().peekable();
+    let mut prev = ' ';
     while let Some(c) = chars.next() {
+        let before = std::mem::replace(&mut prev, c);
         match c {
+            // A raw string, r"..." or r#"..."# (br too): it ends at a quote followed by as many
+            // hashes as it opened with, whatever quotes it holds.
+            'r' if !(before.is_alphanumeric() || before == '_') || before == 'b' => {
+                let ahead: String = chars.clone().take_while(|&d| d == '#').collect();
+                if chars.clone().nth(ahead.len()) != Some('"') {
+                    out.push(c);
+                    continue;
+                }
+                for _ in 0..=ahead.len() {
+                    chars.next();
+                }
+                let close = format!("\"{ahead}");
+                let mut tail = String::new();
+                for d in chars.by_ref() {
+                    tail.push(d);
+                    if tail.ends_with(&close) {
+                        break;
+                    }
+                }
+                out.push_str("\"\"");
+                prev = '"';
+            }
             '/' if chars.peek() == Some(&'/') => {
                 for d in chars.by_ref() {
                     if d == '\n' {
@@ -92,12 +120,13 @@ fn code(text: &str) -> String {
     out
 }
 
-/// The paths a `use` tree names, braces expanded: `a::{b, c::d}` is `a::b` and `a::c::d`.
+/// The paths a `use` tree names, braces expanded: `a::{b, c::d}` is `a::b` and `a::c::d`; a
+/// glob keeps its `::*`.
 fn expand(tree: &str) -> Vec<String> {
     let tree = tree.trim();
     let Some(open) = tree.find('{') else {
         let path = tree.split(" as ").next().unwrap().trim();
-        return vec![path.trim_end_matches("::*").to_string()];
+        return vec![path.to_string()];
     };
     let prefix = &tree[..open];
     let inner = &tree[open + 1..tree.rfind('}').unwrap()];
@@ -192,6 +221,14 @@ fn paths_in(module: &[String], code: &str, all: &Modules) -> Vec<Vec<String>> {
         paths.extend(expand(&rest[..end]));
         rest = &rest[end..];
     }
+    // A glob (`use crate::*`, `use super::*`) makes the modules under it names of their own.
+    let globs: Vec<String> = paths.iter().filter_map(|p| p.strip_suffix("::*")).map(str::to_string).collect();
+    for p in &mut paths {
+        if let Some(base) = p.strip_suffix("::*") {
+            *p = base.to_string();
+        }
+    }
+    let glob_bases: Vec<Vec<String>> = globs.iter().filter_map(|g| resolve(module, g, all)).collect();
     // Paths in code: crate::a::b, super::a, and child modules by name (`run::cmd_run`).
     let bytes = code.as_bytes();
     let ident = |b: u8| b.is_ascii_alphanumeric() || b == b'_';
@@ -213,31 +250,17 @@ fn paths_in(module: &[String], code: &str, all: &Modules) -> Vec<Vec<String>> {
         }
     }
     // `super` is the module's parent (a mod.rs file is its folder's module); a bare first
-    // segment is a child module.
+    // segment is a child module, or one under a glob.
     let mut out = Vec::new();
     for p in paths {
-        let segs: Vec<String> =
-            p.split("::").map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
-        let Some(first) = segs.first() else { continue };
-        let abs: Vec<String> = match first.as_str() {
-            "crate" => segs[1..].to_vec(),
-            "super" | "self" => {
-                let mut base = module.to_vec();
-                let ups = segs.iter().take_while(|s| *s == "super").count();
-                base.truncate(base.len().saturating_sub(ups));
-                let skip = if first == "self" { 1 } else { ups };
-                base.extend(segs[skip..].iter().cloned());
-                base
-            }
-            name => {
-                let mut b = module.to_vec();
-                b.push(name.to_string());
-                if !all.contains_key(&b) {
-                    continue;
-                }
-                b.extend(segs[1..].iter().cloned());
-                b
-            }
+        let Some(abs) = resolve(module, &p, all).or_else(|| {
+            glob_bases.iter().find_map(|b| {
+                let mut under = b.clone();
+                under.extend(p.split("::").map(|s| s.trim().to_string()).filter(|s| !s.is_empty()));
+                (under.len() > b.len() && all.contains_key(&under[..=b.len()])).then_some(under)
+            })
+        }) else {
+            continue;
         };
         // The longest prefix that is a module.
         if let Some(m) = (1..=abs.len()).rev().map(|n| abs[..n].to_vec()).find(|m| all.contains_key(m))
@@ -249,6 +272,33 @@ fn paths_in(module: &[String], code: &str, all: &Modules) -> Vec<Vec<String>> {
     out.sort();
     out.dedup();
     out
+}
+
+/// Path `p`, as named in module `module`, made absolute; `None` for a bare name that is no
+/// child module (a type, a crate).
+fn resolve(module: &[String], p: &str, all: &Modules) -> Option<Vec<String>> {
+    let segs: Vec<String> = p.split("::").map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
+    let first = segs.first()?;
+    Some(match first.as_str() {
+        "crate" => segs[1..].to_vec(),
+        "super" | "self" => {
+            let mut base = module.to_vec();
+            let ups = segs.iter().take_while(|s| *s == "super").count();
+            base.truncate(base.len().saturating_sub(ups));
+            let skip = if first == "self" { 1 } else { ups };
+            base.extend(segs[skip..].iter().cloned());
+            base
+        }
+        name => {
+            let mut b = module.to_vec();
+            b.push(name.to_string());
+            if !all.contains_key(&b) {
+                return None;
+            }
+            b.extend(segs[1..].iter().cloned());
+            b
+        }
+    })
 }
 
 fn graph() -> (Modules, BTreeMap<Vec<String>, Vec<Vec<String>>>) {
@@ -276,6 +326,26 @@ fn arrows_back_up(deps: &Deps) -> Vec<String> {
     let mut wrong = Vec::new();
     for (m, ds) in deps {
         for d in ds.iter().filter(|d| rank(d) > rank(m)) {
+            wrong.push(format!("{} imports {}", show(m), show(d)));
+        }
+    }
+    wrong
+}
+
+/// Every import of a later floor of `health` by a module of an earlier one, in words.
+fn floors_back_up(deps: &Deps) -> Vec<String> {
+    let floor = |m: &[String]| {
+        (m.len() >= 2 && m[0] == "health").then(|| {
+            HEALTH_FLOORS
+                .iter()
+                .position(|f| *f == m[1])
+                .unwrap_or_else(|| panic!("{} is on no floor", show(m)))
+        })
+    };
+    let mut wrong = Vec::new();
+    for (m, ds) in deps {
+        let Some(fm) = floor(m) else { continue };
+        for d in ds.iter().filter(|d| floor(d).is_some_and(|fd| fd > fm)) {
             wrong.push(format!("{} imports {}", show(m), show(d)));
         }
     }
@@ -355,6 +425,34 @@ fn no_module_imports_a_later_layer() {
 }
 
 #[test]
+fn health_is_in_floors_that_import_only_downwards() {
+    let (all, deps) = graph();
+    // health/ holds its mod.rs and its floors: no module of its own beside them.
+    let loose: Vec<String> = all
+        .keys()
+        .filter(|m| m.len() == 2 && m[0] == "health" && !HEALTH_FLOORS.contains(&m[1].as_str()))
+        .map(|m| show(m))
+        .collect();
+    assert!(loose.is_empty(), "modules directly in health/: {loose:?}");
+    for f in HEALTH_FLOORS {
+        assert!(all.contains_key(&vec!["health".to_string(), f.to_string()]), "no floor health/{f}");
+    }
+    let wrong = floors_back_up(&deps);
+    assert!(wrong.is_empty(), "floors of health imported upwards:\n{}", wrong.join("\n"));
+    // The reader sees the floors' imports: the monitor's verdict fuses the k-NN's prediction.
+    let m = |p: &str| p.split("::").map(str::to_string).collect::<Vec<_>>();
+    assert!(deps[&m("health::monitor::verdict")].contains(&m("health::classify::knn")));
+    // Planted: the classes importing the unit model's fit, the one arrow flagged.
+    let planted: Deps = [
+        (m("health::features::class"), vec![m("health::unit::fit"), m("model::params")]),
+        (m("health::unit::fit"), vec![m("health::features::class"), m("health::unit::model")]),
+    ]
+    .into_iter()
+    .collect();
+    assert_eq!(floors_back_up(&planted), ["health::features::class imports health::unit::fit"]);
+}
+
+#[test]
 fn no_files_import_each_other_round_a_circle() {
     let (_, deps) = graph();
     let text: Vec<String> = circles(&deps).iter().map(|c| c.join(" <-> ")).collect();
@@ -387,6 +485,29 @@ fn the_reader_expands_use_trees_and_skips_comments_and_strings() {
     assert_eq!(inner, [("tests".to_string(), "\n use super::*; fn f() { g() }\n".to_string())]);
     let c = code("let x = \"crate::cli::y\"; // crate::dashboard::z\nlet q = '\"'; crate::twin::run");
     assert!(!c.contains("cli") && !c.contains("dashboard") && c.contains("crate::twin::run"), "{c}");
+}
+
+#[test]
+fn a_glob_import_and_a_raw_string_hide_no_arrow() {
+    // Planted in a module of the twin's layer: each names the command line, and the checks see it.
+    let (all, _) = graph();
+    let m = |p: &str| p.split("::").map(str::to_string).collect::<Vec<_>>();
+    let planted = m("twin::run");
+    let names_cli = |text: &str| named_paths(&planted, text, &all).iter().any(|p| p[0] == "cli");
+    assert!(names_cli("use crate::*;\nfn f() { cli::trace::header(); }\n"));
+    assert!(names_cli("use crate::*;\nfn f() -> cli::trace::TraceCsv { todo!() }\n"));
+    assert!(names_cli("const A: &str = r#\"a \" b\"#;\nuse crate::cli::trace;\n"));
+    assert!(names_cli("const A: &str = r\"\\\";\nuse crate::cli::trace;\n"));
+    assert!(names_cli("const A: &[u8] = br##\"\"# \"##;\nfn f() { crate::cli::trace::header(); }\n"));
+    // The same code without the arrow passes, and a glob of a sibling is only that sibling's.
+    assert!(!names_cli("use crate::*;\nfn f() { twin::alarms::x(); }\n"));
+    assert!(!names_cli("const A: &str = r#\"crate::cli::trace \" \"#;\n"));
+    assert!(!names_cli("use super::*;\nfn f() { let r = 1; let s = r; }\n"));
+    let deps: Deps =
+        [(planted.clone(), named_paths(&planted, "use crate::*;\nfn f() { cli::run(); }", &all))]
+            .into_iter()
+            .collect();
+    assert_eq!(arrows_back_up(&deps), ["twin::run imports cli::run"]);
 }
 
 #[test]

@@ -1,8 +1,8 @@
 //! The step loop allocates nothing, with faults ramping, the realistic sensors on and the
 //! live classifier and a run's feature extractor fed every sample.
 
-use ema_twin::health::knn::TieRule;
-use ema_twin::health::stream::LiveClassifier;
+use ema_twin::health::classify::knn::TieRule;
+use ema_twin::health::classify::stream::LiveClassifier;
 use ema_twin::twin::Twin;
 use ema_twin::twin::faults::{Contact, Fault, FaultKind};
 use ema_twin::twin::paper::paper_cycle;
@@ -48,11 +48,13 @@ fn stepping_allocates_nothing() {
         },
     ];
     let windows = ema_twin::model::profile::Windows::for_trapezoid(1.0, 0.25, 7.5);
-    let mut features = ema_twin::health::features::FeatureExtractor::new(windows, 1e-4, 1.6, 0.0138);
+    let mut features =
+        ema_twin::health::features::extractor::FeatureExtractor::new(windows, 1e-4, 1.6, 0.0138);
     let mut twin = Twin::new(cfg);
-    let rows = ema_twin::health::dataset::envelope_dataset();
+    let rows = ema_twin::health::classify::dataset::envelope_dataset();
     let mut live = LiveClassifier::new(&rows, 5, TieRule::Smallest, twin.sample_time_s(), 1.6, 0.0138);
-    let mut monitor = ema_twin::health::monitor::HealthMonitor::new(twin.params(), twin.sample_time_s());
+    let mut monitor =
+        ema_twin::health::monitor::detectors::HealthMonitor::new(twin.params(), twin.sample_time_s());
     let before = ALLOCATIONS.with(Cell::get);
     let mut iq = 0.0;
     for _ in 0..80_000 {
@@ -63,7 +65,11 @@ fn stepping_allocates_nothing() {
         iq += s.i_dq.y;
     }
     // Identification happens inside the count too (the live state refreshes ten times a second).
-    assert!(live.state().friction.is_some(), "{:?}", live.state().friction_reason);
+    assert!(
+        live.state().identification.friction.is_some(),
+        "{:?}",
+        live.state().identification.friction_reason
+    );
     assert!(features.finish().friction.is_ok());
     assert!(live.state().class().is_some(), "the classifier ran during the count");
     assert!(monitor.state().residual_a.is_some(), "the monitor judged during the count");

@@ -86,7 +86,10 @@ fn imported_cycles_go_through_fit_and_analyse_as_a_user_runs_them() {
         .output()
         .unwrap()))
     .unwrap();
-    assert!(v["verdict"].is_null() && v["mismatch"].as_str().unwrap().contains("ema-twin fit"), "{v}");
+    assert!(
+        v["health"]["verdict"].is_null() && v["mismatch"].as_str().unwrap().contains("ema-twin fit"),
+        "{v}"
+    );
 
     let mut fit = bin();
     fit.arg("fit");
@@ -110,13 +113,16 @@ fn imported_cycles_go_through_fit_and_analyse_as_a_user_runs_them() {
         .unwrap()
     };
     let healthy = (1..=5)
-        .filter(|&c| judge(cycle("normal", 10, c))["verdict"]["classes"] == serde_json::json!(["healthy"]))
+        .filter(|&c| judge(cycle("normal", 10, c))["health"]["classes"] == serde_json::json!(["healthy"]))
         .count();
     assert!(healthy >= 4, "{healthy} of 5 held-out normal cycles Healthy");
     let dry = judge(cycle("lackLubrication2", 10, 1));
-    assert_eq!(dry["verdict"]["classes"], serde_json::json!(["degrading", "faulty"]), "{dry}");
+    assert_eq!(dry["health"]["classes"], serde_json::json!(["degrading", "faulty"]), "{dry}");
     // The +40 kgf load is outside what a +20 kgf fit covers: said, not judged.
     let heavy = judge(out.join("normal_load40_test1_cycle1.csv"));
-    assert!(heavy["verdict"].is_null() && heavy["mismatch"].as_str().unwrap().contains("outside"), "{heavy}");
+    assert!(
+        heavy["health"]["verdict"].is_null() && heavy["mismatch"].as_str().unwrap().contains("outside"),
+        "{heavy}"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }

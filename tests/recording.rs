@@ -209,7 +209,7 @@ fn an_unwritable_path_is_a_clear_error() {
 fn the_dashboard_records_its_session() {
     use ema_twin::dashboard::app::App;
     use ema_twin::dashboard::command::Command;
-    use ema_twin::health::dataset::envelope_dataset;
+    use ema_twin::health::classify::dataset::envelope_dataset;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("session.rrd");
     let sc = Scenario::builtin_default();
@@ -519,7 +519,7 @@ fn a_viewer_that_fails_costs_the_report_not_the_file() {
 fn a_dashboard_restart_logs_the_faults_it_reapplies() {
     use ema_twin::dashboard::app::App;
     use ema_twin::dashboard::command::Command;
-    use ema_twin::health::dataset::envelope_dataset;
+    use ema_twin::health::classify::dataset::envelope_dataset;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("restart.rrd");
     let sc = Scenario::parse(SCENARIO, Path::new("rec.toml")).unwrap();
@@ -543,7 +543,7 @@ fn a_dashboard_restart_logs_the_faults_it_reapplies() {
 fn recording_starts_and_stops_from_the_keyboard_with_the_faults_in_force() {
     use ema_twin::dashboard::app::App;
     use ema_twin::dashboard::command::Command;
-    use ema_twin::health::dataset::envelope_dataset;
+    use ema_twin::health::classify::dataset::envelope_dataset;
     let dir = tempfile::tempdir().unwrap();
     let mut app = App::new(Scenario::builtin_default(), &envelope_dataset());
     app.set_output_dir(dir.path().to_path_buf());

@@ -58,10 +58,10 @@ fn merged_shards_are_the_single_machine_dataset_byte_for_byte() {
                 args.extend(["--out", &merged_pq]);
                 ok(&ema(d, &args));
                 let file = std::fs::File::open(d.join(&merged_pq)).unwrap();
-                let (values, meta) = ema_twin::health::dataset::read_parquet(file).unwrap();
+                let (values, meta) = ema_twin::health::classify::dataset::read_parquet(file).unwrap();
                 assert_eq!(
                     values,
-                    ema_twin::health::dataset::read_csv(expected.as_slice()).unwrap(),
+                    ema_twin::health::classify::dataset::read_csv(expected.as_slice()).unwrap(),
                     "N {n}, M {m}"
                 );
                 assert!(
@@ -177,6 +177,16 @@ fn a_batch_of_traces_is_one_row_each_as_analyse_judges_it_and_a_bad_trace_is_a_r
             serde_json::from_str(&ok(&ema(d, &["analyse", trace, "--json"]))).unwrap();
         let h = &alone["health"];
         assert_eq!(row[col("verdict")], *h["verdict"].as_str().unwrap(), "{trace}");
+        assert_eq!(
+            row[col("classes")],
+            h["classes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c.as_str().unwrap())
+                .collect::<Vec<_>>()
+                .join("|")
+        );
         assert_eq!(row[col("reason")], *h["reason"].as_str().unwrap(), "{trace}");
         let first = h["detectors"]["jam"]["first_s"].as_f64().map_or(String::new(), |t| t.to_string());
         assert_eq!(row[col("detector_jam_first_s")], first, "{trace}");
@@ -184,6 +194,17 @@ fn a_batch_of_traces_is_one_row_each_as_analyse_judges_it_and_a_bad_trace_is_a_r
         assert_eq!(mean, alone["residual_mean_a"].as_f64().unwrap(), "{trace}");
     }
     assert_eq!(&rows[0][col("verdict")], "Healthy");
+    // The paper's cycle ends at standstill, so the k-NN has no class at the end: its columns
+    // are empty (as `analyse` has no `knn`), never 0; the identified friction is there.
+    let healthy: serde_json::Value =
+        serde_json::from_str(&ok(&ema(d, &["analyse", "healthy.csv", "--json"]))).unwrap();
+    assert!(healthy["knn"].is_null(), "{healthy}");
+    for c in ["knn_class", "knn_rpm", "knn_peak_iq_a"] {
+        assert_eq!(&rows[0][col(c)], "", "{c}");
+    }
+    assert!(rows[0][col("coulomb_nm")].parse::<f64>().is_ok());
+    // A row not read has its file and error, and every other cell empty.
+    assert!((2..head.len()).all(|j| rows[1][j].is_empty()), "{:?}", rows[1]);
     assert_eq!(&rows[2][col("verdict")], "Faulty");
     assert!(rows[2][col("detector_seizure_first_s")].parse::<f64>().is_ok());
     assert!(rows[1][col("error")].contains("garbage.csv") && rows[1][col("verdict")].is_empty());

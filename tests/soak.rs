@@ -10,7 +10,7 @@ use ema_twin::dashboard::app::App;
 use ema_twin::dashboard::command::Command;
 use ema_twin::dashboard::log::EVENTS;
 use ema_twin::dashboard::view;
-use ema_twin::health::dataset::envelope_dataset;
+use ema_twin::health::classify::dataset::envelope_dataset;
 use ema_twin::scenario::Scenario;
 use ema_twin::twin::actions::Action;
 use ema_twin::twin::faults::FaultKind;

@@ -4,8 +4,8 @@
 //! unsigned current and positions only (the current-level mode). Through the binary, as a
 //! user runs it.
 
-use ema_twin::health::reference::Reference;
-use ema_twin::health::unit_model::UnitModel;
+use ema_twin::health::monitor::reference::Reference;
+use ema_twin::health::unit::model::UnitModel;
 use ema_twin::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -146,13 +146,14 @@ fn fit_recovers_the_unit_and_judges_it_healthy_where_the_defaults_did_not() {
         assert!(d.r2 > 0.95 && d.motions == 9 && d.spread_a > 0.0, "{d:?}");
     }
     let held_out = analyse("healthy4.csv", Some(&file));
-    assert_eq!(held_out["verdict"]["classes"], serde_json::json!(["healthy"]), "{held_out}");
+    assert_eq!(held_out["health"]["classes"], serde_json::json!(["healthy"]), "{held_out}");
     assert!(held_out["mismatch"].is_null());
-    assert!(held_out["z"].as_f64().unwrap().abs() < 3.0);
+    assert!(held_out["health"]["z"].as_f64().unwrap().abs() < 3.0);
     // A Coulomb rise on the same unit is flagged once it has moved under it.
     let faulty = analyse("faulty5.csv", Some(&file));
-    assert_eq!(faulty["verdict"]["classes"], serde_json::json!(["degrading", "faulty"]), "{faulty}");
-    let first_flag = faulty["verdicts"].as_array().unwrap().iter().find(|v| v[1] != "Healthy").unwrap();
+    assert_eq!(faulty["health"]["classes"], serde_json::json!(["degrading", "faulty"]), "{faulty}");
+    let first_flag =
+        faulty["health"]["verdicts"].as_array().unwrap().iter().find(|v| v[1] != "Healthy").unwrap();
     assert!(first_flag[0].as_f64().unwrap() > 6.0, "{faulty}");
 }
 
@@ -160,7 +161,8 @@ fn fit_recovers_the_unit_and_judges_it_healthy_where_the_defaults_did_not() {
 fn the_current_level_mode_fits_positions_and_one_drive_current() {
     // Against the paper's model a drive current cannot be judged, and analyse says so.
     let v = analyse("healthy4_stand.csv", None);
-    assert!(v["verdict"].is_null());
+    assert!(v["health"]["verdict"].is_null() && v["health"]["classes"] == serde_json::json!([]), "{v}");
+    assert_eq!(v["identification"]["friction_reason"]["reason"], "no_torque_current", "{v}");
     let why = v["mismatch"].as_str().unwrap();
     assert!(why.contains("does not match the nominal model") && why.contains("no torque current"), "{why}");
 
@@ -184,7 +186,7 @@ fn the_current_level_mode_fits_positions_and_one_drive_current() {
         assert!((s.speed_max / 0.25 - 1.0).abs() < 0.02, "{}", s.speed_max);
     }
     let held_out = analyse("healthy4_stand.csv", Some(&file));
-    assert_eq!(held_out["verdict"]["classes"], serde_json::json!(["healthy"]), "{held_out}");
+    assert_eq!(held_out["health"]["classes"], serde_json::json!(["healthy"]), "{held_out}");
     // No Kt: nothing is identified, and the text says why.
     let text = ok(bin()
         .arg("analyse")
@@ -193,9 +195,10 @@ fn the_current_level_mode_fits_positions_and_one_drive_current() {
         .arg(&file)
         .output()
         .unwrap());
-    assert!(text.contains("not identified: the drive gives no torque current"), "{text}");
+    assert!(text.contains("friction            - (the drive gives no torque current)"), "{text}");
+    assert!(text.contains("efficiency          - (the drive gives no torque current)"), "{text}");
     let faulty = analyse("faulty5_stand.csv", Some(&file));
-    assert_eq!(faulty["verdict"]["classes"], serde_json::json!(["degrading", "faulty"]), "{faulty}");
+    assert_eq!(faulty["health"]["classes"], serde_json::json!(["degrading", "faulty"]), "{faulty}");
     // A field-oriented trace against a current-level model is refused by kind.
     let out = bin().arg("analyse").arg(path("healthy4.csv")).arg("--nominal").arg(&file).output().unwrap();
     assert!(!out.status.success());
@@ -261,7 +264,7 @@ fn a_broken_unit_model_file_is_refused_with_its_name_and_field() {
 fn the_dashboard_loads_a_unit_model_and_flags_a_fault_injected_by_key() {
     use ema_twin::dashboard::app::App;
     use ema_twin::dashboard::keys;
-    use ema_twin::health::dataset::envelope_dataset;
+    use ema_twin::health::classify::dataset::envelope_dataset;
     use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
     let (model, _) = fit(&["healthy1.csv", "healthy2.csv", "healthy3.csv"], "dash.toml");
     let run = |press: bool| {
@@ -331,7 +334,8 @@ fn analyse_says_when_the_paper_model_does_not_fit_the_trace() {
         }),
     );
     let v = analyse("half.csv", None);
-    assert_eq!(v["health"]["verdict"], "none", "{v}");
+    assert!(v["health"]["verdict"].is_null(), "{v}");
+    assert_eq!(v["health"]["reason"], "mismatch", "{v}");
     assert!(v["mismatch"].as_str().unwrap().contains("spreads below the model"), "{v}");
     assert!(v["residual_mean_z"].as_f64().unwrap() < -3.0);
     // A 3 kN axial load logged beside a model with none.

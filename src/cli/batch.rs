@@ -3,13 +3,13 @@
 //! alone, as `analyse` judges it; a trace that cannot be read is a row with its error, and the
 //! batch goes on.
 
-use super::analyse::{analyse_file, outcome_json};
+use super::analyse::analyse_file;
 use super::atomic::write_atomically;
-use super::dataset_file::Format;
 use super::exit::CmdResult;
-use crate::health::monitor::Detector;
+use super::table_files::Format;
+use crate::health::monitor::detectors::Detector;
+use crate::health::reports::trace_report::TraceReport;
 use rayon::prelude::*;
-use serde_json::Value;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -21,108 +21,166 @@ enum Kind {
     Count,
 }
 
-/// The result columns: name, type, and where `analyse --json` holds the value.
-fn columns() -> Vec<(String, Kind, String)> {
-    let mut c: Vec<(String, Kind, String)> = [
-        ("file", Kind::Text, "/trace"),
-        ("error", Kind::Text, "/error"),
-        ("rows", Kind::Count, "/rows"),
-        ("sample_time_s", Kind::Number, "/sample_time_s"),
-        ("end_s", Kind::Number, "/end_s"),
-        ("verdict", Kind::Text, "/health/verdict"),
-        ("classes", Kind::Text, "/health/classes"),
-        ("confidence", Kind::Number, "/health/confidence"),
-        ("reason", Kind::Text, "/health/reason"),
-        ("reason_text", Kind::Text, "/health/reason_text"),
-        ("mismatch", Kind::Text, "/mismatch"),
-        ("residual_a", Kind::Number, "/health/residual_a"),
-        ("residual_z", Kind::Number, "/health/z"),
-        ("residual_mean_a", Kind::Number, "/residual_mean_a"),
-        ("residual_mean_z", Kind::Number, "/residual_mean_z"),
-        ("residual_max_abs_z", Kind::Number, "/residual_max_abs_z"),
-        ("windows_judged", Kind::Count, "/windows_judged"),
-        ("efficiency_eq_pct", Kind::Number, "/health/efficiency_eq_pct"),
-        ("jam_severity", Kind::Number, "/health/jam_severity"),
-    ]
-    .into_iter()
-    .map(|(n, k, p)| (n.to_string(), k, p.to_string()))
-    .collect();
+/// A cell: `None` when the result has no such value (an empty cell, a null in Parquet).
+enum Cell {
+    Text(Option<String>),
+    Number(Option<f64>),
+    Count(Option<u64>),
+}
+
+impl Cell {
+    /// An absent value of a column of kind `k`.
+    fn empty(k: Kind) -> Self {
+        match k {
+            Kind::Text => Cell::Text(None),
+            Kind::Number => Cell::Number(None),
+            Kind::Count => Cell::Count(None),
+        }
+    }
+
+    /// As CSV text: empty when absent, numbers as JSON writes them.
+    fn text(&self) -> String {
+        match self {
+            Cell::Text(t) => t.clone().unwrap_or_default(),
+            Cell::Number(x) => x
+                .filter(|x| x.is_finite())
+                .map(|x| serde_json::Value::from(x).to_string())
+                .unwrap_or_default(),
+            Cell::Count(n) => n.map(|n| n.to_string()).unwrap_or_default(),
+        }
+    }
+}
+
+/// A row: a trace's report, or why it could not be read.
+type Row = (String, Result<TraceReport, String>);
+
+/// How a column reads its cell off a report.
+type Read = Box<dyn Fn(&TraceReport) -> Cell>;
+
+/// A column: its name, kind and reading.
+type Column = (String, Kind, Read);
+
+fn text(name: &str, f: impl Fn(&TraceReport) -> Option<String> + 'static) -> Column {
+    (name.to_string(), Kind::Text, Box::new(move |r| Cell::Text(f(r))))
+}
+
+fn number(name: &str, f: impl Fn(&TraceReport) -> Option<f64> + 'static) -> Column {
+    (name.to_string(), Kind::Number, Box::new(move |r| Cell::Number(f(r))))
+}
+
+fn count(name: &str, f: impl Fn(&TraceReport) -> Option<u64> + 'static) -> Column {
+    (name.to_string(), Kind::Count, Box::new(move |r| Cell::Count(f(r))))
+}
+
+/// A value's name as the JSON has it (a reason's snake-case name, a class).
+fn name_of(v: impl serde::Serialize) -> Option<String> {
+    match serde_json::to_value(v).ok()? {
+        serde_json::Value::String(s) => Some(s),
+        serde_json::Value::Object(o) => o.get("reason").and_then(|r| r.as_str()).map(str::to_string),
+        _ => None,
+    }
+}
+
+/// The result columns after `file` and `error`: a table over [`TraceReport`].
+fn columns() -> Vec<Column> {
+    let mut c: Vec<Column> = vec![
+        count("rows", |r| Some(r.rows)),
+        number("sample_time_s", |r| Some(r.sample_time_s)),
+        number("end_s", |r| Some(r.end_s)),
+        text("verdict", |r| r.health.verdict.clone()),
+        text("classes", |r| (!r.health.classes.is_empty()).then(|| r.health.classes.join("|"))),
+        number("confidence", |r| r.health.confidence),
+        text("reason", |r| r.health.reason.and_then(name_of)),
+        text("reason_text", |r| r.health.reason_text.clone()),
+        text("mismatch", |r| r.mismatch.clone()),
+        number("residual_a", |r| r.health.residual_a),
+        number("residual_z", |r| r.health.z),
+        number("residual_mean_a", |r| r.residual_mean_a),
+        number("residual_mean_z", |r| r.residual_mean_z),
+        number("residual_max_abs_z", |r| r.residual_max_abs_z),
+        count("windows_judged", |r| r.windows_judged),
+        number("efficiency_eq_pct", |r| r.health.efficiency_eq_pct),
+        number("jam_severity", |r| r.health.jam_severity),
+    ];
     for d in Detector::ALL {
         let n = d.name();
-        c.push((format!("detector_{n}_first_s"), Kind::Number, format!("/health/detectors/{n}/first_s")));
-        c.push((format!("detector_{n}_rises"), Kind::Count, format!("/health/detectors/{n}/rises")));
+        let det = move |r: &TraceReport| r.health.detectors.as_ref().and_then(|m| m.get(n).copied());
+        c.push(number(&format!("detector_{n}_first_s"), move |r| det(r).and_then(|d| d.first_s)));
+        c.push(count(&format!("detector_{n}_rises"), move |r| det(r).map(|d| u64::from(d.rises))));
     }
-    for (n, k, p) in [
-        ("knn_class", Kind::Text, "/live/prediction/class"),
-        ("knn_rpm", Kind::Number, "/live/rpm"),
-        ("knn_peak_iq_a", Kind::Number, "/live/peak_iq_a"),
-        ("coulomb_nm", Kind::Number, "/live/friction/coulomb_nm"),
-        ("coulomb_se_nm", Kind::Number, "/live/friction/coulomb_se_nm"),
-        ("viscous_nm_s_per_rad", Kind::Number, "/live/friction/viscous_nm_s_per_rad"),
-        ("viscous_se_nm_s_per_rad", Kind::Number, "/live/friction/viscous_se_nm_s_per_rad"),
-        ("stribeck_nm", Kind::Number, "/live/friction/stribeck_nm"),
-        ("friction_reason", Kind::Text, "/live/friction_reason/reason"),
-        ("efficiency_est_pct", Kind::Number, "/live/efficiency_est_pct"),
-        ("efficiency_reason", Kind::Text, "/live/efficiency_reason/reason"),
-    ] {
-        c.push((n.to_string(), k, p.to_string()));
-    }
+    let friction = |r: &TraceReport| r.identification.friction;
+    c.extend([
+        text("knn_class", |r| r.knn.and_then(|k| name_of(k.prediction.class))),
+        number("knn_rpm", |r| r.knn.map(|k| k.rpm)),
+        number("knn_peak_iq_a", |r| r.knn.map(|k| k.peak_iq_a)),
+        number("coulomb_nm", move |r| friction(r).map(|f| f.coulomb_nm)),
+        number("coulomb_se_nm", move |r| friction(r).map(|f| f.coulomb_se_nm)),
+        number("viscous_nm_s_per_rad", move |r| friction(r).map(|f| f.viscous_nm_s_per_rad)),
+        number("viscous_se_nm_s_per_rad", move |r| friction(r).map(|f| f.viscous_se_nm_s_per_rad)),
+        number("stribeck_nm", move |r| friction(r).map(|f| f.stribeck_nm)),
+        text("friction_reason", |r| r.identification.friction_reason.map(|w| w.code().to_string())),
+        number("efficiency_est_pct", |r| r.identification.efficiency_est_pct),
+        text("efficiency_reason", |r| r.identification.efficiency_reason.map(|w| w.code().to_string())),
+    ]);
     c
 }
 
-/// A cell as text (empty when absent): classes joined with `|`, numbers as JSON writes them.
-fn cell(v: Option<&Value>) -> String {
-    match v {
-        None | Some(Value::Null) => String::new(),
-        Some(Value::String(s)) => s.clone(),
-        Some(Value::Array(a)) => a.iter().map(|x| cell(Some(x))).collect::<Vec<_>>().join("|"),
-        Some(other) => other.to_string(),
-    }
+/// The table: header names with their kinds (`file` and `error` first, then [`columns`]),
+/// and a row of cells per trace; a trace not read has empty cells but its file and error.
+fn table(rows: &[Row]) -> (Vec<(String, Kind)>, Vec<Vec<Cell>>) {
+    let cols = columns();
+    let mut header = vec![("file".to_string(), Kind::Text), ("error".to_string(), Kind::Text)];
+    header.extend(cols.iter().map(|(n, k, _)| (n.clone(), *k)));
+    let cells = rows
+        .iter()
+        .map(|(file, r)| {
+            let mut row = vec![Cell::Text(Some(file.clone())), Cell::Text(r.as_ref().err().cloned())];
+            row.extend(cols.iter().map(|(_, k, read)| r.as_ref().map_or(Cell::empty(*k), read)));
+            row
+        })
+        .collect();
+    (header, cells)
 }
 
 /// `ema-twin analyse --batch`.
 pub fn cmd_batch(traces: &[PathBuf], scenario: Option<&Path>, out: &Path, jobs: usize) -> CmdResult {
-    let inputs: Vec<&Path> = traces.iter().map(PathBuf::as_path).collect();
+    let mut inputs: Vec<&Path> = traces.iter().map(PathBuf::as_path).collect();
+    inputs.extend(scenario);
     super::atomic::check_outputs(&inputs, &[("--out", out)])?;
     let params = match scenario {
         Some(s) => crate::scenario::Scenario::load(s)?.config.params,
         None => crate::model::params::Params::default(),
     };
-    let training = crate::health::dataset::envelope_dataset();
+    let training = crate::health::classify::dataset::envelope_dataset();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(super::threads::worker_threads(jobs)).build()?;
     let bar = super::progress::progress_bar(traces.len() as u64, "analysing");
-    let results: Vec<Value> = pool.install(|| {
+    let results: Vec<Row> = pool.install(|| {
         traces
             .par_iter()
             .map(|p| {
-                let v = analyse_file(p, params.clone(), &training)
-                    .and_then(|o| outcome_json(p, &o).map_err(|e| e.to_string()))
-                    .unwrap_or_else(|e| serde_json::json!({ "trace": p.display().to_string(), "error": e }));
+                let r = analyse_file(p, scenario, params.clone(), &training);
                 bar.inc(1);
-                v
+                (p.display().to_string(), r)
             })
             .collect()
     });
     bar.finish_and_clear();
-    let cols = columns();
-    let table: Vec<Vec<String>> =
-        results.iter().map(|v| cols.iter().map(|(_, _, p)| cell(v.pointer(p))).collect()).collect();
+    let (header, cells) = table(&results);
     match Format::of_output(out) {
         Format::Csv => write_atomically(out, |f| {
             let mut w = csv::Writer::from_writer(f);
-            w.write_record(cols.iter().map(|c| c.0.as_str())).map_err(std::io::Error::other)?;
-            for row in &table {
-                w.write_record(row).map_err(std::io::Error::other)?;
+            w.write_record(header.iter().map(|c| c.0.as_str())).map_err(std::io::Error::other)?;
+            for row in &cells {
+                w.write_record(row.iter().map(Cell::text)).map_err(std::io::Error::other)?;
             }
             w.flush()
         })?,
-        Format::Parquet => write_atomically(out, |f| write_parquet(&cols, &table, f))?,
+        Format::Parquet => write_atomically(out, |f| write_parquet(&header, &cells, f))?,
     }
-    let errors = results.iter().filter(|v| v.get("error").is_some()).count();
+    let errors = results.iter().filter(|(_, r)| r.is_err()).count();
     let mut counts: Vec<(String, usize)> = Vec::new();
-    for v in results.iter().filter(|v| v.get("error").is_none()) {
-        let label = cell(v.pointer("/health/verdict"));
-        let label = if label.is_empty() { "none".to_string() } else { label };
+    for r in results.iter().filter_map(|(_, r)| r.as_ref().ok()) {
+        let label = r.health.verdict.clone().unwrap_or_else(|| "none".to_string());
         match counts.iter_mut().find(|(l, _)| *l == label) {
             Some((_, n)) => *n += 1,
             None => counts.push((label, 1)),
@@ -141,8 +199,8 @@ pub fn cmd_batch(traces: &[PathBuf], scenario: Option<&Path>, out: &Path, jobs: 
 
 #[cfg(feature = "parquet")]
 fn write_parquet(
-    cols: &[(String, Kind, String)],
-    table: &[Vec<String>],
+    header: &[(String, Kind)],
+    table: &[Vec<Cell>],
     out: &mut impl Write,
 ) -> std::io::Result<()> {
     use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt64Array};
@@ -150,20 +208,27 @@ fn write_parquet(
     use std::sync::Arc;
     let mut fields = Vec::new();
     let mut arrays: Vec<ArrayRef> = Vec::new();
-    for (j, (name, kind, _)) in cols.iter().enumerate() {
-        let cells = table.iter().map(|r| Some(r[j].as_str()).filter(|c| !c.is_empty()));
+    for (j, (name, kind)) in header.iter().enumerate() {
+        let column = table.iter().map(|r| &r[j]);
         let (ty, array): (DataType, ArrayRef) = match kind {
-            Kind::Text => (DataType::Utf8, Arc::new(StringArray::from(cells.collect::<Vec<_>>()))),
+            Kind::Text => (
+                DataType::Utf8,
+                Arc::new(StringArray::from(
+                    column
+                        .map(|c| if let Cell::Text(t) = c { t.as_deref() } else { None })
+                        .collect::<Vec<_>>(),
+                )),
+            ),
             Kind::Number => (
                 DataType::Float64,
                 Arc::new(Float64Array::from(
-                    cells.map(|c| c.and_then(|c| c.parse().ok())).collect::<Vec<_>>(),
+                    column.map(|c| if let Cell::Number(x) = c { *x } else { None }).collect::<Vec<_>>(),
                 )),
             ),
             Kind::Count => (
                 DataType::UInt64,
                 Arc::new(UInt64Array::from(
-                    cells.map(|c| c.and_then(|c| c.parse().ok())).collect::<Vec<_>>(),
+                    column.map(|c| if let Cell::Count(n) = c { *n } else { None }).collect::<Vec<_>>(),
                 )),
             ),
         };
@@ -173,12 +238,12 @@ fn write_parquet(
     let schema = Arc::new(Schema::new(fields));
     let batch = RecordBatch::try_new(schema, arrays).map_err(std::io::Error::other)?;
     let mut buf = Vec::new();
-    crate::health::dataset::write_batch(&batch, &[], &mut buf).map_err(std::io::Error::other)?;
+    crate::health::classify::dataset::write_batch(&batch, &[], &mut buf).map_err(std::io::Error::other)?;
     out.write_all(&buf)
 }
 
 #[cfg(not(feature = "parquet"))]
-fn write_parquet(_: &[(String, Kind, String)], _: &[Vec<String>], _: &mut impl Write) -> std::io::Result<()> {
+fn write_parquet(_: &[(String, Kind)], _: &[Vec<Cell>], _: &mut impl Write) -> std::io::Result<()> {
     Err(std::io::Error::other(
         "this ema-twin was built without Parquet (feature `parquet`); write a .csv instead",
     ))

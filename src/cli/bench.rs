@@ -3,7 +3,7 @@
 
 use super::exit::CmdResult;
 use crate::analysis::summary::run;
-use crate::health::monitor::HealthMonitor;
+use crate::health::monitor::detectors::HealthMonitor;
 use crate::twin::Twin;
 use crate::twin::paper::paper_cycle;
 use std::io::Write;
@@ -34,6 +34,33 @@ fn time_cycle(repeat: u32, with_monitor: bool) -> (f64, u64, f64) {
     (best, steps, sim_s)
 }
 
+/// The fastest of a bench's repetitions.
+#[derive(Debug, serde::Serialize)]
+struct Timing {
+    /// Wall time of the cycle, s.
+    wall_s: f64,
+    /// Control steps per second of wall time.
+    steps_per_second: f64,
+    /// Simulated time per wall time.
+    realtime_factor: f64,
+}
+
+/// What `bench --json` says.
+#[derive(Debug, serde::Serialize)]
+struct BenchReport {
+    /// The case timed.
+    case: &'static str,
+    /// Control periods in the case.
+    steps: u64,
+    /// Repetitions, the fastest taken.
+    repeat: u32,
+    /// The twin alone.
+    #[serde(flatten)]
+    timing: Timing,
+    /// With the health monitor fed every sample.
+    with_monitor: Timing,
+}
+
 /// `ema-twin bench`.
 pub(super) fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
     let (best, steps, sim_s) = time_cycle(repeat, false);
@@ -43,12 +70,16 @@ pub(super) fn cmd_bench(repeat: u32, json: bool) -> CmdResult {
     let rtf = sim_s / best;
     let mut out = super::out::stdout();
     if json {
-        let v = serde_json::json!({
-            "case": "paper cycle, 3000 rpm, 20 s, 10 kHz control",
-            "steps": steps, "wall_s": best, "steps_per_second": sps, "realtime_factor": rtf, "repeat": repeat,
-            "with_monitor": { "wall_s": best_m, "steps_per_second": sps_m, "realtime_factor": sim_s / best_m },
-        });
-        writeln!(out, "{v}")?;
+        let with_monitor =
+            Timing { wall_s: best_m, steps_per_second: sps_m, realtime_factor: sim_s / best_m };
+        let result = BenchReport {
+            case: "paper cycle, 3000 rpm, 20 s, 10 kHz control",
+            steps,
+            repeat,
+            timing: Timing { wall_s: best, steps_per_second: sps, realtime_factor: rtf },
+            with_monitor,
+        };
+        super::out::json_line(&mut out, &result)?;
     } else {
         writeln!(out, "paper cycle 3000 rpm, {sim_s} s simulated, {steps} control periods")?;
         writeln!(out, "fastest of {repeat}: {:.2} ms wall", best * 1e3)?;

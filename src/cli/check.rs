@@ -86,7 +86,11 @@ fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
     Ok(files)
 }
 
-fn check_file(path: &Path, training: &[crate::health::dataset::Row], stop: &AtomicBool) -> FileResult {
+fn check_file(
+    path: &Path,
+    training: &[crate::health::classify::dataset::Row],
+    stop: &AtomicBool,
+) -> FileResult {
     let t0 = Instant::now();
     let verdict = match Scenario::load(path) {
         Err(e) => Verdict::Invalid(e.to_string()),
@@ -114,7 +118,7 @@ pub fn cmd_check(paths: &[PathBuf], junit: Option<&Path>, jobs: usize, verbose: 
         let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
         super::atomic::check_outputs(&inputs, &[("--junit", j)])?;
     }
-    let training = crate::health::dataset::envelope_dataset();
+    let training = crate::health::classify::dataset::envelope_dataset();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(super::threads::worker_threads(jobs)).build()?;
     let bar = progress_bar(files.len() as u64, "checking");
     let t0 = Instant::now();

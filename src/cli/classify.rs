@@ -2,11 +2,13 @@
 //! paper's Table 11 queries.
 
 use super::exit::CmdResult;
-use crate::health::class::HealthClass;
-use crate::health::dataset::{self, Row};
-use crate::health::knn::TieRule;
-use crate::health::protocol::{Protocol, ProtocolReport};
-use crate::health::queries::{self, QueryComparison};
+use crate::health::classify::crossval::{Assessment, NestedAssessment};
+use crate::health::classify::dataset::{self, Row};
+use crate::health::classify::forest::ForestAssessment;
+use crate::health::classify::knn::TieRule;
+use crate::health::classify::protocol::{Protocol, ProtocolReport};
+use crate::health::classify::queries::{self, QueryComparison};
+use crate::health::features::class::HealthClass;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -41,7 +43,7 @@ fn load(data: &Option<PathBuf>) -> Result<Vec<Row>, Box<dyn std::error::Error>> 
     let rows = match data {
         None => dataset::default_dataset(),
         Some(p) => {
-            let rows = super::dataset_file::read_rows(p)?;
+            let rows = super::table_files::read_rows(p)?;
             if rows.is_empty() {
                 return Err(format!("{}: the dataset has no rows (a header alone)", p.display()).into());
             }
@@ -94,22 +96,18 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
     }
     let nested = a.nested.then(|| Protocol::Improved.assess_nested(&rows, a.tie, a.folds, a.seeds));
     if a.json {
-        let mut v = json_of(&paper)?;
-        if let Some(n) = &nested {
-            v["improved_nested"] = serde_json::to_value(n)?;
-        }
-        v["rows"] = rows.len().into();
-        v["tie"] = serde_json::to_value(a.tie)?;
-        v["paper_accuracy"] = queries::paper_accuracy().into();
-        v["improved"] = json_of(&improved)?;
-        match crate::health::ceiling::ceiling(&rows) {
-            Ok(c) => v["ceiling_accuracy"] = c.into(),
-            Err(spread) => {
-                v["ceiling_accuracy"] = serde_json::Value::Null;
-                v["ceiling_note"] = ceiling_note(spread).into();
-            }
-        }
-        writeln!(out, "{v}")?;
+        let ceiling = crate::health::classify::ceiling::ceiling(&rows);
+        let result = ClassifyReport {
+            paper: ProtocolJson::of(&paper),
+            improved: ProtocolJson::of(&improved),
+            improved_nested: nested.as_ref(),
+            rows: rows.len(),
+            tie: a.tie,
+            paper_accuracy: queries::paper_accuracy(),
+            ceiling_accuracy: ceiling.ok().flatten(),
+            ceiling_note: ceiling.err().map(ceiling_note),
+        };
+        super::out::json_line(&mut out, &result)?;
     } else {
         writeln!(
             out,
@@ -141,7 +139,7 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
                 out,
                 "  k by nested CV (inner 5-fold on each training set, k in {:?}): {:.1} +- {:.1} % ({:.1} to \
                  {:.1} %), Healthy<->Faulty {} over all seeds; k chosen {}",
-                crate::health::crossval::NESTED_K,
+                crate::health::classify::crossval::NESTED_K,
                 100.0 * n.accuracy,
                 100.0 * n.accuracy_sd,
                 100.0 * n.accuracy_range.0,
@@ -150,7 +148,7 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
                 k_counts(&n.k_chosen)
             )?;
         }
-        match crate::health::ceiling::ceiling(&rows) {
+        match crate::health::classify::ceiling::ceiling(&rows) {
             Ok(Some(c)) => writeln!(
                 out,
                 "\nCeiling: a classifier told each run's efficiency / load factor and whether it jams \
@@ -168,7 +166,7 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
 /// "k = 5 x 12, k = 7 x 8" for the ks chosen.
 fn k_counts(ks: &[usize]) -> String {
     let mut out: Vec<String> = Vec::new();
-    for k in crate::health::crossval::NESTED_K {
+    for k in crate::health::classify::crossval::NESTED_K {
         let n = ks.iter().filter(|&&c| c == k).count();
         if n > 0 {
             out.push(format!("k = {k} x {n}"));
@@ -183,21 +181,54 @@ fn ceiling_note(spread: f64) -> String {
         "none stated: these units scatter by at most {:.1} % (under {:.0} %), so current shows the \
          contact angles and no bound that grants them nothing holds (docs/dataset.md)",
         100.0 * spread,
-        100.0 * crate::health::ceiling::ANGLES_HIDDEN_SPREAD
+        100.0 * crate::health::classify::ceiling::ANGLES_HIDDEN_SPREAD
     )
 }
 
-fn json_of(r: &ProtocolReport) -> Result<serde_json::Value, serde_json::Error> {
-    let mut v = serde_json::to_value(&r.assessment)?;
-    v["protocol"] = serde_json::to_value(r.protocol)?;
-    v["features"] = serde_json::to_value(r.protocol.feature_names())?;
-    v["left_out"] = r.left_out.into();
-    v["healthy_faulty_confusions"] = r.assessment.healthy_faulty_confusions().into();
-    v["degrading_faulty_confusions"] = r.assessment.degrading_faulty_confusions().into();
-    if let Some(f) = &r.forest {
-        v["forest"] = serde_json::to_value(f)?;
+/// What `classify --json` says: the paper protocol's report at the top level, the improved
+/// protocol's beside it, the ceiling.
+#[derive(serde::Serialize)]
+struct ClassifyReport<'a> {
+    #[serde(flatten)]
+    paper: ProtocolJson<'a>,
+    improved: ProtocolJson<'a>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    improved_nested: Option<&'a NestedAssessment>,
+    rows: usize,
+    tie: TieRule,
+    paper_accuracy: f64,
+    /// `None` when no ceiling is stated for these data, `ceiling_note` saying why.
+    ceiling_accuracy: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ceiling_note: Option<String>,
+}
+
+/// One protocol's report: its assessment, features and confusions.
+#[derive(serde::Serialize)]
+struct ProtocolJson<'a> {
+    #[serde(flatten)]
+    assessment: &'a Assessment,
+    protocol: Protocol,
+    features: &'static [&'static str],
+    left_out: usize,
+    healthy_faulty_confusions: usize,
+    degrading_faulty_confusions: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    forest: Option<&'a ForestAssessment>,
+}
+
+impl<'a> ProtocolJson<'a> {
+    fn of(r: &'a ProtocolReport) -> Self {
+        Self {
+            assessment: &r.assessment,
+            protocol: r.protocol,
+            features: r.protocol.feature_names(),
+            left_out: r.left_out,
+            healthy_faulty_confusions: r.assessment.healthy_faulty_confusions(),
+            degrading_faulty_confusions: r.assessment.degrading_faulty_confusions(),
+            forest: r.forest.as_ref(),
+        }
     }
-    Ok(v)
 }
 
 fn print_report(out: &mut impl Write, r: &ProtocolReport) -> std::io::Result<()> {

@@ -2,11 +2,11 @@
 //! or one shard of it with its manifest.
 
 use super::atomic::OutputSet;
-use super::dataset_file::{Format, csv_rows, manifest_path, write_rows};
 use super::exit::CmdResult;
 use super::progress::progress_bar;
-use crate::health::class::HealthClass;
-use crate::health::dataset::{self, Design, DesignRecord, Manifest, Measurement, Row, Shard};
+use super::table_files::{Format, csv_rows, manifest_path, write_rows};
+use crate::health::classify::dataset::{self, Design, DesignRecord, Manifest, Measurement, Row, Shard};
+use crate::health::features::class::HealthClass;
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;

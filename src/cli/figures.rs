@@ -3,9 +3,9 @@
 use super::exit::CmdResult;
 use super::progress::progress_bar;
 use crate::analysis::figures;
-use crate::health::dataset;
-use crate::health::knn::TieRule;
-use crate::health::protocol::Protocol;
+use crate::health::classify::dataset;
+use crate::health::classify::knn::TieRule;
+use crate::health::classify::protocol::Protocol;
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;

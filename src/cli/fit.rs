@@ -3,9 +3,9 @@
 use super::atomic::{check_outputs, write_atomically};
 use super::exit::CmdResult;
 use super::trace::TraceFile;
-use crate::health::motion::Direction;
-use crate::health::stand::{StandReader, StandSample};
-use crate::health::unit_fit::{TraceInfo, Traces, fit};
+use crate::health::traces::motion::Direction;
+use crate::health::traces::stand::{StandReader, StandSample};
+use crate::health::unit::fit::{TraceInfo, Traces, fit};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -61,9 +61,14 @@ pub fn cmd_fit(traces: &[PathBuf], out: &Path, json: bool) -> CmdResult {
     write_atomically(out, |f| f.write_all(model.to_toml().as_bytes()))?;
     let mut o = super::out::stdout();
     if json {
-        let mut v = serde_json::to_value(&model)?;
-        v["out"] = out.display().to_string().into();
-        writeln!(o, "{v}")?;
+        /// What `fit --json` says: the model, and the file it was written to.
+        #[derive(serde::Serialize)]
+        struct Fitted<'a> {
+            #[serde(flatten)]
+            model: &'a crate::health::unit::model::UnitModel,
+            out: String,
+        }
+        super::out::json_line(&mut o, &Fitted { model: &model, out: out.display().to_string() })?;
         return Ok(ExitCode::SUCCESS);
     }
     writeln!(
@@ -72,12 +77,12 @@ pub fn cmd_fit(traces: &[PathBuf], out: &Path, json: bool) -> CmdResult {
         out.display(),
         model.traces,
         match model.drive {
-            crate::health::stand::DriveKind::Foc => "torque current Iq",
-            crate::health::stand::DriveKind::Current => "one drive current",
+            crate::health::traces::stand::DriveKind::Foc => "torque current Iq",
+            crate::health::traces::stand::DriveKind::Current => "one drive current",
         },
         match model.speed_from {
-            crate::health::stand::SpeedFrom::Motor => "the motor",
-            crate::health::stand::SpeedFrom::Position => "positions",
+            crate::health::traces::stand::SpeedFrom::Motor => "the motor",
+            crate::health::traces::stand::SpeedFrom::Position => "positions",
         },
         model.sample_time_s
     )?;
@@ -88,7 +93,7 @@ pub fn cmd_fit(traces: &[PathBuf], out: &Path, json: bool) -> CmdResult {
                 o,
                 "{:<19} not fitted: fewer than {} judged motions",
                 d.name(),
-                crate::health::unit_fit::MIN_MOTIONS
+                crate::health::unit::fit::MIN_MOTIONS
             )?;
             continue;
         };

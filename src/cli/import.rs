@@ -3,7 +3,7 @@
 
 use super::atomic::{AtomicFile, regular_target};
 use super::exit::CmdResult;
-use crate::health::cranfield;
+use crate::health::unit::cranfield;
 use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;

@@ -2,9 +2,9 @@
 //! the whole dataset, the same bytes as the file one machine writes, with its own manifest.
 
 use super::atomic::OutputSet;
-use super::dataset_file::{Format, after_header, manifest_path, write_rows};
 use super::exit::CmdResult;
-use crate::health::dataset::{MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, coverage};
+use super::table_files::{Format, after_header, manifest_path, write_rows};
+use crate::health::classify::dataset::{MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, coverage};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -40,9 +40,9 @@ fn part_rows(part: &Path) -> Result<(Vec<u8>, Vec<u8>), String> {
         bytes.truncate(bytes.len() - rows.len());
         return Ok((bytes, rows));
     }
-    let rows = super::dataset_file::read_rows(part)?;
+    let rows = super::table_files::read_rows(part)?;
     let mut text = Vec::new();
-    crate::health::dataset::write_csv(&rows, &mut text).map_err(|e| e.to_string())?;
+    crate::health::classify::dataset::write_csv(&rows, &mut text).map_err(|e| e.to_string())?;
     let rows = after_header(&text).to_vec();
     text.truncate(text.len() - rows.len());
     Ok((text, rows))
@@ -91,7 +91,7 @@ pub fn cmd_merge(parts: &[PathBuf], out: &Path) -> CmdResult {
         let (part, m) = (&parts[i], &manifests[i]);
         let fail = |why: String| format!("{}: {why}", part.display());
         let (head, rows) = part_rows(part)?;
-        if crate::health::dataset::sha256_hex(&rows) != m.rows_sha256 {
+        if crate::health::classify::dataset::sha256_hex(&rows) != m.rows_sha256 {
             return Err(fail(
                 "its rows do not match the SHA-256 in its manifest (changed or cut since it was written)"
                     .into(),
@@ -119,7 +119,7 @@ pub fn cmd_merge(parts: &[PathBuf], out: &Path) -> CmdResult {
     match Format::of_output(out) {
         Format::Csv => set.write(out, |f| f.write_all(&text))?,
         format => {
-            let rows = crate::health::dataset::read_csv(text.as_slice())?;
+            let rows = crate::health::classify::dataset::read_csv(text.as_slice())?;
             set.write(out, |f| write_rows(&rows, format, &first.design, 0..runs, f))?;
         }
     }
@@ -133,7 +133,7 @@ pub fn cmd_merge(parts: &[PathBuf], out: &Path) -> CmdResult {
         shard_count: 1,
         first_run: 0,
         end_run: runs,
-        rows_sha256: crate::health::dataset::sha256_hex(&all_rows),
+        rows_sha256: crate::health::classify::dataset::sha256_hex(&all_rows),
     };
     set.write(&out_manifest, |f| {
         writeln!(f, "{}", serde_json::to_string_pretty(&merged).map_err(std::io::Error::other)?)

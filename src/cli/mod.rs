@@ -16,7 +16,6 @@ mod bench;
 mod check;
 mod classify;
 mod dataset;
-mod dataset_file;
 mod exit;
 mod figures;
 mod fit;
@@ -28,15 +27,17 @@ mod out;
 mod plots;
 mod progress;
 mod record;
+mod render;
 mod reproduce;
 mod run;
 mod stop;
+mod table_files;
 mod threads;
 pub mod trace;
 mod tui;
 mod validate;
 
-use crate::health::dataset::{Design, Measurement};
+use crate::health::classify::dataset::{Design, Measurement};
 use crate::units::{fraction_to_pct, pct_to_fraction};
 use clap::{Parser, Subcommand};
 use exit::watched;
@@ -126,12 +127,12 @@ enum Command {
         /// the rows, the same bytes as in the whole file, and a manifest beside it
         /// (OUT.manifest.json) for `dataset merge`.
         #[arg(long, value_name = "K/M", value_parser = parse_shard)]
-        shard: Option<crate::health::dataset::Shard>,
+        shard: Option<crate::health::classify::dataset::Shard>,
         /// Number of runs.
-        #[arg(long, default_value_t = crate::health::dataset::DEFAULT_RUNS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_000_000))]
+        #[arg(long, default_value_t = crate::health::classify::dataset::DEFAULT_RUNS, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_000_000))]
         runs: usize,
         /// Seed of the condition draws.
-        #[arg(long, default_value_t = crate::health::dataset::DEFAULT_SEED)]
+        #[arg(long, default_value_t = crate::health::classify::dataset::DEFAULT_SEED)]
         seed: u64,
         /// Worker threads (0 = one per core; at most 256).
         #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
@@ -143,7 +144,7 @@ enum Command {
         #[arg(long)]
         ideal: bool,
         /// Unit-to-unit spread of every friction coefficient, +- percent of nominal (0-50).
-        #[arg(long, default_value_t = fraction_to_pct(crate::health::dataset::UNIT_SPREAD), value_parser = parse_unit_spread)]
+        #[arg(long, default_value_t = fraction_to_pct(crate::health::classify::dataset::UNIT_SPREAD), value_parser = parse_unit_spread)]
         unit_spread_pct: f64,
     },
     /// Cross-validate k-NN on a dataset (paper protocol and improved), or classify the paper's queries.
@@ -252,7 +253,7 @@ enum Command {
         #[arg(long, default_value_t = 300, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(3..=100000))]
         runs: usize,
         /// Dataset seed.
-        #[arg(long, default_value_t = crate::health::dataset::DEFAULT_SEED)]
+        #[arg(long, default_value_t = crate::health::classify::dataset::DEFAULT_SEED)]
         seed: u64,
         /// Print one JSON object with every trial.
         #[arg(long)]
@@ -292,8 +293,8 @@ enum DatasetAction {
 }
 
 /// `--shard` of `dataset`.
-fn parse_shard(text: &str) -> Result<crate::health::dataset::Shard, String> {
-    crate::health::dataset::Shard::parse(text)
+fn parse_shard(text: &str) -> Result<crate::health::classify::dataset::Shard, String> {
+    crate::health::classify::dataset::Shard::parse(text)
 }
 
 /// `--speeds` of `dataset`.
@@ -305,7 +306,7 @@ enum SpeedsArg {
     Envelope,
 }
 
-impl From<SpeedsArg> for crate::health::dataset::Speeds {
+impl From<SpeedsArg> for crate::health::classify::dataset::Speeds {
     fn from(a: SpeedsArg) -> Self {
         match a {
             SpeedsArg::Paper => Self::Paper,
@@ -315,9 +316,9 @@ impl From<SpeedsArg> for crate::health::dataset::Speeds {
 }
 
 /// `--unit-spread-pct` of `dataset`: a finite percentage within 0 to
-/// [`MAX_UNIT_SPREAD`](crate::health::dataset::MAX_UNIT_SPREAD).
+/// [`MAX_UNIT_SPREAD`](crate::health::classify::dataset::MAX_UNIT_SPREAD).
 fn parse_unit_spread(s: &str) -> Result<f64, String> {
-    let max = fraction_to_pct(crate::health::dataset::MAX_UNIT_SPREAD);
+    let max = fraction_to_pct(crate::health::classify::dataset::MAX_UNIT_SPREAD);
     let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number (allowed: 0 to {max} %)"))?;
     if !(0.0..=max).contains(&v) {
         return Err(format!("{v} % is outside the allowed 0 to {max} %"));
@@ -334,7 +335,7 @@ enum TieArg {
     Nearest,
 }
 
-impl From<TieArg> for crate::health::knn::TieRule {
+impl From<TieArg> for crate::health::classify::knn::TieRule {
     fn from(a: TieArg) -> Self {
         match a {
             TieArg::Smallest => Self::Smallest,

@@ -1,9 +1,9 @@
 //! `ema-twin monitor`: the health monitor's false alarms and detection delays, measured.
 
 use super::exit::CmdResult;
-use crate::health::class::HealthClass;
-use crate::health::monitor::{self, Detector, MonitorState};
-use crate::health::trials::{self, Outcome};
+use crate::health::features::class::HealthClass;
+use crate::health::monitor::detectors::{self, Detector, MonitorState};
+use crate::health::monitor::trials::{self, Outcome};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -45,11 +45,17 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
     bar.finish_and_clear();
     let mut out = super::out::stdout();
     if json {
-        let v = serde_json::json!({ "healthy": healthy, "faults": faults });
-        writeln!(out, "{v}")?;
+        #[derive(serde::Serialize)]
+        struct MonitorTrials<'a> {
+            /// Each healthy unit's two cycles.
+            healthy: &'a [Outcome],
+            /// Each case of the fault grid.
+            faults: &'a [Outcome],
+        }
+        super::out::json_line(&mut out, &MonitorTrials { healthy: &healthy, faults: &faults })?;
         return Ok(ExitCode::SUCCESS);
     }
-    let false_alarms: Vec<u32> = (0..monitor::DETECTORS)
+    let false_alarms: Vec<u32> = (0..detectors::DETECTORS)
         .map(|k| healthy.iter().map(|o| o.early[k] + u32::from(o.first_s[k].is_some())).sum())
         .collect();
     let zmax = healthy.iter().map(|o| o.max_z).fold(0.0, f64::max);
@@ -58,8 +64,8 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
     for (k, d) in Detector::ALL.iter().enumerate() {
         writeln!(out, "  false alarms {:8}: {}", d.name(), false_alarms[k])?;
     }
-    writeln!(out, "  largest |z| of the residual: {zmax:.2} (excess threshold {})", monitor::Z_EXCESS)?;
-    writeln!(out, "  largest |innovation|: {imax:.2} (change threshold {})", monitor::Z_CHANGE)?;
+    writeln!(out, "  largest |z| of the residual: {zmax:.2} (excess threshold {})", detectors::Z_EXCESS)?;
+    writeln!(out, "  largest |innovation|: {imax:.2} (change threshold {})", detectors::Z_CHANGE)?;
     let ratios: Vec<f64> = healthy.iter().filter_map(|o| o.breakaway_ratio).collect();
     writeln!(
         out,
@@ -67,7 +73,7 @@ pub fn cmd_monitor(runs: usize, seed: u64, json: bool) -> CmdResult {
         ratios.len(),
         ratios.iter().copied().fold(f64::INFINITY, f64::min),
         ratios.iter().copied().fold(0.0, f64::max),
-        1.0 + monitor::BREAKAWAY_RISE
+        1.0 + detectors::BREAKAWAY_RISE
     )?;
     let verdicts = |f: &dyn Fn(HealthClass) -> bool| healthy.iter().filter(|o| f_any(&o.end, f)).count();
     writeln!(

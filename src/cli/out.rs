@@ -19,6 +19,16 @@ pub(super) fn short(x: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+/// `result` as one line of JSON: its serialisation, keys in alphabetical order at every level
+/// (as every `--json` of the tool writes them, whatever the order of the type's fields).
+pub(super) fn json_line(
+    out: &mut impl Write,
+    result: &impl serde::Serialize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    writeln!(out, "{}", serde_json::to_value(result)?)?;
+    Ok(())
+}
+
 fn named(e: io::Error) -> io::Error {
     io::Error::new(e.kind(), format!("cannot write to standard output: {e}"))
 }

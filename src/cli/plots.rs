@@ -1,9 +1,9 @@
 //! SVG plots (plotters): the confusion matrix and the Figure 21-style scatter.
 
 use super::atomic::OutputSet;
-use crate::health::class::HealthClass;
-use crate::health::dataset::Row;
-use crate::health::protocol::{Protocol, ProtocolReport};
+use crate::health::classify::dataset::Row;
+use crate::health::classify::protocol::{Protocol, ProtocolReport};
+use crate::health::features::class::HealthClass;
 use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;
@@ -160,7 +160,8 @@ pub fn scatter(out: &mut OutputSet, path: &Path, rows: &[Row]) -> PlotResult {
         .filter(|r| r.demand_rpm.is_finite() && r.demand_rpm.abs() < 1e6)
         .filter_map(|r| r.peak_iq_steady_a.filter(|i| i.is_finite() && *i > 0.0).map(|i| (r, i)))
         .collect();
-    let discrete = rows.iter().all(|r| crate::health::dataset::PAPER_SPEEDS_RPM.contains(&r.demand_rpm));
+    let discrete =
+        rows.iter().all(|r| crate::health::classify::dataset::PAPER_SPEEDS_RPM.contains(&r.demand_rpm));
     let (ylo, yhi) =
         pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &(_, i)| (a.min(i), b.max(i)));
     let (ylo, yhi) = if ylo.is_finite() && ylo > 0.0 { (ylo / 1.25, yhi * 1.25) } else { (0.5, 100.0) };

@@ -5,14 +5,14 @@ use super::exit::CmdResult;
 use super::record::RecordArgs;
 use super::stop::Stop;
 use super::trace::TraceCsv;
-use super::{analyse, atomic};
+use super::{atomic, render};
 use crate::analysis::summary::{Summary, SummaryBuilder};
-use crate::health::dataset::envelope_dataset;
-use crate::health::features::{FeatureExtractor, Identification};
-use crate::health::identify::reference_viscous_nm_s_per_rad;
-use crate::health::pipeline::HealthPipeline;
-use crate::health::report::MonitorReport;
-use crate::health::verdict::Verdict;
+use crate::health::classify::dataset::envelope_dataset;
+use crate::health::features::extractor::FeatureExtractor;
+use crate::health::features::identify::reference_viscous_nm_s_per_rad;
+use crate::health::monitor::pipeline::HealthPipeline;
+use crate::health::monitor::report::{HealthReport, MonitorReport};
+use crate::health::reports::run_report::RunReport;
 use crate::model::mechanics::total_inertia_kg_m2;
 use crate::recording::{Closed, Recorder};
 use crate::scenario::Scenario;
@@ -90,58 +90,40 @@ pub(super) fn cmd_run(
         w.commit()?;
     }
     commit_recording(closed)?;
-    let id = features.finish().identification(reference_viscous_nm_s_per_rad());
+    let result = RunReport {
+        scenario: scenario.name.clone(),
+        summary,
+        identification: features.finish().identification(reference_viscous_nm_s_per_rad()),
+        health: HealthReport::of_monitor(&report, &verdict),
+    };
     let mut out = super::out::stdout();
     if json {
-        let mut v = serde_json::to_value(&summary)?;
-        v["scenario"] = serde_json::Value::String(scenario.name.clone());
-        v["identification"] = serde_json::to_value(id)?;
-        v["health"] = report.to_json(&verdict);
-        writeln!(out, "{v}")?;
+        super::out::json_line(&mut out, &result)?;
     } else {
-        print_summary(&mut out, &scenario, &summary)?;
-        print_identification(&mut out, &id)?;
-        print_monitor(&mut out, &report, &verdict)?;
+        print_summary(&mut out, &scenario, &result.summary)?;
+        render::print_identification(&mut out, &result.identification)?;
+        print_monitor(&mut out, &result.health)?;
     }
     // The viewer's failure was reported with the recording; the status says a requested output
     // was not delivered.
     Ok(if viewer_error.is_some() { ExitCode::FAILURE } else { ExitCode::SUCCESS })
 }
 
-fn print_monitor(out: &mut impl Write, r: &MonitorReport, v: &Verdict) -> std::io::Result<()> {
-    analyse::print_verdict(out, v)?;
+fn print_monitor(out: &mut impl Write, h: &HealthReport) -> std::io::Result<()> {
+    render::print_health(out, h, None)?;
     let dash = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".to_string(), f);
     writeln!(
         out,
         "monitor             residual {} (z {}), eta~ {}, jam~ {}",
-        dash(r.last.residual_a, &|x| format!("{x:+.3} A")),
-        dash(r.last.z, &|x| format!("{x:.1}")),
-        dash(r.last.efficiency_eq_pct, &|x| format!("{x:.0} %")),
-        dash(r.last.jam_severity, &|x| format!("{x:.2}")),
+        dash(h.residual_a, &|x| format!("{x:+.3} A")),
+        dash(h.z, &|x| format!("{x:.1}")),
+        dash(h.efficiency_eq_pct, &|x| format!("{x:.0} %")),
+        dash(h.jam_severity, &|x| format!("{x:.2}")),
     )?;
-    analyse::print_detectors(out, r)
-}
-
-fn print_identification(out: &mut impl Write, id: &Identification) -> std::io::Result<()> {
-    match (id.friction, id.friction_reason) {
-        (Some(f), _) => writeln!(
-            out,
-            "identified friction Coulomb {:.3} N m, viscous {:.5} N m s/rad, Stribeck {:.3} N m; Coulomb fraction {:.3}",
-            f.coulomb_nm,
-            f.viscous_nm_s_per_rad,
-            f.stribeck_nm,
-            f.coulomb_fraction()
-        )?,
-        (None, why) => {
-            writeln!(out, "identified friction -  ({})", why.map(|w| w.to_string()).unwrap_or_default())?
-        }
+    if let Some(d) = &h.detectors {
+        render::print_detectors(out, d)?;
     }
-    match (id.efficiency_est_pct, id.efficiency_reason) {
-        (Some(e), _) => writeln!(out, "implied efficiency  {e:.1} % (efficiency / load factor)"),
-        (None, why) => {
-            writeln!(out, "implied efficiency  -  ({})", why.map(|w| w.to_string()).unwrap_or_default())
-        }
-    }
+    Ok(())
 }
 
 fn print_summary(out: &mut impl Write, sc: &Scenario, s: &Summary) -> std::io::Result<()> {

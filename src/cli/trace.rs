@@ -3,7 +3,7 @@
 
 use super::atomic::{AtomicFile, with_path};
 use super::input::{LineLimit, open_regular};
-use crate::health::trace::TraceError;
+use crate::health::traces::analyser::TraceError;
 use crate::twin::Sample;
 use crate::twin::alarms::AlarmFlags;
 use crate::twin::run::Observer;

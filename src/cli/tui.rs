@@ -38,7 +38,7 @@ pub(super) fn cmd_tui(
     use std::io::{IsTerminal, Write};
     use std::process::ExitCode;
     let scenario = crate::scenario::Scenario::load_or_builtin(path.as_deref())?;
-    let unit = nominal.as_deref().map(crate::health::unit_model::UnitModel::load).transpose()?;
+    let unit = nominal.as_deref().map(crate::health::unit::model::UnitModel::load).transpose()?;
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
         if path.is_none() && bench_frames.is_none() {
             say!("ema-twin: not a terminal, so no dashboard; running the default scenario headless instead");
@@ -51,7 +51,8 @@ pub(super) fn cmd_tui(
         super::atomic::check_outputs(path.as_deref().as_slice(), &[("--record", r)])?;
     }
     let recorder = rec.start(&scenario)?;
-    let mut app = crate::dashboard::app::App::new(scenario, &crate::health::dataset::envelope_dataset());
+    let mut app =
+        crate::dashboard::app::App::new(scenario, &crate::health::classify::dataset::envelope_dataset());
     if let (Some(m), Some(p)) = (unit, nominal.as_deref()) {
         app.set_unit_model(m, p.display().to_string())
             .map_err(|e| format!("--nominal {}: {e}", p.display()))?;

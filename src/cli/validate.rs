@@ -1,8 +1,8 @@
 //! `ema-twin validate cranfield DIR`: the real-data benchmark (docs/real-data.md).
 
 use super::exit::CmdResult;
-use crate::health::cranfield::{self, Family};
-use crate::health::rig_benchmark::{self, Benchmark};
+use crate::health::unit::cranfield::{self, Family};
+use crate::health::unit::rig_benchmark::{self, Benchmark};
 use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
@@ -57,11 +57,19 @@ pub fn cmd_validate_cranfield(dir: &Path, json: bool) -> CmdResult {
     let misses = targets(&b);
     let mut o = super::out::stdout();
     if json {
-        let mut v = serde_json::to_value(&b)?;
-        v["data"] = dir.display().to_string().into();
-        v["targets_met"] = misses.is_empty().into();
-        v["target_misses"] = serde_json::json!(misses);
-        writeln!(o, "{v}")?;
+        /// What `validate --json` says: the benchmark, its data and the targets it missed.
+        #[derive(serde::Serialize)]
+        struct Validation<'a> {
+            #[serde(flatten)]
+            benchmark: &'a Benchmark,
+            data: String,
+            targets_met: bool,
+            target_misses: &'a [String],
+        }
+        let data = dir.display().to_string();
+        let result =
+            Validation { benchmark: &b, data, targets_met: misses.is_empty(), target_misses: &misses };
+        super::out::json_line(&mut o, &result)?;
         return Ok(ExitCode::SUCCESS);
     }
     writeln!(

@@ -1,7 +1,7 @@
 //! Fixed-size scrolling histories of the signals the dashboard plots, sampled in simulated time
 //! so that the plots look the same at any speed multiplier.
 
-use crate::health::verdict::ClassSet;
+use crate::health::monitor::verdict::ClassSet;
 use crate::twin::Sample;
 use crate::twin::signals::{FRICTION, ID, IQ, IQ_REF, LOAD, POSITION, SPEED, SPEED_DEMAND, Signal};
 use std::collections::VecDeque;
@@ -217,7 +217,7 @@ impl SessionTrend {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::health::class::HealthClass::{Degrading, Faulty, Healthy};
+    use crate::health::features::class::HealthClass::{Degrading, Faulty, Healthy};
 
     #[test]
     fn the_session_trend_keeps_the_worst_class_in_bounded_buckets() {

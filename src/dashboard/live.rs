@@ -5,8 +5,8 @@
 use super::alarms::AlarmBoard;
 use super::history::{History, Ring, SessionTrend};
 use super::log::EventLog;
-use crate::health::unit_monitor::UnitLive;
-use crate::health::verdict::ClassSet;
+use crate::health::monitor::verdict::ClassSet;
+use crate::health::unit::monitor::UnitLive;
 use crate::recording::Recorder;
 use crate::session::Context;
 use crate::twin::Sample;

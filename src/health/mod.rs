@@ -1,32 +1,24 @@
-//! Health: the paper's three states, features and friction identified from what the drive
-//! measures, the Table 3 dataset, k-NN and cross-validation, the paper's queries, the live
-//! classifier, and the model-based monitor with its verdict. Builds on the twin and on the run
-//! analysis of [`crate::analysis`].
+//! Health: what the drive's measurements say of the actuator, in floors, each importing only
+//! the ones before it (`tests/layers.rs` checks it):
+//!
+//! - [`features`]: the paper's three states, the features of a run and the friction identified
+//!   from what the drive measures;
+//! - [`classify`]: the Table 3 dataset, k-NN and cross-validation, the forest and discriminant
+//!   beside it, the paper's protocol and queries, the ceiling, the live classifier;
+//! - [`monitor`]: the model-based monitor (the nominal reference, its fault fit, the
+//!   detectors), its verdict fused with the k-NN, the pipeline of both, their report and trials;
+//! - [`traces`]: recorded or measured traces read (the stand's columns, its motions) and
+//!   analysed against the paper actuator's model;
+//! - [`unit`]: a real unit's model fitted to its healthy runs, its monitor, the Cranfield rig's
+//!   reader and benchmark;
+//! - [`reports`]: the results of `run` and `analyse` as the command line prints and serialises
+//!   them.
+//!
+//! Builds on the twin and on the run analysis of [`crate::analysis`].
 
-pub mod ceiling;
-pub mod class;
-pub mod cranfield;
-pub mod crossval;
-pub mod dataset;
-pub mod discriminant;
+pub mod classify;
 pub mod features;
-mod fit;
-pub mod forest;
-pub mod identify;
-pub mod knn;
 pub mod monitor;
-pub mod motion;
-pub mod pipeline;
-pub mod protocol;
-pub mod queries;
-pub mod reference;
-pub mod report;
-pub mod rig_benchmark;
-pub mod stand;
-pub mod stream;
-pub mod trace;
-pub mod trials;
-pub mod unit_fit;
-pub mod unit_model;
-pub mod unit_monitor;
-pub mod verdict;
+pub mod reports;
+pub mod traces;
+pub mod unit;

@@ -8,5 +8,6 @@ pub mod friction;
 pub mod mechanics;
 pub mod params;
 pub mod park;
+pub mod plant;
 pub mod pmsm;
 pub mod profile;

@@ -3,9 +3,9 @@
 //! exist, so none of its methods can run.
 
 use super::options::{RecordError, RecordOptions};
-use crate::health::monitor::MonitorState;
-use crate::health::stream::LiveState;
-use crate::health::verdict::Verdict;
+use crate::health::classify::stream::LiveState;
+use crate::health::monitor::detectors::MonitorState;
+use crate::health::monitor::verdict::Verdict;
 use crate::session::Context;
 use crate::twin::Sample;
 use crate::twin::actions::TimedAction;

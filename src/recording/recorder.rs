@@ -11,11 +11,11 @@ use super::layout::{
 use super::options::{DEFAULT_VIEWER, RecordError, RecordOptions, TIMELINE};
 use super::part::Part;
 use super::viewer::{self, ViewerLink};
-use crate::health::class::HealthClass;
-use crate::health::monitor::{DETECTORS, Detector, MonitorState};
-use crate::health::pipeline::HealthPipeline;
-use crate::health::stream::LiveState;
-use crate::health::verdict::{ClassSet, Verdict};
+use crate::health::classify::stream::LiveState;
+use crate::health::features::class::HealthClass;
+use crate::health::monitor::detectors::{DETECTORS, Detector, MonitorState};
+use crate::health::monitor::pipeline::HealthPipeline;
+use crate::health::monitor::verdict::{ClassSet, Verdict};
 use crate::session::Context;
 use crate::twin::Sample;
 use crate::twin::actions::{Action, TimedAction};

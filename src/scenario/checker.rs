@@ -3,12 +3,12 @@
 
 use super::expectation::{Check, Expectation, Quantity, Stat, When, fmt_num};
 use crate::analysis::summary::{Summary, SummaryBuilder};
-use crate::health::class::HealthClass;
-use crate::health::dataset::Row;
-use crate::health::monitor::MonitorState;
-use crate::health::pipeline::HealthPipeline;
-use crate::health::stream::LiveState;
-use crate::health::verdict::{ClassSet, fuse};
+use crate::health::classify::dataset::Row;
+use crate::health::classify::stream::LiveState;
+use crate::health::features::class::HealthClass;
+use crate::health::monitor::detectors::MonitorState;
+use crate::health::monitor::pipeline::HealthPipeline;
+use crate::health::monitor::verdict::{ClassSet, fuse};
 use crate::model::profile::Windows;
 use crate::session::{Context, Session};
 use crate::twin::alarms::AlarmFlags;
@@ -333,7 +333,7 @@ pub fn run_checked(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::health::knn::Prediction;
+    use crate::health::classify::knn::Prediction;
     use crate::twin::alarms::{ALARMS, AlarmKind};
     use crate::twin::signals::IQ;
 

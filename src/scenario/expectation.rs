@@ -1,11 +1,11 @@
 //! Expectations about a run: a signal within bounds at a time or over a window, the live health
 //! class, the fused verdict, a detector or an alarm raised or not. Scenario files state them
-//! (`[[expect]]`, read by [`super::expect`]); [`super::checker`] checks them as the run goes.
+//! (`[[expect]]`, read by [`super::expect_tables`]); [`super::checker`] checks them as the run goes.
 //! Values are SI here; reports give them back in the units a scenario file uses (rpm, percent).
 
-use crate::health::class::HealthClass;
-use crate::health::monitor::Detector;
-use crate::health::stream::LiveState;
+use crate::health::classify::stream::LiveState;
+use crate::health::features::class::HealthClass;
+use crate::health::monitor::detectors::Detector;
 use crate::twin::Sample;
 use crate::twin::alarms::AlarmKind;
 use crate::twin::signals::{SIGNALS, Signal};
@@ -59,12 +59,12 @@ impl Estimate {
     /// Its SI value at sample `s`, or `None` while the identification has no estimate.
     #[inline]
     pub fn value(self, s: &Sample, live: &LiveState) -> Option<f64> {
-        let friction = live.friction;
+        let friction = live.identification.friction;
         match self {
             Estimate::Friction => friction.map(|f| f.torque_nm(s.speed_meas_rad_s.abs())),
             Estimate::Coulomb => friction.map(|f| f.coulomb_nm),
             Estimate::Viscous => friction.map(|f| f.viscous_nm_s_per_rad),
-            Estimate::Efficiency => live.efficiency_est_pct.map(|p| p / PCT_PER_UNIT),
+            Estimate::Efficiency => live.identification.efficiency_est_pct.map(|p| p / PCT_PER_UNIT),
         }
     }
 }

@@ -5,7 +5,7 @@
 
 pub mod checker;
 pub mod error;
-mod expect;
+mod expect_tables;
 pub mod expectation;
 mod faults;
 mod profile;
@@ -59,7 +59,7 @@ struct File {
     #[serde(default)]
     output: OutputOptions,
     #[serde(default)]
-    expect: Vec<expect::ExpectFile>,
+    expect: Vec<expect_tables::ExpectFile>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -285,7 +285,7 @@ impl Scenario {
             .iter()
             .enumerate()
             .map(|(i, e)| {
-                expect::build(e, duration_s, &windows)
+                expect_tables::build(e, duration_s, &windows)
                     .map_err(|(field, m)| err(Some(format!("expect[{i}].{field}")), m))
             })
             .collect::<Result<Vec<_>, _>>()?;

@@ -5,7 +5,7 @@ use super::{App, MARKERS, Pace, SINGLE_STEP_S, SPEEDS};
 use crate::dashboard::command::{Command, ProfileChoice};
 use crate::dashboard::injections;
 use crate::dashboard::picker::Picker;
-use crate::health::pipeline::HealthPipeline;
+use crate::health::monitor::pipeline::HealthPipeline;
 use crate::model::profile::SpeedProfile;
 use crate::recording::{Closed, RecordOptions, Recorder};
 use crate::scenario::Scenario;

@@ -60,7 +60,7 @@ fn help_groups() -> Vec<(&'static str, Vec<&'static Binding>)> {
 /// What the health panel's abbreviations mean: (as shown, meaning), each meaning at most 28
 /// characters so that the help's half of an 80-column screen holds it.
 fn legend() -> Vec<(String, String)> {
-    use crate::health::monitor::{Detector, Z_EXCESS};
+    use crate::health::monitor::detectors::{Detector, Z_EXCESS};
     let mut rows = vec![
         ("resid".to_string(), "Iq above the model's, A".to_string()),
         ("z".to_string(), format!("resid in spreads (exc at {Z_EXCESS:.0})")),

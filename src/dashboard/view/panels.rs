@@ -3,10 +3,10 @@
 
 use crate::dashboard::app::{App, FaultState};
 use crate::dashboard::live::CLASS_HISTORY;
-use crate::health::class::HealthClass;
-use crate::health::monitor::{self, Detector};
-use crate::health::unit_monitor::UnitMonitor;
-use crate::health::verdict::ClassSet;
+use crate::health::features::class::HealthClass;
+use crate::health::monitor::detectors::{self, Detector};
+use crate::health::monitor::verdict::ClassSet;
+use crate::health::unit::monitor::UnitMonitor;
 use crate::twin::alarms::AlarmKind;
 use crate::units::MM_PER_M;
 use ratatui::Frame;
@@ -93,7 +93,7 @@ pub(super) fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     let dash = || "-".to_string();
     let resid = m.residual_a.map_or_else(dash, |r| format!("{r:+.2} A"));
     let z = m.z.map_or_else(dash, |z| format!("{z:.1}"));
-    lines.push(Line::raw(format!(" resid {resid}  z {z} / {:.0}", monitor::Z_EXCESS)));
+    lines.push(Line::raw(format!(" resid {resid}  z {z} / {:.0}", detectors::Z_EXCESS)));
     let eta = m.efficiency_eq_pct.map_or_else(dash, |e| format!("{e:.0} %"));
     let jam = m.jam_severity.map_or_else(dash, |j| format!("{j:.2}"));
     lines.push(Line::raw(format!(" eta~ {eta}  jam~ {jam}")));
@@ -119,9 +119,10 @@ pub(super) fn draw_health(frame: &mut Frame, app: &App, area: Rect) {
     };
     lines.push(Line::raw(knn));
     // A value the data do not determine is shown as "-", with why, never as a number.
-    let eta = h.efficiency_est_pct.map_or_else(|| "-".to_string(), |e| format!("{e:.0} %"));
+    let id = &h.identification;
+    let eta = id.efficiency_est_pct.map_or_else(|| "-".to_string(), |e| format!("{e:.0} %"));
     let narrow = area.width < 46;
-    let friction = match (h.friction, h.friction_reason, h.efficiency_reason) {
+    let friction = match (id.friction, id.friction_reason, id.efficiency_reason) {
         // Narrow, the efficiency is left to the monitor's eta~ above.
         (Some(f), _, _) if narrow => {
             format!(" b {:.4} Nms/rad  Fc {:.2} Nm", f.viscous_nm_s_per_rad, f.coulomb_nm)
