@@ -621,7 +621,7 @@ fn esc_twice_from_an_overlay_leaves_the_dashboard_running_and_a_small_screen_tak
     // Too small: what is drawn says so, and no key of the main table acts.
     let s = screen(&a, 40, 10);
     assert!(s.contains("too small"), "{s}");
-    let before = a.fault_states().len();
+    let before = a.twin().fault_states().len();
     // (q still quits: the screen says so.)
     for c in "jgeEb ".chars() {
         let mode = a.key_mode(true);
@@ -629,6 +629,6 @@ fn esc_twice_from_an_overlay_leaves_the_dashboard_running_and_a_small_screen_tak
             a.handle(cmd);
         }
     }
-    assert_eq!(a.fault_states().len(), before, "a fault was injected unseen");
+    assert_eq!(a.twin().fault_states().len(), before, "a fault was injected unseen");
     assert!(!a.quitting() && !a.paused());
 }

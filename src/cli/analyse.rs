@@ -8,8 +8,53 @@ use crate::health::traces::analyser::{TraceAnalyser, TraceError};
 use crate::health::unit::model::UnitModel;
 use crate::health::unit::monitor::{MotionResult, UnitAnalyser, Z_FLAG};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// The arguments of `ema-twin analyse`.
+#[derive(Debug, clap::Args)]
+pub(super) struct AnalyseArgs {
+    /// Trace CSV: time_s; iq_a (or ia_a, ib_a with theta_e_rad) or current_a; speed_meas_rpm or speed_rpm, or position_m; optionally speed_demand_rpm or position_demand_m, axial_load_n, current_limited (docs/traces.md). Several with --batch.
+    #[arg(required = true, num_args = 1..)]
+    traces: Vec<PathBuf>,
+    /// Analyse every trace given, in parallel, one result row each, to --out (CSV, or Parquet for a .parquet name).
+    #[arg(long, requires = "out", conflicts_with_all = ["nominal", "json"])]
+    batch: bool,
+    /// The results of --batch.
+    #[arg(long, value_name = "FILE", requires = "batch")]
+    out: Option<PathBuf>,
+    /// Worker threads of --batch (0 = one per core; at most 256).
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
+    jobs: u16,
+    /// Take the nominal parameters from this scenario file (default: the built-in ones).
+    #[arg(long, value_name = "FILE", conflicts_with = "nominal")]
+    scenario: Option<PathBuf>,
+    /// Judge against this fitted unit model (from `ema-twin fit`) instead of the paper actuator's.
+    #[arg(long, value_name = "UNIT.toml")]
+    nominal: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+impl AnalyseArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        match (self.batch, self.out) {
+            (true, Some(out)) => {
+                super::batch::cmd_batch(&self.traces, self.scenario.as_deref(), &out, usize::from(self.jobs))
+            }
+            _ => match self.traces.as_slice() {
+                [trace] => cmd_analyse(trace, self.scenario.as_deref(), self.nominal.as_deref(), self.json),
+                _ => Err(format!(
+                    "{} traces given: analyse takes one, or many with --batch --out FILE",
+                    self.traces.len()
+                )
+                .into()),
+            },
+        }
+    }
+}
 
 /// Every row of the trace at `path` through the analyser `make` builds from its header;
 /// errors name the file.

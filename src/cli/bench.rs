@@ -10,6 +10,24 @@ use std::io::Write;
 use std::process::ExitCode;
 use std::time::Instant;
 
+/// The arguments of `ema-twin bench`.
+#[derive(Debug, clap::Args)]
+pub(super) struct BenchArgs {
+    /// Runs to time; the fastest is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    repeat: u32,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+impl BenchArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        cmd_bench(self.repeat, self.json)
+    }
+}
+
 /// Fastest of `repeat` runs of the paper's 3000 rpm cycle, optionally with the health
 /// monitor fed every sample: (wall s, control steps, simulated s).
 fn time_cycle(repeat: u32, with_monitor: bool) -> (f64, u64, f64) {

@@ -15,6 +15,29 @@ use std::time::Instant;
 
 use super::exit::CmdResult;
 
+/// The arguments of `ema-twin check`.
+#[derive(Debug, clap::Args)]
+pub(super) struct CheckArgs {
+    /// Scenario files or folders (default: scenarios/).
+    paths: Vec<PathBuf>,
+    /// Also write the results as JUnit XML to this file (atomically).
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
+    /// Worker threads (0 = one per core; at most 256).
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=256))]
+    jobs: u16,
+    /// List every expectation, not only the failed ones.
+    #[arg(long, short)]
+    verbose: bool,
+}
+
+impl CheckArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        cmd_check(&self.paths, self.junit.as_deref(), usize::from(self.jobs), self.verbose)
+    }
+}
+
 /// What became of one scenario file.
 #[derive(Debug)]
 enum Verdict {

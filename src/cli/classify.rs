@@ -12,31 +12,43 @@ use crate::health::features::class::HealthClass;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Options of `ema-twin classify`.
-#[derive(Debug, Clone)]
-pub struct ClassifyArgs {
-    /// Dataset CSV; the shipped default if `None`.
-    pub data: Option<PathBuf>,
-    /// Neighbourhood size of the paper protocol.
-    pub k: usize,
-    /// Neighbourhood size of the improved protocol.
-    pub k_improved: usize,
+/// The arguments of `ema-twin classify`.
+#[derive(Debug, clap::Args)]
+pub(super) struct ClassifyArgs {
+    /// Dataset CSV (default: the shipped assets/dataset.csv).
+    #[arg(long)]
+    data: Option<PathBuf>,
+    /// Neighbourhood size.
+    #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+    k: usize,
+    /// Neighbourhood size of the improved protocol (31: what nested cross-validation chooses most on the shipped design; `--nested` chooses it per fold).
+    #[arg(long, default_value_t = 31, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+    k_improved: usize,
     /// Cross-validation folds.
-    pub folds: usize,
-    /// Fold seeds 1..=seeds.
-    pub seeds: usize,
-    /// Tie rule.
-    pub tie: TieRule,
-    /// Classify the paper's Table 11 queries instead.
-    pub queries: bool,
-    /// Write SVG plots here.
-    pub plots: Option<PathBuf>,
-    /// Also cross-validate a random forest on each protocol's features, same folds.
-    pub forest: bool,
-    /// Also cross-validate the improved protocol with k chosen by nested cross-validation.
-    pub nested: bool,
-    /// JSON output.
-    pub json: bool,
+    #[arg(long, default_value_t = 10)]
+    folds: usize,
+    /// Fold seeds: accuracy is the mean and standard deviation over seeds 1 to N.
+    #[arg(long, default_value_t = 20, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
+    seeds: usize,
+    /// How a tied vote is broken.
+    #[arg(long, value_enum, default_value_t = TieArg::Smallest)]
+    tie: TieArg,
+    /// Classify the paper's Table 11 queries for k = 1, 2, 3, 5, 10 instead.
+    #[arg(long)]
+    queries: bool,
+    /// Write each protocol's confusion matrix and the Figure 21 scatter as SVG into this folder.
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+    /// Also cross-validate a random forest on each protocol's features, on the same folds.
+    #[arg(long)]
+    forest: bool,
+    /// Also cross-validate the improved protocol with its k chosen in each fold by an inner
+    /// 5-fold cross-validation on the training rows (k in 1, 3, 5, 7, 9, 11, 15, 21).
+    #[arg(long)]
+    nested: bool,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
 }
 
 fn load(data: &Option<PathBuf>) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
@@ -54,7 +66,8 @@ fn load(data: &Option<PathBuf>) -> Result<Vec<Row>, Box<dyn std::error::Error>> 
 }
 
 /// `ema-twin classify`.
-pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
+pub(super) fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
+    let tie: TieRule = a.tie.into();
     if let Some(dir) = &a.plots {
         let files = super::plots::classification_files(dir);
         let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--plots", f.as_path())).collect();
@@ -64,7 +77,7 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
     let rows = load(&a.data)?;
     let mut out = super::out::stdout();
     if a.queries {
-        let q = queries::compare(&rows, a.tie).ok_or("no row of the dataset has a steady-state peak Iq")?;
+        let q = queries::compare(&rows, tie).ok_or("no row of the dataset has a steady-state peak Iq")?;
         if a.json {
             writeln!(out, "{}", serde_json::to_string(&q)?)?;
         } else {
@@ -89,12 +102,12 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
             .into());
         }
     }
-    let paper = Protocol::Paper.report(&rows, a.k, a.tie, a.folds, a.seeds, a.forest);
-    let improved = Protocol::Improved.report(&rows, a.k_improved, a.tie, a.folds, a.seeds, a.forest);
+    let paper = Protocol::Paper.report(&rows, a.k, tie, a.folds, a.seeds, a.forest);
+    let improved = Protocol::Improved.report(&rows, a.k_improved, tie, a.folds, a.seeds, a.forest);
     if let Some(dir) = &a.plots {
         super::plots::classification(dir, &rows, &[&paper, &improved])?;
     }
-    let nested = a.nested.then(|| Protocol::Improved.assess_nested(&rows, a.tie, a.folds, a.seeds));
+    let nested = a.nested.then(|| Protocol::Improved.assess_nested(&rows, tie, a.folds, a.seeds));
     if a.json {
         let ceiling = crate::health::classify::ceiling::ceiling(&rows);
         let result = ClassifyReport {
@@ -102,7 +115,7 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
             improved: ProtocolJson::of(&improved),
             improved_nested: nested.as_ref(),
             rows: rows.len(),
-            tie: a.tie,
+            tie,
             paper_accuracy: queries::paper_accuracy(),
             ceiling_accuracy: ceiling.ok().flatten(),
             ceiling_note: ceiling.err().map(ceiling_note),
@@ -116,7 +129,7 @@ pub fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
             rows.len(),
             a.folds,
             a.seeds,
-            a.tie
+            tie
         )?;
         writeln!(
             out,
@@ -317,4 +330,22 @@ fn print_queries(out: &mut impl Write, q: &QueryComparison) -> std::io::Result<(
          {} of {} and the twin's in {} of {}",
         q.paper_supported, q.total, q.twin_supported, q.total
     )
+}
+
+/// `--tie` of `classify`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum TieArg {
+    /// MATLAB's default: the tied class whose name sorts first.
+    Smallest,
+    /// The tied class of the nearest neighbour.
+    Nearest,
+}
+
+impl From<TieArg> for crate::health::classify::knn::TieRule {
+    fn from(a: TieArg) -> Self {
+        match a {
+            TieArg::Smallest => Self::Smallest,
+            TieArg::Nearest => Self::Nearest,
+        }
+    }
 }

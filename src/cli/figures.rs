@@ -7,8 +7,22 @@ use crate::health::classify::dataset;
 use crate::health::classify::knn::TieRule;
 use crate::health::classify::protocol::Protocol;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// The arguments of `ema-twin figures`.
+#[derive(Debug, clap::Args)]
+pub(super) struct FiguresArgs {
+    /// Output folder (created if missing).
+    dir: PathBuf,
+}
+
+impl FiguresArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        cmd_figures(&self.dir)
+    }
+}
 
 /// `ema-twin figures DIR`.
 pub(super) fn cmd_figures(dir: &Path) -> CmdResult {

@@ -10,6 +10,27 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// The arguments of `ema-twin fit`.
+#[derive(Debug, clap::Args)]
+pub(super) struct FitArgs {
+    /// Healthy traces of one unit (the format of `analyse`).
+    #[arg(required = true)]
+    traces: Vec<PathBuf>,
+    /// The unit model to write (TOML).
+    #[arg(long, value_name = "UNIT.toml")]
+    out: PathBuf,
+    /// Print the fit as one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+impl FitArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        cmd_fit(&self.traces, &self.out, self.json)
+    }
+}
+
 /// Trace CSV files, read again on each pass of the fit (constant memory per file).
 struct FileTraces {
     paths: Vec<PathBuf>,

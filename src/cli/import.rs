@@ -5,8 +5,30 @@ use super::atomic::{AtomicFile, regular_target};
 use super::exit::CmdResult;
 use crate::health::unit::cranfield;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// The arguments of `ema-twin import`.
+#[derive(Debug, clap::Args)]
+pub(super) struct ImportArgs {
+    /// The data's format.
+    #[arg(value_enum)]
+    format: ImportFormat,
+    /// Folder holding the rig's files (for cranfield: normal.csv, spalling1.csv, ...).
+    dir: PathBuf,
+    /// Folder to write the traces and index.csv into (created; must not hold them already).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+impl ImportArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        match self.format {
+            ImportFormat::Cranfield => cmd_import_cranfield(&self.dir, &self.out),
+        }
+    }
+}
 
 /// Reads the rig's files from `dir` and writes the traces into `out`.
 pub fn cmd_import_cranfield(dir: &Path, out: &Path) -> CmdResult {
@@ -72,4 +94,11 @@ fn eprintln_quiet(msg: &str) {
     if std::io::stderr().is_terminal() {
         let _ = writeln!(std::io::stderr(), "{msg}");
     }
+}
+
+/// A rig's published data format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum ImportFormat {
+    /// The Cranfield linear-actuator rig (CORD record 5097649, per-state CSV tables).
+    Cranfield,
 }

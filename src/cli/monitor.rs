@@ -7,6 +7,27 @@ use crate::health::monitor::trials::{self, Outcome};
 use std::io::Write;
 use std::process::ExitCode;
 
+/// The arguments of `ema-twin monitor`.
+#[derive(Debug, clap::Args)]
+pub(super) struct MonitorArgs {
+    /// Dataset runs whose healthy units are tried (a third of them are healthy).
+    #[arg(long, default_value_t = 300, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(3..=100000))]
+    runs: usize,
+    /// Dataset seed.
+    #[arg(long, default_value_t = crate::health::classify::dataset::DEFAULT_SEED)]
+    seed: u64,
+    /// Print one JSON object with every trial.
+    #[arg(long)]
+    json: bool,
+}
+
+impl MonitorArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        cmd_monitor(self.runs, self.seed, self.json)
+    }
+}
+
 fn det(first: Option<f64>) -> String {
     first.map_or("-".to_string(), |t| format!("{:.2}", t))
 }

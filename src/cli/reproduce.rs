@@ -5,6 +5,21 @@ use crate::analysis::reproduce::{Reproduction, reproduce};
 use std::io::Write;
 use std::process::ExitCode;
 
+/// The arguments of `ema-twin reproduce`.
+#[derive(Debug, clap::Args)]
+pub(super) struct ReproduceArgs {
+    /// Print the comparison as one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+impl ReproduceArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        cmd_reproduce(self.json)
+    }
+}
+
 /// `ema-twin reproduce`.
 pub(super) fn cmd_reproduce(json: bool) -> CmdResult {
     let interactive = !json && std::io::IsTerminal::is_terminal(&std::io::stderr());

@@ -22,6 +22,31 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// The arguments of `ema-twin run`.
+#[derive(Debug, clap::Args)]
+pub(super) struct RunArgs {
+    /// Scenario file (TOML); the built-in default scenario if omitted.
+    scenario: Option<PathBuf>,
+    /// Write the time series to this CSV file (atomically).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// One CSV row every N control periods (overrides the scenario's output.csv_every).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=crate::scenario::MAX_EVERY))]
+    every: Option<u64>,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    rec: RecordArgs,
+}
+
+impl RunArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        cmd_run(self.scenario, self.csv, self.every, self.json, &self.rec)
+    }
+}
+
 pub(super) fn cmd_run(
     path: Option<PathBuf>,
     csv_path: Option<PathBuf>,

@@ -5,6 +5,45 @@ use super::exit::CmdResult;
 use super::record::RecordArgs;
 use std::path::PathBuf;
 
+/// The arguments of `ema-twin tui`.
+#[derive(Debug, clap::Args)]
+pub(super) struct TuiArgs {
+    /// Scenario file (TOML); the built-in default scenario if omitted.
+    scenario: Option<PathBuf>,
+    /// Draw this many frames, then quit and print frame and step rates (a benchmark).
+    #[arg(long, value_name = "N")]
+    bench_frames: Option<u64>,
+    /// Start as fast as possible instead of in real time.
+    #[arg(long)]
+    max: bool,
+    /// Start with cycles running back to back (extend, retract, ...).
+    #[arg(long)]
+    continuous: bool,
+    /// Ring the terminal bell when an alarm rises.
+    #[arg(long)]
+    bell: bool,
+    /// Judge the twin against this fitted unit model too (from `ema-twin fit` on Iq traces).
+    #[arg(long, value_name = "UNIT.toml")]
+    nominal: Option<PathBuf>,
+    #[command(flatten)]
+    rec: RecordArgs,
+}
+
+impl TuiArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        cmd_tui(
+            self.scenario,
+            self.bench_frames,
+            self.max,
+            self.continuous,
+            self.bell,
+            self.nominal,
+            &self.rec,
+        )
+    }
+}
+
 /// The dashboard of a build without it: the default command runs headless, `tui` says why not.
 #[cfg(not(feature = "dashboard"))]
 pub(super) fn cmd_tui(

@@ -1,11 +1,34 @@
 //! `ema-twin validate cranfield DIR`: the real-data benchmark (docs/real-data.md).
 
 use super::exit::CmdResult;
+use super::import::ImportFormat;
 use crate::health::unit::cranfield::{self, Family};
 use crate::health::unit::rig_benchmark::{self, Benchmark};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// The arguments of `ema-twin validate`.
+#[derive(Debug, clap::Args)]
+pub(super) struct ValidateArgs {
+    /// The data's format.
+    #[arg(value_enum)]
+    format: ImportFormat,
+    /// Folder holding the rig's files.
+    dir: PathBuf,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+impl ValidateArgs {
+    /// Runs the command.
+    pub(super) fn exec(self) -> CmdResult {
+        match self.format {
+            ImportFormat::Cranfield => cmd_validate_cranfield(&self.dir, self.json),
+        }
+    }
+}
 
 /// Faults the benchmark must flag in at least 90 % of their cycles at +20 and +40 kgf.
 pub const MUST_FLAG: [&str; 3] = ["lackLubrication1", "lackLubrication2", "backlash2"];

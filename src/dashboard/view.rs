@@ -65,7 +65,7 @@ pub fn draw(frame: &mut Frame, app: &App) {
         Constraint::Length(mech_rows),
     ])
     .areas(left);
-    let faults = app.fault_states();
+    let faults = app.twin().fault_states();
     // Under 30 rows the panel lists only the alarms that are up, two a row, so that the event
     // log keeps lines to read.
     let up = crate::twin::alarms::AlarmKind::ALL.into_iter().filter(|&k| app.alarm(k)).count() as u16;

@@ -5,6 +5,7 @@
 pub mod actions;
 pub mod alarm_hold;
 pub mod alarms;
+pub mod fault_states;
 pub mod faults;
 pub mod paper;
 pub mod run;

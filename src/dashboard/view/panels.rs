@@ -1,13 +1,14 @@
 //! The side panels: mechanics, health (verdict, monitor, k-NN, identification, class strip),
 //! alarms, faults in force and the event log.
 
-use crate::dashboard::app::{App, FaultState};
+use crate::dashboard::app::App;
 use crate::dashboard::live::CLASS_HISTORY;
 use crate::health::features::class::HealthClass;
 use crate::health::monitor::detectors::{self, Detector};
 use crate::health::monitor::verdict::ClassSet;
 use crate::health::unit::monitor::UnitMonitor;
 use crate::twin::alarms::AlarmKind;
+use crate::twin::fault_states::FaultState;
 use crate::units::MM_PER_M;
 use ratatui::Frame;
 use ratatui::layout::Rect;
