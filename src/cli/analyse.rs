@@ -2,11 +2,9 @@
 
 use super::exit::CmdResult;
 use super::render::{print_detectors, print_health, print_identification};
-use super::trace::TraceFile;
+use super::trace::{analyse_file, analyse_unit};
 use crate::health::reports::trace_report::{Judge, TraceReport};
-use crate::health::traces::analyser::{TraceAnalyser, TraceError};
-use crate::health::unit::model::UnitModel;
-use crate::health::unit::monitor::{MotionResult, UnitAnalyser, Z_FLAG};
+use crate::health::unit::monitor::{MotionResult, Z_FLAG};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -56,19 +54,6 @@ impl AnalyseArgs {
     }
 }
 
-/// Every row of the trace at `path` through the analyser `make` builds from its header;
-/// errors name the file.
-fn feed<A>(
-    path: &Path,
-    make: impl FnOnce(&[String]) -> Result<A, TraceError>,
-    mut push: impl FnMut(&mut A, u64, &csv::StringRecord) -> Result<(), TraceError>,
-) -> Result<A, String> {
-    let mut file = TraceFile::open(path)?;
-    let mut a = make(&file.header).map_err(|e| format!("{}: {e}", path.display()))?;
-    file.rows(path, |line, r| push(&mut a, line, r))?;
-    Ok(a)
-}
-
 /// Reads `path` (CSV with a header) and analyses it: against the unit model `nominal` when
 /// given, else against the nominal parameters of `scenario` (the built-in defaults when
 /// `None`).
@@ -90,28 +75,6 @@ pub fn cmd_analyse(path: &Path, scenario: Option<&Path>, nominal: Option<&Path>,
         print(&mut out, &report)?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// Analyses the trace at `path` against the unit model in file `nominal`.
-fn analyse_unit(path: &Path, nominal: &Path) -> Result<TraceReport, String> {
-    let model = UnitModel::load(nominal)?;
-    let a = feed(path, |h| UnitAnalyser::new(h, model), UnitAnalyser::push)?;
-    let analysis = a.finish().map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(TraceReport::of_unit(path.display().to_string(), nominal.display().to_string(), analysis))
-}
-
-/// Analyses the trace at `path` against `params` (read from the file `scenario`, when
-/// given), the live classifier trained on `training`.
-pub(super) fn analyse_file(
-    path: &Path,
-    scenario: Option<&Path>,
-    params: crate::model::params::Params,
-    training: &[crate::health::classify::dataset::Row],
-) -> Result<TraceReport, String> {
-    let a = feed(path, |h| TraceAnalyser::new(h, params, training), TraceAnalyser::push)?;
-    let analysis = a.finish().map_err(|e| format!("{}: {e}", path.display()))?;
-    let nominal = scenario.map(|s| s.display().to_string());
-    Ok(TraceReport::of_paper(path.display().to_string(), nominal, analysis))
 }
 
 fn print(out: &mut impl Write, r: &TraceReport) -> std::io::Result<()> {

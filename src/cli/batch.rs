@@ -3,10 +3,10 @@
 //! alone, as `analyse` judges it; a trace that cannot be read is a row with its error, and the
 //! batch goes on.
 
-use super::analyse::analyse_file;
 use super::atomic::write_atomically;
 use super::exit::CmdResult;
 use super::table_files::Format;
+use super::trace::analyse_file;
 use crate::health::monitor::detectors::Detector;
 use crate::health::reports::trace_report::TraceReport;
 use rayon::prelude::*;

@@ -3,8 +3,9 @@
 use super::atomic::{check_outputs, write_atomically};
 use super::exit::CmdResult;
 use super::trace::TraceFile;
+use crate::health::traces::derive::StandSample;
 use crate::health::traces::motion::Direction;
-use crate::health::traces::stand::{StandReader, StandSample};
+use crate::health::traces::stand::StandReader;
 use crate::health::unit::fit::{TraceInfo, Traces, fit};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -98,12 +99,12 @@ pub fn cmd_fit(traces: &[PathBuf], out: &Path, json: bool) -> CmdResult {
         out.display(),
         model.traces,
         match model.drive {
-            crate::health::traces::stand::DriveKind::Foc => "torque current Iq",
-            crate::health::traces::stand::DriveKind::Current => "one drive current",
+            crate::health::traces::layout::DriveKind::Foc => "torque current Iq",
+            crate::health::traces::layout::DriveKind::Current => "one drive current",
         },
         match model.speed_from {
-            crate::health::traces::stand::SpeedFrom::Motor => "the motor",
-            crate::health::traces::stand::SpeedFrom::Position => "positions",
+            crate::health::traces::layout::SpeedFrom::Motor => "the motor",
+            crate::health::traces::layout::SpeedFrom::Position => "positions",
         },
         model.sample_time_s
     )?;

@@ -1,9 +1,14 @@
 //! Trace CSV files: the time series `run --csv` writes (a column per CSV signal of the twin's
-//! signal table, in its order and file units), and trace files opened for `analyse` and `fit`.
+//! signal table, in its order and file units), and trace files opened for `analyse` and `fit`,
+//! and analysed (`analyse`, one trace or a batch).
 
 use super::atomic::{AtomicFile, with_path};
 use super::input::{LineLimit, open_regular};
-use crate::health::traces::analyser::TraceError;
+use crate::health::reports::trace_report::TraceReport;
+use crate::health::traces::analyser::TraceAnalyser;
+use crate::health::traces::layout::TraceError;
+use crate::health::unit::model::UnitModel;
+use crate::health::unit::monitor::UnitAnalyser;
 use crate::twin::Sample;
 use crate::twin::alarms::AlarmFlags;
 use crate::twin::run::Observer;
@@ -117,6 +122,41 @@ impl TraceFile {
             }
         }
     }
+}
+
+/// Every row of the trace at `path` through the analyser `make` builds from its header;
+/// errors name the file.
+fn feed<A>(
+    path: &Path,
+    make: impl FnOnce(&[String]) -> Result<A, TraceError>,
+    mut push: impl FnMut(&mut A, u64, &csv::StringRecord) -> Result<(), TraceError>,
+) -> Result<A, String> {
+    let mut file = TraceFile::open(path)?;
+    let mut a = make(&file.header).map_err(|e| format!("{}: {e}", path.display()))?;
+    file.rows(path, |line, r| push(&mut a, line, r))?;
+    Ok(a)
+}
+
+/// Analyses the trace at `path` against the unit model in file `nominal`.
+pub(super) fn analyse_unit(path: &Path, nominal: &Path) -> Result<TraceReport, String> {
+    let model = UnitModel::load(nominal)?;
+    let a = feed(path, |h| UnitAnalyser::new(h, model), UnitAnalyser::push)?;
+    let analysis = a.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(TraceReport::of_unit(path.display().to_string(), nominal.display().to_string(), analysis))
+}
+
+/// Analyses the trace at `path` against `params` (read from the file `scenario`, when
+/// given), the live classifier trained on `training`.
+pub(super) fn analyse_file(
+    path: &Path,
+    scenario: Option<&Path>,
+    params: crate::model::params::Params,
+    training: &[crate::health::classify::dataset::Row],
+) -> Result<TraceReport, String> {
+    let a = feed(path, |h| TraceAnalyser::new(h, params, training), TraceAnalyser::push)?;
+    let analysis = a.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+    let nominal = scenario.map(|s| s.display().to_string());
+    Ok(TraceReport::of_paper(path.display().to_string(), nominal, analysis))
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use crate::health::features::extractor::Identification;
 use crate::health::features::identify::NotIdentified;
 use crate::health::monitor::report::HealthReport;
 use crate::health::traces::analyser::Analysis;
-use crate::health::traces::stand::DriveKind;
+use crate::health::traces::layout::DriveKind;
 use crate::health::unit::monitor::{MotionResult, UnitAnalysis};
 use serde::Serialize;
 

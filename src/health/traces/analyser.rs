@@ -13,8 +13,10 @@ use crate::health::monitor::detectors::Z_EXCESS;
 use crate::health::monitor::pipeline::HealthPipeline;
 use crate::health::monitor::report::MonitorReport;
 use crate::health::monitor::verdict::Verdict;
-pub use crate::health::traces::stand::TraceError;
-use crate::health::traces::stand::{DRIVE_CURRENT, DriveKind, SpeedFrom, StandReader, StandSample};
+use crate::health::traces::derive::StandSample;
+use crate::health::traces::layout::TraceError;
+use crate::health::traces::layout::{DRIVE_CURRENT, DriveKind, SpeedFrom};
+use crate::health::traces::stand::StandReader;
 use crate::model::params::Params;
 use crate::twin::signals::TIME;
 

@@ -2,7 +2,7 @@
 //! demand, from the demand leaving standstill, with the part fast enough to be judged (see
 //! docs/real-data.md). Allocation-free per sample.
 
-use crate::health::traces::stand::StandSample;
+use crate::health::traces::derive::StandSample;
 use serde::Serialize;
 
 /// A direction of motion.

@@ -9,7 +9,9 @@
 //! `position_demand_m`, `axial_load_n` (the external load, kgf as logged, times g) and
 //! `current_a`.
 
-use crate::health::traces::stand::{AXIAL_LOAD, DRIVE_CURRENT, POSITION_DEMAND, StandReader, StandSample};
+use crate::health::traces::derive::StandSample;
+use crate::health::traces::layout::{AXIAL_LOAD, DRIVE_CURRENT, POSITION_DEMAND};
+use crate::health::traces::stand::StandReader;
 use crate::health::unit::fit::{MemTrace, TraceInfo};
 use crate::twin::signals::{POSITION, TIME};
 use serde::Serialize;

@@ -2,8 +2,9 @@
 //! judged samples, terms the runs cannot determine left out, and the spread of a healthy
 //! motion's mean residual from the runs themselves (docs/real-data.md).
 
+use crate::health::traces::derive::StandSample;
+use crate::health::traces::layout::{DriveKind, SpeedFrom};
 use crate::health::traces::motion::{Direction, Motions};
-use crate::health::traces::stand::{DriveKind, SpeedFrom, StandSample};
 use crate::health::unit::model::{DirectionModel, FORMAT, TERMS, UnitModel, regressors};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 

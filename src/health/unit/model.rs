@@ -3,8 +3,9 @@
 //! acceleration, axial load and a breakaway term, with the unit's own run-to-run spread and
 //! the range of conditions the fit has seen. Written and read as TOML.
 
+use crate::health::traces::derive::StandSample;
+use crate::health::traces::layout::{DriveKind, SpeedFrom};
 use crate::health::traces::motion::Direction;
-use crate::health::traces::stand::{DriveKind, SpeedFrom, StandSample};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -5,9 +5,11 @@
 
 use crate::health::features::class::HealthClass;
 use crate::health::monitor::verdict::{ClassSet, Reason, Verdict};
-use crate::health::traces::analyser::TraceError;
+use crate::health::traces::derive::{Deriver, StandSample};
+use crate::health::traces::layout::TraceError;
+use crate::health::traces::layout::{AXIAL_LOAD, DriveKind, SpeedFrom};
 use crate::health::traces::motion::{Direction, Motions};
-use crate::health::traces::stand::{AXIAL_LOAD, Deriver, DriveKind, SpeedFrom, StandReader, StandSample};
+use crate::health::traces::stand::StandReader;
 use crate::health::unit::fit::MIN_MOTION_SAMPLES;
 use crate::health::unit::model::{UnitModel, regressors};
 use serde::Serialize;
