@@ -11,6 +11,7 @@
 //! `recording`), on by default; without them the library and the headless commands build alone.
 
 pub mod analysis;
+pub mod atomic;
 pub mod cli;
 pub mod control;
 #[cfg(feature = "dashboard")]

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The top-level modules, inside out: each may import only itself and the ones before it.
-const LAYERS: [&str; 11] = [
+const LAYERS: [&str; 12] = [
     "units",
     "model",
     "control",
@@ -15,6 +15,7 @@ const LAYERS: [&str; 11] = [
     "health",
     "session",
     "scenario",
+    "atomic",
     "recording",
     "dashboard",
     "cli",

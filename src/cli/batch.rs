@@ -3,10 +3,10 @@
 //! alone, as `analyse` judges it; a trace that cannot be read is a row with its error, and the
 //! batch goes on.
 
-use super::atomic::write_atomically;
 use super::exit::CmdResult;
 use super::table_files::Format;
 use super::trace::analyse_file;
+use crate::atomic::write_atomically;
 use crate::health::monitor::detectors::Detector;
 use crate::health::reports::trace_report::TraceReport;
 use rayon::prelude::*;
@@ -146,7 +146,7 @@ fn table(rows: &[Row]) -> (Vec<(String, Kind)>, Vec<Vec<Cell>>) {
 pub fn cmd_batch(traces: &[PathBuf], scenario: Option<&Path>, out: &Path, jobs: usize) -> CmdResult {
     let mut inputs: Vec<&Path> = traces.iter().map(PathBuf::as_path).collect();
     inputs.extend(scenario);
-    super::atomic::check_outputs(&inputs, &[("--out", out)])?;
+    crate::atomic::check_outputs(&inputs, &[("--out", out)])?;
     let params = match scenario {
         Some(s) => crate::scenario::Scenario::load(s)?.config.params,
         None => crate::model::params::Params::default(),

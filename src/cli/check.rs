@@ -1,8 +1,8 @@
 //! `ema-twin check`: runs every scenario with expectations under the given paths, in
 //! parallel, prints a pass/fail table and optionally writes JUnit XML.
 
-use super::atomic::write_atomically;
 use super::progress::progress_bar;
+use crate::atomic::write_atomically;
 use crate::scenario::Scenario;
 use crate::scenario::checker::{Outcome, run_checked};
 use crate::twin::Twin;
@@ -139,7 +139,7 @@ pub fn cmd_check(paths: &[PathBuf], junit: Option<&Path>, jobs: usize, verbose: 
     }
     if let Some(j) = junit {
         let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
-        super::atomic::check_outputs(&inputs, &[("--junit", j)])?;
+        crate::atomic::check_outputs(&inputs, &[("--junit", j)])?;
     }
     let training = crate::health::classify::dataset::envelope_dataset();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(super::threads::worker_threads(jobs)).build()?;

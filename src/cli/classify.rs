@@ -72,7 +72,7 @@ pub(super) fn cmd_classify(a: &ClassifyArgs) -> CmdResult {
         let files = super::plots::classification_files(dir);
         let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--plots", f.as_path())).collect();
         let inputs: Vec<&Path> = a.data.iter().map(PathBuf::as_path).collect();
-        super::atomic::check_outputs(&inputs, &outputs)?;
+        crate::atomic::check_outputs(&inputs, &outputs)?;
     }
     let rows = load(&a.data)?;
     let mut out = super::out::stdout();

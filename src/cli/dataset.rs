@@ -1,10 +1,10 @@
 //! `ema-twin dataset`: the paper's Table 3 health-state dataset, generated in parallel, whole
 //! or one shard of it with its manifest.
 
-use super::atomic::OutputSet;
 use super::exit::CmdResult;
 use super::progress::progress_bar;
 use super::table_files::{Format, csv_rows, manifest_path, write_rows};
+use crate::atomic::OutputSet;
 use crate::health::classify::dataset::{self, Design, DesignRecord, Manifest, Measurement, Row, Shard};
 use crate::health::features::class::HealthClass;
 use crate::units::{fraction_to_pct, pct_to_fraction};
@@ -81,7 +81,7 @@ pub fn cmd_dataset(out: &Path, design: &Design, jobs: usize, shard: Option<Shard
         outputs.push(("the manifest", m));
     }
     // A target that cannot be written is refused before minutes of generation.
-    super::atomic::check_outputs(&[], &outputs)?;
+    crate::atomic::check_outputs(&[], &outputs)?;
     let t0 = Instant::now();
     let rows = generate(design, shard.unwrap_or(Shard::WHOLE), jobs)?;
     let secs = t0.elapsed().as_secs_f64();

@@ -33,7 +33,7 @@ pub(super) fn cmd_figures(dir: &Path) -> CmdResult {
     let makers: [Make; 5] = [figures::fig12, figures::fig14, figures::fig15, figures::fig19, figures::fig20];
     // Every figure is renamed into place at the end, so that a failed or interrupted run
     // replaces none of the previous set.
-    let mut files = super::atomic::OutputSet::default();
+    let mut files = crate::atomic::OutputSet::default();
     for make in makers {
         let f = make();
         super::plots::figure(&mut files, dir, &f)?;

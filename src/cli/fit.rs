@@ -1,8 +1,8 @@
 //! `ema-twin fit TRACES... --out unit.toml`: a unit's nominal model from its healthy runs.
 
-use super::atomic::{check_outputs, write_atomically};
 use super::exit::CmdResult;
 use super::trace::TraceFile;
+use crate::atomic::{check_outputs, write_atomically};
 use crate::health::traces::derive::StandSample;
 use crate::health::traces::motion::Direction;
 use crate::health::traces::stand::StandReader;

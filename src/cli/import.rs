@@ -1,8 +1,8 @@
 //! `ema-twin import cranfield DIR --out DIR`: the rig's per-state tables as one trace CSV per
 //! cycle, with `index.csv` naming each cycle's state, stage, load, test and cycle.
 
-use super::atomic::{AtomicFile, regular_target};
 use super::exit::CmdResult;
+use crate::atomic::{AtomicFile, regular_target};
 use crate::health::unit::cranfield;
 use std::io::Write;
 use std::path::{Path, PathBuf};

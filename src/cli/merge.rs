@@ -1,9 +1,9 @@
 //! `ema-twin dataset merge`: dataset shards checked against their manifests and joined into
 //! the whole dataset, the same bytes as the file one machine writes, with its own manifest.
 
-use super::atomic::OutputSet;
 use super::exit::CmdResult;
 use super::table_files::{Format, after_header, manifest_path, write_rows};
+use crate::atomic::OutputSet;
 use crate::health::classify::dataset::{MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, coverage};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -52,7 +52,7 @@ fn part_rows(part: &Path) -> Result<(Vec<u8>, Vec<u8>), String> {
 pub fn cmd_merge(parts: &[PathBuf], out: &Path) -> CmdResult {
     let out_manifest = manifest_path(out);
     let inputs: Vec<&Path> = parts.iter().map(PathBuf::as_path).collect();
-    super::atomic::check_outputs(&inputs, &[("--out", out), ("the manifest", &out_manifest)])?;
+    crate::atomic::check_outputs(&inputs, &[("--out", out), ("the manifest", &out_manifest)])?;
     let manifests = parts.iter().map(|p| read_manifest(p)).collect::<Result<Vec<_>, _>>()?;
     let (first, first_part) = (&manifests[0], parts[0].display());
     for (p, m) in parts.iter().zip(&manifests).skip(1) {

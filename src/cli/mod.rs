@@ -10,7 +10,6 @@ macro_rules! say {
 }
 
 mod analyse;
-mod atomic;
 mod batch;
 mod bench;
 mod check;

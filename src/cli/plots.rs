@@ -1,6 +1,6 @@
 //! SVG plots (plotters): the confusion matrix and the Figure 21-style scatter.
 
-use super::atomic::OutputSet;
+use crate::atomic::OutputSet;
 use crate::health::classify::dataset::Row;
 use crate::health::classify::protocol::{Protocol, ProtocolReport};
 use crate::health::features::class::HealthClass;

@@ -3,9 +3,9 @@
 
 use super::exit::CmdResult;
 use super::record::RecordArgs;
+use super::render;
 use super::stop::Stop;
 use super::trace::TraceCsv;
-use super::{atomic, render};
 use crate::analysis::summary::{Summary, SummaryBuilder};
 use crate::health::classify::dataset::envelope_dataset;
 use crate::health::features::extractor::FeatureExtractor;
@@ -63,7 +63,7 @@ pub(super) fn cmd_run(
     if let Some(r) = rec.record.as_deref() {
         outputs.push(("--record", r));
     }
-    atomic::check_outputs(path.as_deref().as_slice(), &outputs)?;
+    crate::atomic::check_outputs(path.as_deref().as_slice(), &outputs)?;
     let scenario = Scenario::load_or_builtin(path.as_deref())?;
     let every = every.unwrap_or(scenario.output.csv_every);
     let mut twin = Twin::new(scenario.config.clone());

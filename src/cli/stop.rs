@@ -66,7 +66,7 @@ impl Stop {
                 std::thread::sleep(std::time::Duration::from_millis(20));
             }
             // Held until the process is gone, so that no output is renamed into place after.
-            let _held = super::atomic::remove_pending();
+            let _held = crate::atomic::remove_pending();
             // No flush of stdout: the command may hold its lock.
             std::process::exit(i32::from(self.status()));
         });

@@ -2,8 +2,8 @@
 //! signal table, in its order and file units), and trace files opened for `analyse` and `fit`,
 //! and analysed (`analyse`, one trace or a batch).
 
-use super::atomic::{AtomicFile, with_path};
 use super::input::{LineLimit, open_regular};
+use crate::atomic::{AtomicFile, with_path};
 use crate::health::reports::trace_report::TraceReport;
 use crate::health::traces::analyser::TraceAnalyser;
 use crate::health::traces::layout::TraceError;

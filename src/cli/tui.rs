@@ -87,7 +87,7 @@ pub(super) fn cmd_tui(
     }
     let stop = super::stop::Stop::install()?;
     if let Some(r) = rec.record.as_deref() {
-        super::atomic::check_outputs(path.as_deref().as_slice(), &[("--record", r)])?;
+        crate::atomic::check_outputs(path.as_deref().as_slice(), &[("--record", r)])?;
     }
     let recorder = rec.start(&scenario)?;
     let mut app =

@@ -3,6 +3,7 @@
 //! place only if nothing has that name, so a snapshot never replaces a file.
 
 use super::history::{History, TRENDS};
+use crate::atomic::AtomicFile;
 use crate::twin::signals::TIME;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -56,14 +57,9 @@ pub fn free_stem(dir: &Path, stem: &str, exts: &[&str]) -> Option<String> {
 
 /// `text` to `path`, which must not exist.
 fn put(path: &Path, text: &str) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let mut builder = tempfile::Builder::new();
-    // An ordinary file (0644 before the umask), not the temporary file's private 0600.
-    #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
-    let mut tmp = builder.tempfile_in(dir)?;
-    tmp.write_all(text.as_bytes())?;
-    tmp.persist_noclobber(path).map(drop).map_err(|e| e.error)
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(text.as_bytes())?;
+    f.commit_new()
 }
 
 #[cfg(test)]

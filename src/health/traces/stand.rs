@@ -7,9 +7,9 @@
 //! is either the motor's speed (`speed_meas_rpm` or `speed_rpm`) or the nut's position
 //! (`position_m`), whose speed is then derived; the demand likewise (`speed_demand_rpm`, or
 //! `position_demand_m`). Derived speeds and accelerations are least-squares slopes over the
-//! samples within [`SLOPE_HALF_S`](super::layout::SLOPE_HALF_S) either side (at least one): the acceleration is the slope of
-//! the speed, the same way. A sample is so emitted up to twice that many samples late, and
-//! memory stays constant over any length.
+//! samples within [`SLOPE_HALF_S`](super::layout::SLOPE_HALF_S) either side (at least one): the
+//! acceleration is the slope of the speed, the same way ([`super::derive`]). A sample is so
+//! emitted up to twice that many samples late, and memory stays constant over any length.
 
 use super::derive::{Deriver, Raw, StandSample};
 use super::layout::{

@@ -1,5 +1,6 @@
 //! Output files written to a temporary file beside the target and renamed into place on
-//! success, so a failed or interrupted command never leaves a half-written file.
+//! success, so a failed or interrupted command never leaves a half-written file: the one writer
+//! of the command line's outputs and the dashboard's snapshots.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -7,7 +8,7 @@ use std::sync::Mutex;
 use tempfile::NamedTempFile;
 
 /// Temporary files of outputs being written, so that a signal's watchdog
-/// ([`super::stop::Stop::watchdog`]) can remove them before the process ends. Held while a file
+/// (the command line's `Stop::watchdog`) can remove them before the process ends. Held while a file
 /// is renamed into place, so that the watchdog sees each file either pending or in place. A
 /// file dropped uncommitted removes itself and leaves a stale entry, which costs a failed
 /// removal at most.
@@ -60,6 +61,18 @@ impl AtomicFile {
     /// Flushes, syncs and renames into place; on error the temporary file is removed.
     pub fn commit(self) -> Result<(), std::io::Error> {
         persist_all(vec![self.finish()?])
+    }
+
+    /// Flushes, syncs and renames into place unless `target` exists by then, which it leaves as
+    /// it is (an error of kind `AlreadyExists`); on error the temporary file is removed.
+    pub fn commit_new(self) -> Result<(), std::io::Error> {
+        let (tmp, target) = self.finish()?;
+        let mut pending = PENDING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if !pending.iter().any(|p| p == tmp.path()) {
+            return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted by a signal"));
+        }
+        pending.retain(|p| p != tmp.path());
+        tmp.persist_noclobber(&target).map(drop).map_err(|e| with_path(e.error, &target))
     }
 
     /// Flushes and syncs: the file is complete under its temporary name, still pending.
