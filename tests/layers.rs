@@ -422,7 +422,7 @@ fn no_module_imports_a_later_layer() {
     let m = |p: &str| p.split("::").map(str::to_string).collect::<Vec<_>>();
     assert!(deps[&m("twin::run")].contains(&m("twin::alarms")));
     assert!(deps[&m("cli::run")].contains(&m("scenario")));
-    assert!(deps[&m("dashboard::live")].contains(&m("dashboard::history")));
+    assert!(deps[&m("dashboard::shown")].contains(&m("dashboard::history")));
 }
 
 #[test]

@@ -263,7 +263,7 @@ fn ramp_down_defaults_to_one_second_before_the_end() {
 #[test]
 fn scripted_actions_are_an_operator_session() {
     use ema_twin::twin::Twin;
-    use ema_twin::twin::actions::{Action, FaultClass};
+    use ema_twin::twin::actions::{Action, FaultFamily};
     use ema_twin::twin::faults::{Contact, FaultKind};
     let sc = Scenario::load(Path::new("scenarios/operator_session.toml")).unwrap();
     assert_eq!(sc.config.actions.len(), 5);
@@ -272,7 +272,7 @@ fn scripted_actions_are_an_operator_session() {
     let keys: [(u64, Action); 5] = [
         (50_000, Action::step(FaultKind::Jam { contact: Contact::Nut, severity: 0.5 })),
         (80_000, Action::step(FaultKind::LoadFactor { factor: 1.2 })),
-        (120_000, Action::Clear(Some(FaultClass::Jam))),
+        (120_000, Action::Clear(Some(FaultFamily::Jam))),
         (
             140_000,
             Action::Inject {

@@ -1,13 +1,13 @@
 //! The dashboard's state: everything an operator can see, without a terminal, so that it is
 //! tested directly; `app/update.rs` is how commands and time change it. The twin runs in a session
-//! whose output, [`Live`], keeps what the screen shows of it.
+//! whose output, [`Shown`], keeps what the screen shows of it.
 
 mod update;
 
 use super::command::ProfileChoice;
 use super::history::{History, SessionTrend};
-use super::live::Live;
 use super::picker::Picker;
+use super::shown::Shown;
 use crate::health::classify::dataset::Row;
 use crate::health::classify::stream::LiveState;
 use crate::health::monitor::detectors::MonitorState;
@@ -19,7 +19,7 @@ use crate::model::profile::paper_cycle;
 use crate::recording::{Closed, RecordError, Recorder};
 use crate::scenario::Scenario;
 use crate::session::Session;
-use crate::twin::actions::FaultClass;
+use crate::twin::actions::FaultFamily;
 use crate::twin::alarms::AlarmKind;
 use crate::twin::run::Runner;
 use crate::twin::{Sample, Twin};
@@ -61,7 +61,7 @@ pub struct App {
     /// The drive's alarms, kept across cycles.
     runner: Runner,
     /// The health pipeline and what the screen keeps of the run.
-    session: Session<Live>,
+    session: Session<Shown>,
     /// The pipeline as it starts, for restarts.
     fresh_health: HealthPipeline,
     profile: ProfileChoice,
@@ -78,7 +78,7 @@ pub struct App {
     quit: bool,
     /// Operator actions on the time axis of the charts: (session time s, an injection).
     markers: VecDeque<(f64, bool)>,
-    last_family: Option<FaultClass>,
+    last_family: Option<FaultFamily>,
     step_debt: f64,
     /// Loop measurements, shown in the status bar.
     pub stats: Stats,
@@ -109,7 +109,7 @@ impl App {
             scenario,
             twin,
             runner,
-            session: Session::new(Some(health.clone()), Live::default()),
+            session: Session::new(Some(health.clone()), Shown::default()),
             fresh_health: health,
             profile: ProfileChoice::Scenario,
             cycle: 1,
@@ -162,7 +162,7 @@ impl App {
     }
 
     /// What the screen keeps of the run.
-    fn live(&self) -> &Live {
+    fn shown(&self) -> &Shown {
         &self.session.outputs
     }
 
@@ -220,22 +220,22 @@ impl App {
 
     /// The live histories (what the charts show unless an alarm froze them).
     pub fn history(&self) -> &History {
-        &self.live().history
+        &self.shown().history
     }
 
     /// The histories the charts show: frozen by an alarm, or live.
     pub fn plots(&self) -> &History {
-        self.live().frozen.as_ref().map_or(&self.live().history, |(_, h)| h)
+        self.shown().frozen.as_ref().map_or(&self.shown().history, |(_, h)| h)
     }
 
     /// When an alarm froze the plots, s (session time), if they are frozen.
     pub fn frozen_at_s(&self) -> Option<f64> {
-        self.live().frozen.as_ref().map(|(t, _)| *t)
+        self.shown().frozen.as_ref().map(|(t, _)| *t)
     }
 
     /// Whether the plots freeze on the next alarm.
     pub fn freeze_armed(&self) -> bool {
-        self.live().freeze_on_alarm
+        self.shown().freeze_on_alarm
     }
 
     /// Rings the terminal bell when an alarm rises (`on`), or not.
@@ -245,7 +245,7 @@ impl App {
 
     /// Whether an alarm rose, with the bell on, since the bell last rang.
     pub fn bell_due(&self) -> bool {
-        self.live().bell_due
+        self.shown().bell_due
     }
 
     /// Whether an alarm rose, with the bell on, since the last call: the frame loop rings it.
@@ -287,7 +287,7 @@ impl App {
     }
     /// The newest sample.
     pub fn last(&self) -> &Sample {
-        &self.live().last
+        &self.shown().last
     }
     /// The live classifier's state.
     pub fn health(&self) -> &LiveState {
@@ -303,16 +303,16 @@ impl App {
     }
     /// The verdict over the whole session.
     pub fn session_trend(&self) -> &SessionTrend {
-        &self.live().session
+        &self.shown().session
     }
 
     /// Class history, oldest first.
     pub fn class_history(&self) -> impl Iterator<Item = &ClassSet> {
-        self.live().class_history.iter()
+        self.shown().class_history.iter()
     }
     /// Event log, oldest first.
     pub fn events(&self) -> impl DoubleEndedIterator<Item = &String> {
-        self.live().log.iter()
+        self.shown().log.iter()
     }
     /// Scenario name.
     pub fn scenario_name(&self) -> &str {
@@ -324,12 +324,12 @@ impl App {
     }
     /// The alarms up (as shown, held 0.2 s), and whether each was acknowledged.
     pub fn alarms_up(&self) -> impl Iterator<Item = (AlarmKind, bool)> + '_ {
-        self.live().alarms.up()
+        self.shown().alarms.up()
     }
 
     /// Whether alarm `k` is shown (up now or within the hold time).
     pub fn alarm(&self, k: AlarmKind) -> bool {
-        self.live().alarms.shown(k, self.sim_time_s())
+        self.shown().alarms.shown(k, self.sim_time_s())
     }
     /// The simulated-time step a frame should advance for `wall` of wall time, s (0 paused).
     pub fn sim_step_for(&self, wall: Duration) -> f64 {
@@ -380,7 +380,7 @@ impl App {
 
     /// Lines the event log is scrolled back (0: following the newest).
     pub fn log_scroll(&self) -> usize {
-        self.live().log.scroll()
+        self.shown().log.scroll()
     }
 
     /// The operator's injections (`true`) and clearings, with their session times, s.

@@ -10,9 +10,9 @@ pub mod command;
 pub mod history;
 pub mod injections;
 pub mod keys;
-pub mod live;
 pub mod log;
 pub mod picker;
+pub mod shown;
 pub mod snapshot;
 pub mod view;
 

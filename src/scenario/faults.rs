@@ -3,7 +3,7 @@
 
 use super::error::FieldError;
 use super::validate;
-use crate::twin::actions::{Action, FaultClass, TimedAction};
+use crate::twin::actions::{Action, FaultFamily, TimedAction};
 use crate::twin::faults::{Contact, Fault, FaultKind};
 use serde::Deserialize;
 
@@ -264,13 +264,13 @@ pub(super) fn build_action(a: &ActionFile, duration_s: f64) -> Result<TimedActio
                 .fault
                 .ok_or_else(|| ("fault".to_string(), "missing; the fault family to clear".to_string()))?;
             let class = match f {
-                FaultName::ContactAngle => FaultClass::ContactAngle,
-                FaultName::EfficiencyDrop => FaultClass::EfficiencyDrop,
-                FaultName::Jam | FaultName::Seizure => FaultClass::Jam,
-                FaultName::Gust => FaultClass::LoadFactor,
-                FaultName::AxialForce => FaultClass::AxialForce,
-                FaultName::Stribeck => FaultClass::Stribeck,
-                FaultName::Coulomb => FaultClass::Coulomb,
+                FaultName::ContactAngle => FaultFamily::ContactAngle,
+                FaultName::EfficiencyDrop => FaultFamily::EfficiencyDrop,
+                FaultName::Jam | FaultName::Seizure => FaultFamily::Jam,
+                FaultName::Gust => FaultFamily::LoadFactor,
+                FaultName::AxialForce => FaultFamily::AxialForce,
+                FaultName::Stribeck => FaultFamily::Stribeck,
+                FaultName::Coulomb => FaultFamily::Coulomb,
             };
             return Ok(TimedAction { at_s: a.at_s, action: Action::Clear(Some(class)) });
         }

@@ -5,7 +5,7 @@ use super::faults::FaultKind;
 
 /// A family of faults, for clearing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FaultClass {
+pub enum FaultFamily {
     /// Contact-angle shifts.
     ContactAngle,
     /// Efficiency drops.
@@ -22,32 +22,32 @@ pub enum FaultClass {
     Coulomb,
 }
 
-impl FaultClass {
+impl FaultFamily {
     /// The family of a fault.
     pub fn of(kind: &FaultKind) -> Self {
         match kind {
-            FaultKind::ContactAngle { .. } => FaultClass::ContactAngle,
-            FaultKind::EfficiencyDrop { .. } => FaultClass::EfficiencyDrop,
-            FaultKind::Jam { .. } | FaultKind::Seizure => FaultClass::Jam,
-            FaultKind::LoadFactor { .. } => FaultClass::LoadFactor,
-            FaultKind::AxialForce { .. } => FaultClass::AxialForce,
-            FaultKind::Stribeck { .. } => FaultClass::Stribeck,
-            FaultKind::Coulomb { .. } => FaultClass::Coulomb,
+            FaultKind::ContactAngle { .. } => FaultFamily::ContactAngle,
+            FaultKind::EfficiencyDrop { .. } => FaultFamily::EfficiencyDrop,
+            FaultKind::Jam { .. } | FaultKind::Seizure => FaultFamily::Jam,
+            FaultKind::LoadFactor { .. } => FaultFamily::LoadFactor,
+            FaultKind::AxialForce { .. } => FaultFamily::AxialForce,
+            FaultKind::Stribeck { .. } => FaultFamily::Stribeck,
+            FaultKind::Coulomb { .. } => FaultFamily::Coulomb,
         }
     }
 }
 
-impl FaultClass {
+impl FaultFamily {
     /// The family in words, for logs.
     pub fn label(self) -> &'static str {
         match self {
-            FaultClass::ContactAngle => "contact-angle",
-            FaultClass::EfficiencyDrop => "efficiency",
-            FaultClass::Jam => "jam and seizure",
-            FaultClass::LoadFactor => "gust (load factor)",
-            FaultClass::AxialForce => "axial-force",
-            FaultClass::Stribeck => "Stribeck",
-            FaultClass::Coulomb => "Coulomb",
+            FaultFamily::ContactAngle => "contact-angle",
+            FaultFamily::EfficiencyDrop => "efficiency",
+            FaultFamily::Jam => "jam and seizure",
+            FaultFamily::LoadFactor => "gust (load factor)",
+            FaultFamily::AxialForce => "axial-force",
+            FaultFamily::Stribeck => "Stribeck",
+            FaultFamily::Coulomb => "Coulomb",
         }
     }
 }
@@ -65,7 +65,7 @@ pub enum Action {
         duration_s: Option<f64>,
     },
     /// Remove every active fault of a family (all families if `None`).
-    Clear(Option<FaultClass>),
+    Clear(Option<FaultFamily>),
 }
 
 impl Action {

@@ -22,7 +22,7 @@ use crate::model::mechanics::total_inertia_kg_m2;
 use crate::model::params::Params;
 use crate::model::plant::Plant;
 use crate::model::profile::SpeedProfile;
-use actions::{Action, FaultClass, TimedAction};
+use actions::{Action, FaultFamily, TimedAction};
 use faults::{Contact, Fault, FaultKind, FaultSchedule};
 use sensors::{SensorConfig, Sensors};
 
@@ -158,7 +158,7 @@ impl Twin {
                 self.inject(Fault { kind, at_s: now, ramp_s, until_s: duration_s.map(|d| now + d) });
                 1
             }
-            Action::Clear(which) => self.faults.clear(now, |k| which.is_none_or(|c| FaultClass::of(k) == c)),
+            Action::Clear(which) => self.faults.clear(now, |k| which.is_none_or(|c| FaultFamily::of(k) == c)),
         }
     }
 

@@ -9,7 +9,7 @@ use crate::health::monitor::pipeline::HealthPipeline;
 use crate::model::profile::SpeedProfile;
 use crate::recording::{Closed, RecordOptions, Recorder};
 use crate::scenario::Scenario;
-use crate::twin::actions::{Action, FaultClass};
+use crate::twin::actions::{Action, FaultFamily};
 use crate::twin::faults::Fault;
 use crate::twin::run::Runner;
 use crate::twin::{Twin, TwinConfig};
@@ -194,7 +194,7 @@ impl App {
         }
         self.markers.push_back((self.sim_time_s(), matches!(action, Action::Inject { .. })));
         if let Action::Inject { kind, .. } = action {
-            self.last_family = Some(FaultClass::of(kind));
+            self.last_family = Some(FaultFamily::of(kind));
         }
         let note = if matches!(action, Action::Clear(_)) { format!(" ({n} removed)") } else { String::new() };
         let text = format!("{}{note}", action.describe());

@@ -2,7 +2,7 @@
 //! alarms, faults in force and the event log.
 
 use crate::dashboard::app::App;
-use crate::dashboard::live::CLASS_HISTORY;
+use crate::dashboard::shown::CLASS_HISTORY;
 use crate::health::features::class::HealthClass;
 use crate::health::monitor::detectors::{self, Detector};
 use crate::health::monitor::verdict::ClassSet;

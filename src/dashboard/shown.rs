@@ -20,7 +20,7 @@ const CLASS_PERIOD_S: f64 = 0.5;
 pub const CLASS_HISTORY: usize = 60;
 
 /// The run as the dashboard shows it.
-pub struct Live {
+pub struct Shown {
     /// Plotted signals.
     pub history: History,
     /// The alarms as shown.
@@ -50,7 +50,7 @@ pub struct Live {
     pub unit: Option<UnitLive>,
 }
 
-impl Default for Live {
+impl Default for Shown {
     fn default() -> Self {
         Self {
             history: History::default(),
@@ -71,7 +71,7 @@ impl Default for Live {
     }
 }
 
-impl Observer<Context> for Live {
+impl Observer<Context> for Shown {
     /// One control period: the alarms as shown (the log follows them as shown, held a moment
     /// after they last fired, so a flag that flickers every period is one raise and one clear),
     /// the plots, the recording and the class history.
