@@ -237,8 +237,14 @@ impl TraceAnalyser {
         for s in &rest {
             self.take(s);
         }
+        // The pipeline starts with the sample period, so it runs unless the trace is too short
+        // to have one.
         let Some(s) = self.started else {
-            return Err(TraceError::whole(format!("{rows} rows: a trace needs at least two")));
+            return Err(self
+                .reader
+                .sample_time_s()
+                .err()
+                .unwrap_or_else(|| TraceError::whole("no sample period".into())));
         };
         let live = *s.health.live();
         let verdict = s.health.verdict();

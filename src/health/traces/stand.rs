@@ -72,8 +72,10 @@ impl StandReader {
 
     /// The sample period, s, or why a trace this short has none.
     pub fn sample_time_s(&self) -> Result<f64, TraceError> {
-        self.step_s
-            .ok_or_else(|| TraceError::whole(format!("{} rows: a trace needs at least two", self.rows)))
+        self.step_s.ok_or_else(|| {
+            let rows = if self.rows == 1 { "1 row".to_string() } else { format!("{} rows", self.rows) };
+            TraceError::whole(format!("{rows}: a trace needs at least two"))
+        })
     }
 
     /// Rows read.
