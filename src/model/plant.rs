@@ -58,6 +58,13 @@ pub struct Plant {
     /// Whether the electrical angle's (sin, cos) is advanced with the angle (the sensors use
     /// it; not with ideal sensors).
     track_rotor: bool,
+    /// What an integration step changes.
+    s: IntegrationState,
+}
+
+/// The state one integration step changes, kept whole so that a refined step restores it.
+#[derive(Debug, Clone, Copy)]
+struct IntegrationState {
     /// (id A, iq A).
     i: Vector2<f64>,
     /// Mechanical speed, rad/s.
@@ -70,17 +77,6 @@ pub struct Plant {
     theta: f64,
     /// (sin, cos) of the electrical angle, advanced with it by small rotations; re-taken
     /// exactly by [`Plant::resync_rotor`].
-    rotor: (f64, f64),
-}
-
-/// The state one integration step changes.
-#[derive(Clone, Copy)]
-struct IntegrationState {
-    i: Vector2<f64>,
-    omega: f64,
-    domega: f64,
-    was_stiff: bool,
-    theta: f64,
     rotor: (f64, f64),
 }
 
@@ -106,12 +102,14 @@ impl Plant {
             emf_error_a_per_rad_s: motor.pole_pairs * motor.flux_wb / motor.ld_h.min(motor.lq_h),
             refine_floor_a: 1e-2 * p.drive.current_limit_a,
             track_rotor,
-            i: Vector2::zeros(),
-            omega: 0.0,
-            domega: 0.0,
-            was_stiff: false,
-            theta: 0.0,
-            rotor: (0.0, 1.0),
+            s: IntegrationState {
+                i: Vector2::zeros(),
+                omega: 0.0,
+                domega: 0.0,
+                was_stiff: false,
+                theta: 0.0,
+                rotor: (0.0, 1.0),
+            },
             motor,
             screw,
         }
@@ -138,44 +136,44 @@ impl Plant {
     /// The currents (id, iq), A.
     #[inline(always)]
     pub fn current(&self) -> &Vector2<f64> {
-        &self.i
+        &self.s.i
     }
 
     /// The mechanical speed, rad/s.
     #[inline(always)]
     pub fn speed_rad_s(&self) -> f64 {
-        self.omega
+        self.s.omega
     }
 
     /// The mechanical angle, rad.
     #[inline(always)]
     pub fn angle_rad(&self) -> f64 {
-        self.theta
+        self.s.theta
     }
 
     /// The electrical angle's (sin, cos).
     #[inline(always)]
     pub fn rotor(&self) -> (f64, f64) {
-        self.rotor
+        self.s.rotor
     }
 
     /// Takes the electrical angle's sin and cos exactly again, clearing the small rotations'
     /// rounding.
     #[inline(always)]
     pub fn resync_rotor(&mut self) {
-        self.rotor = (self.motor.pole_pairs * self.theta).sin_cos();
+        self.s.rotor = (self.motor.pole_pairs * self.s.theta).sin_cos();
     }
 
     /// The motor's viscous friction at the present speed, N m.
     #[inline(always)]
     pub fn motor_viscous_nm(&self) -> f64 {
-        self.viscous_nm_s_per_rad * self.omega
+        self.viscous_nm_s_per_rad * self.s.omega
     }
 
     /// The nut's end stop, when it is on one.
     #[inline(always)]
     pub fn end_stop(&self) -> Option<EndStopLoad> {
-        self.screw.end_stop(self.theta)
+        self.screw.end_stop(self.s.theta)
     }
 
     /// The screw's friction and external torques on the motor at the present speed, N m; held
@@ -198,7 +196,7 @@ impl Plant {
         let mut load = load0;
         for n in 0..self.substeps {
             if n > 0 {
-                load = self.screw.torque(self.omega);
+                load = self.screw.torque(self.s.omega);
             }
             self.advance_refined(v, &load, h, decay, 0);
         }
@@ -216,11 +214,11 @@ impl Plant {
     fn advance_refined(&mut self, v: &Vector2<f64>, load: &LoadTorque, h: f64, decay: f64, depth: u32) {
         let start = self.integration_state();
         let used = self.advance(v, load, h, decay);
-        let error_a = (used - 0.5 * (start.omega + self.omega)).abs() * self.emf_error_a_per_rad_s * h;
+        let error_a = (used - 0.5 * (start.omega + self.s.omega)).abs() * self.emf_error_a_per_rad_s * h;
         // The floor alone passes most steps, without the norm's square root.
         if depth < MAX_REFINEMENTS
             && error_a > REFINE_TOLERANCE * self.refine_floor_a
-            && error_a > REFINE_TOLERANCE * (self.i.norm() + self.refine_floor_a)
+            && error_a > REFINE_TOLERANCE * (self.s.i.norm() + self.refine_floor_a)
         {
             self.refine(start, v, load, h, depth);
         }
@@ -232,30 +230,22 @@ impl Plant {
     fn refine(&mut self, start: IntegrationState, v: &Vector2<f64>, load: &LoadTorque, h: f64, depth: u32) {
         self.restore(start);
         // The extrapolation is per step: half a step changes the speed by half as much.
-        self.domega *= 0.5;
+        self.s.domega *= 0.5;
         let (h2, decay2) = (0.5 * h, self.decays[depth as usize + 1]);
         self.advance_refined(v, load, h2, decay2, depth + 1);
-        let load = self.screw.torque(self.omega);
+        let load = self.screw.torque(self.s.omega);
         self.advance_refined(v, &load, h2, decay2, depth + 1);
-        self.domega *= 2.0;
+        self.s.domega *= 2.0;
     }
 
     /// What one integration step changes, to undo it.
     #[inline]
     fn integration_state(&self) -> IntegrationState {
-        IntegrationState {
-            i: self.i,
-            omega: self.omega,
-            domega: self.domega,
-            was_stiff: self.was_stiff,
-            theta: self.theta,
-            rotor: self.rotor,
-        }
+        self.s
     }
 
     fn restore(&mut self, s: IntegrationState) {
-        (self.i, self.omega, self.domega, self.was_stiff, self.theta, self.rotor) =
-            (s.i, s.omega, s.domega, s.was_stiff, s.theta, s.rotor);
+        self.s = s;
     }
 
     /// One integration step of length `h` (s) with the voltage held (zero-order hold): the
@@ -269,11 +259,11 @@ impl Plant {
         let b = self.viscous_nm_s_per_rad;
         // An end stop is a spring and damper on the nut, taken implicitly (the spring through
         // the angle the step is about to cover), so any stiffness is stable at any step.
-        let mut resisting = load.friction_nm + load.external_nm + b * self.omega;
+        let mut resisting = load.friction_nm + load.external_nm + b * self.s.omega;
         let mut stiff = load.slope_nm_s_per_rad + b;
-        if let Some(stop) = self.screw.end_stop(self.theta) {
+        if let Some(stop) = self.screw.end_stop(self.s.theta) {
             let lead = self.screw.lead_per_rad();
-            resisting += stop.torque_nm(self.omega, lead) + stop.stiffness_nm_per_rad * h * self.omega;
+            resisting += stop.torque_nm(self.s.omega, lead) + stop.stiffness_nm_per_rad * h * self.s.omega;
             stiff += stop.damping_nm_s_per_rad + h * stop.stiffness_nm_per_rad;
         }
         let stiff = stiff * self.inv_inertia;
@@ -284,13 +274,13 @@ impl Plant {
         // `gain` is h / (J (1 + weight h stiff)).
         let x = h * stiff;
         let gain = h * self.inv_inertia / if x <= 2.0 { 1.0 + 0.5 * running_max(-1.0, x) } else { x };
-        let i0 = self.i;
+        let i0 = self.s.i;
         // The back-EMF at the mid-step speed, extrapolated from the last step's change: at the
         // step's start speed it would lag by h/2, an error of first order in h (1 % in the first
         // period of a motor back-driven from rest). A predictor from this step's starting torque
         // does no better on the convergence test and costs a fifth of the throughput, as the
         // current step then waits for it.
-        let mid = self.omega + 0.5 * self.domega;
+        let mid = self.s.omega + 0.5 * self.s.domega;
         // The theta method weighs the step's end torque as it weighs its end speed: a stiff
         // step lands on the equilibrium under the torque at its end, not at its middle (a lag
         // of h/2, first order, where friction around standstill follows a rising current),
@@ -299,7 +289,7 @@ impl Plant {
             let te = m.torque_nm(&((i0 + i1) * 0.5));
             let te_theta =
                 if x <= 2.0 { te } else { te + (0.5 - 1.0 / x) * (m.torque_nm(i1) - m.torque_nm(&i0)) };
-            (te, self.omega + gain * (te_theta - resisting))
+            (te, self.s.omega + gain * (te_theta - resisting))
         };
         let mut used = mid;
         let mut i1 = m.step_currents_with(&i0, v, m.pole_pairs * mid, h, decay);
@@ -313,10 +303,10 @@ impl Plant {
         // Judged first, so a held step keeps its currents (from rest, with no back-EMF: `mid`
         // is 0).
         let resting = self.stick_nm > 0.0
-            && (self.omega == 0.0
+            && (self.s.omega == 0.0
                 || omega1.abs() < self.screw.regularisation_rad_s()
-                || omega1 * self.omega < 0.0);
-        let drive = te - b * self.omega;
+                || omega1 * self.s.omega < 0.0);
+        let drive = te - b * self.s.omega;
         // The columns report the external torque nearest the drive's, so friction reports the
         // least it must hold (never over breakaway) and the columns still balance at rest.
         let external = if resting { self.screw.external_at_rest_nm(drive) } else { 0.0 };
@@ -327,15 +317,15 @@ impl Plant {
             self.held_external_nm = external;
             self.held_friction_nm = drive - external;
             // Held: the next step starts from rest, not from this step's change.
-            self.domega = 0.0;
-            self.was_stiff = false;
+            self.s.domega = 0.0;
+            self.s.was_stiff = false;
         } else {
-            if x > 2.0 && !self.was_stiff {
+            if x > 2.0 && !self.s.was_stiff {
                 // A jump onto the equilibrium: the speed gets there within the step, relaxing
                 // with the time constant h / x, so the back-EMF over the step is that
                 // exponential's mean, not the start speed (an error of first order in h after
                 // a step load).
-                let mean = omega1 - (omega1 - self.omega) * (1.0 - (-x).exp()) / x;
+                let mean = omega1 - (omega1 - self.s.omega) * (1.0 - (-x).exp()) / x;
                 i1 = m.step_currents_with(&i0, v, m.pole_pairs * mean, h, decay);
                 omega1 = speed_step(&i1).1;
                 used = mean;
@@ -344,18 +334,18 @@ impl Plant {
             // a steep damper inside the regularisation band, lands the rotor there within
             // microseconds), not a trend to extrapolate into the next step's back-EMF; the
             // following ones track the equilibrium as it moves.
-            self.domega = if x <= 2.0 || self.was_stiff { omega1 - self.omega } else { 0.0 };
-            self.was_stiff = x > 2.0;
+            self.s.domega = if x <= 2.0 || self.s.was_stiff { omega1 - self.s.omega } else { 0.0 };
+            self.s.was_stiff = x > 2.0;
         }
-        let dtheta = 0.5 * h * (self.omega + omega1);
-        self.theta += dtheta;
+        let dtheta = 0.5 * h * (self.s.omega + omega1);
+        self.s.theta += dtheta;
         if self.track_rotor {
             let (sd, cd) = crate::model::elementary::small_sin_cos(m.pole_pairs * dtheta);
-            let (s, c) = self.rotor;
-            self.rotor = (s * cd + c * sd, c * cd - s * sd);
+            let (s, c) = self.s.rotor;
+            self.s.rotor = (s * cd + c * sd, c * cd - s * sd);
         }
-        self.omega = omega1;
-        self.i = i1;
+        self.s.omega = omega1;
+        self.s.i = i1;
         used
     }
 }
